@@ -1,0 +1,1 @@
+"""Message schemas of the Programming-by-Feedback suite, their JSON codec and validation."""

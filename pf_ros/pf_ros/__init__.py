@@ -1,0 +1,1 @@
+"""Programming by Feedback: the learner (posterior, noise model, query selection) and nodes."""

@@ -1,0 +1,1 @@
+"""Worlds the learner's candidates run in: the paper's gridworld and a Nao-like humanoid."""

@@ -1,0 +1,28 @@
+from setuptools import find_packages, setup
+
+package_name = 'pf_sim_bridge'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['models/*.urdf']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=[
+        'setuptools', 'numpy', 'pybullet', 'pillow', 'matplotlib', 'cma', 'pf_msgs_py', 'pf_ros',
+    ],
+    zip_safe=False,
+    maintainer='PF ROS maintainers',
+    maintainer_email='maintainers@pf-ros.org',
+    description='The executor node: the gridworld and a PyBullet Nao-like humanoid.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'executor = pf_sim_bridge.executor_node:main',
+            'pf-executor = pf_sim_bridge.executor_node:main',
+        ],
+    },
+)
