@@ -1,0 +1,201 @@
+"""Versioned JSON codec of the suite's messages over ``std_msgs/msg/String``.
+
+``encode(msg)`` gives the String's ``data``; ``decode(text, Type)`` validates strictly and raises
+:class:`MessageError` with a human-readable reason for anything that is not a well-formed
+message of that schema and version: not JSON, wrong schema or version, missing or unknown
+fields, wrong types, NaN or infinite numbers, out-of-range values.
+"""
+import dataclasses
+import json
+import math
+import typing
+from typing import Any, Dict, Type, TypeVar
+
+from pf_msgs_py import schemas
+from pf_msgs_py.schemas import SCHEMA_NAMES, SCHEMA_VERSION, SCHEMAS
+
+T = TypeVar('T')
+MAX_TEXT = 4 * 1024 * 1024
+
+
+class MessageError(ValueError):
+    """A message failed to decode or validate; ``reason`` is a short machine-usable key."""
+
+    def __init__(self, reason: str, detail: str = ''):
+        self.reason = reason
+        self.detail = detail
+        super().__init__(f'{reason}: {detail}' if detail else reason)
+
+
+def schema_name(msg_or_type: Any) -> str:
+    """The schema name (e.g. ``pf_msgs/Query``) of a message or message type."""
+    cls = msg_or_type if isinstance(msg_or_type, type) else type(msg_or_type)
+    return SCHEMA_NAMES[cls]
+
+
+def to_dict(msg: Any) -> Dict[str, Any]:
+    """The message as a JSON-ready dict with its ``schema`` and ``version``."""
+    body = dataclasses.asdict(msg)
+    out: Dict[str, Any] = {'schema': schema_name(msg), 'version': SCHEMA_VERSION}
+    out.update(body)
+    return out
+
+
+def encode(msg: Any) -> str:
+    """Validate ``msg`` and return it as compact JSON text."""
+    validate(msg)
+    return json.dumps(to_dict(msg), separators=(',', ':'), allow_nan=False)
+
+
+def _check(value: Any, tp: Any, where: str) -> Any:
+    """Check ``value`` against the annotation ``tp``; return it normalised (ints to float)."""
+    origin = typing.get_origin(tp)
+    if origin is typing.Union:
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return None
+        return _check(value, args[0], where)
+    if origin in (list, typing.List):
+        if not isinstance(value, list):
+            raise MessageError('wrong_type', f'{where} must be a list')
+        (inner,) = typing.get_args(tp)
+        return [_check(v, inner, f'{where}[{i}]') for i, v in enumerate(value)]
+    if origin in (dict, typing.Dict):
+        if not isinstance(value, dict):
+            raise MessageError('wrong_type', f'{where} must be an object')
+        _, vt = typing.get_args(tp)
+        return {str(k): _check(v, vt, f'{where}.{k}') for k, v in value.items()}
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise MessageError('wrong_type', f'{where} must be true or false')
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                return int(value)
+            raise MessageError('wrong_type', f'{where} must be an integer')
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise MessageError('wrong_type', f'{where} must be a number')
+        if not math.isfinite(value):
+            raise MessageError('not_finite', f'{where} is {value}')
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise MessageError('wrong_type', f'{where} must be a string')
+        return value
+    raise TypeError(f'unsupported annotation {tp!r} at {where}')
+
+
+def _semantic(msg: Any) -> None:
+    """Value checks beyond types, per schema."""
+    def nonneg(name: str) -> None:
+        v = getattr(msg, name)
+        if v is not None and v < 0:
+            raise MessageError('out_of_range', f'{name} must be >= 0, got {v}')
+
+    for name in ('policy_id', 'query_id', 'new_policy_id', 'best_policy_id', 'iteration',
+                 'length', 'n_states', 'n_actions', 'n_queries', 'n_answers', 'request_id'):
+        if hasattr(msg, name):
+            nonneg(name)
+    if isinstance(msg, (schemas.Candidate, schemas.BestPolicy)):
+        if msg.kind not in schemas.POLICY_KINDS:
+            raise MessageError('bad_value', f'kind must be one of {schemas.POLICY_KINDS}')
+        if msg.kind == 'tabular' and (not msg.actions or min(msg.actions) < 0):
+            raise MessageError('bad_value', 'a tabular policy needs non-negative actions')
+        if msg.kind == 'vector' and not msg.params:
+            raise MessageError('bad_value', 'a vector policy needs params')
+    if isinstance(msg, schemas.Demonstration) and not msg.features:
+        raise MessageError('bad_value', 'features must not be empty')
+    if isinstance(msg, schemas.Transitions):
+        for i, t in enumerate(msg.triplets):
+            if len(t) != 3:
+                raise MessageError('bad_value', f'triplets[{i}] must be [s, a, s_next]')
+            s, a, s2 = t
+            if not (0 <= s < msg.n_states and 0 <= s2 < msg.n_states
+                    and 0 <= a < msg.n_actions):
+                raise MessageError('out_of_range', f'triplets[{i}] = {t} outside the world')
+    if isinstance(msg, (schemas.Preference, schemas.Feedback)):
+        if msg.winner not in schemas.WINNERS:
+            raise MessageError('bad_value', f'winner must be one of {schemas.WINNERS}')
+    if isinstance(msg, schemas.Preference):
+        if msg.source not in schemas.SOURCES:
+            raise MessageError('bad_value', f'source must be one of {schemas.SOURCES}')
+        nonneg('latency_s')
+    if isinstance(msg, schemas.Command) and msg.command not in schemas.COMMANDS:
+        raise MessageError('bad_value', f'command must be one of {schemas.COMMANDS}')
+
+
+def from_dict(data: Dict[str, Any], cls: Type[T]) -> T:
+    """Build and validate a message of type ``cls`` from a decoded dict (schema fields optional
+    here; use :func:`decode` for wire text)."""
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(fields) - {'schema', 'version'})
+    if unknown:
+        raise MessageError('unknown_field', ', '.join(unknown))
+    kwargs = {}
+    for name, f in fields.items():
+        if name not in data:
+            if (f.default is dataclasses.MISSING
+                    and f.default_factory is dataclasses.MISSING):
+                raise MessageError('missing_field', name)
+            continue
+        kwargs[name] = _check(data[name], hints[name], name)
+    msg = cls(**kwargs)
+    _semantic(msg)
+    return msg
+
+
+def validate(msg: Any) -> None:
+    """Raise :class:`MessageError` if ``msg`` (a dataclass instance) is not valid."""
+    from_dict(dataclasses.asdict(msg), type(msg))
+
+
+def _parse(text: Any) -> Dict[str, Any]:
+    if isinstance(text, (bytes, bytearray)):
+        try:
+            text = text.decode('utf-8')
+        except UnicodeDecodeError as exc:
+            raise MessageError('not_utf8', str(exc)) from None
+    if not isinstance(text, str):
+        raise MessageError('wrong_type', 'payload must be text')
+    if len(text) > MAX_TEXT:
+        raise MessageError('too_large', f'{len(text)} characters')
+
+    def no_constants(name: str) -> None:
+        raise MessageError('not_finite', f'JSON constant {name}')
+
+    try:
+        data = json.loads(text, parse_constant=no_constants)
+    except MessageError:
+        raise
+    except (ValueError, RecursionError) as exc:
+        raise MessageError('not_json', str(exc)[:120]) from None
+    if not isinstance(data, dict):
+        raise MessageError('not_object', 'a message is a JSON object')
+    return data
+
+
+def decode(text: Any, cls: Type[T]) -> T:
+    """Decode wire text as a message of type ``cls``; raise :class:`MessageError` if not."""
+    data = _parse(text)
+    expected = SCHEMA_NAMES[cls]
+    name = data.get('schema')
+    if name != expected:
+        raise MessageError('wrong_schema', f'expected {expected}, got {name!r}')
+    version = data.get('version')
+    if version != SCHEMA_VERSION or isinstance(version, bool):
+        raise MessageError('wrong_version',
+                           f'{expected} version {version!r}, supported {SCHEMA_VERSION}')
+    return from_dict(data, cls)
+
+
+def decode_any(text: Any) -> Any:
+    """Decode wire text whatever its (known) schema."""
+    data = _parse(text)
+    cls = SCHEMAS.get(data.get('schema'))
+    if cls is None:
+        raise MessageError('wrong_schema', f'unknown schema {data.get("schema")!r}')
+    return decode(text, cls)
