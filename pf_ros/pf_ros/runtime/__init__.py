@@ -1,0 +1,63 @@
+"""Runtime port and backends (rclpy, dds, local), chosen with ``--transport``."""
+import os
+import signal
+from typing import Optional, Sequence, Tuple
+
+from pf_ros.runtime.params import parse_args, resolve_parameters, RosArgs
+from pf_ros.runtime.port import (
+    DEFAULT_QOS, latched, LATCHED_QOS, Publisher, QosProfile, Runtime,
+)
+
+__all__ = [
+    'DEFAULT_QOS', 'LATCHED_QOS', 'latched', 'make_runtime', 'Publisher', 'QosProfile',
+    'rclpy_available', 'Runtime', 'RosArgs',
+]
+
+
+def rclpy_available() -> bool:
+    """True when rclpy (and std_msgs, std_srvs) import."""
+    try:
+        import rclpy  # noqa: F401
+        from std_msgs.msg import String  # noqa: F401
+        from std_srvs.srv import Trigger  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
+                 bus: object = None) -> Tuple[Runtime, RosArgs]:
+    """The runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
+
+    ``auto`` takes rclpy when it imports, else dds. Returns the runtime and the parsed args
+    (``rest`` holds what neither ROS nor ``--transport`` claimed).
+    """
+    ros = parse_args(argv)
+    transport = ros.transport
+    if transport == 'auto':
+        transport = 'rclpy' if rclpy_available() else 'dds'
+    name = ros.node_name or node_name
+    namespace = ros.namespace or os.environ.get('PF_NAMESPACE', '/') or '/'
+    if transport == 'rclpy':
+        from pf_ros.runtime.rclpy_backend import RclpyRuntime
+        return RclpyRuntime(node_name, ros_args=ros.ros_args), ros
+    params = resolve_parameters(ros, name, namespace)
+    if transport == 'dds':
+        from pf_ros.runtime.dds import DdsRuntime
+        rt: Runtime = DdsRuntime(name, namespace, params)
+    else:
+        from pf_ros.runtime.local import LocalRuntime
+        rt = LocalRuntime(name, bus, namespace, params)
+    return rt, ros
+
+
+def install_signal_handlers(rt: Runtime) -> None:
+    """SIGINT/SIGTERM make ``rt.spin()`` return so ``main`` can shut down cleanly."""
+    if rt.backend == 'rclpy':
+        return  # rclpy.init installs its own handlers
+
+    def handler(signum, frame):  # noqa: ANN001
+        rt.request_shutdown()
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)

@@ -1,0 +1,136 @@
+"""ROS 2 command line and YAML parameter files, parsed the same way for every backend.
+
+Understood: ``--ros-args`` followed by ``-p name:=value`` / ``--param name:=value``,
+``--params-file FILE``, ``-r __node:=NAME``, ``-r __ns:=/NS``, ``--log-level ...`` (ignored),
+closed by ``--``; outside ``--ros-args``: ``--transport auto|rclpy|dds|local`` (also the env
+var ``PF_TRANSPORT``). Values after ``:=`` are YAML, as in ROS (``3`` is an int, ``true`` a
+bool, ``[1, 2]`` a list). Parameter files are ``node: {ros__parameters: {...}}`` with
+``/**`` wildcards and fully qualified ``/ns/node`` keys; nested maps flatten to ``a.b``.
+"""
+from dataclasses import dataclass, field
+import fnmatch
+import os
+from typing import Any, Dict, List, Optional, Sequence
+
+import yaml
+
+TRANSPORTS = ('auto', 'rclpy', 'dds', 'local')
+
+
+@dataclass
+class RosArgs:
+    """What the command line asks of a node."""
+
+    node_name: Optional[str] = None
+    namespace: Optional[str] = None
+    params: Dict[str, Any] = field(default_factory=dict)
+    params_files: List[str] = field(default_factory=list)
+    transport: str = 'auto'
+    rest: List[str] = field(default_factory=list)
+    ros_args: List[str] = field(default_factory=list)
+
+
+def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any]) -> None:
+    for key, value in data.items():
+        name = f'{prefix}.{key}' if prefix else str(key)
+        if isinstance(value, dict):
+            _flatten(name, value, out)
+        else:
+            out[name] = value
+
+
+def _key_matches(key: str, node_name: str, namespace: str) -> bool:
+    fq = (namespace.rstrip('/') + '/' + node_name) if namespace != '/' else '/' + node_name
+    if key in (node_name, fq, '/**', '**'):
+        return True
+    if '*' in key:
+        pattern = key if key.startswith('/') else '/' + key
+        return fnmatch.fnmatchcase(fq, pattern.replace('/**', '*'))
+    return False
+
+
+def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[str, Any]:
+    """Parameters for ``node_name`` from a ROS 2 YAML file (wildcards first, then exact)."""
+    with open(path, encoding='utf-8') as fh:
+        data = yaml.safe_load(fh) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f'{path}: a parameter file is a mapping of node names')
+    generic: Dict[str, Any] = {}
+    exact: Dict[str, Any] = {}
+    for key, body in data.items():
+        if not isinstance(body, dict) or 'ros__parameters' not in body:
+            raise ValueError(f'{path}: {key!r} has no ros__parameters')
+        if not _key_matches(str(key), node_name, namespace):
+            continue
+        target = generic if '*' in str(key) else exact
+        _flatten('', body['ros__parameters'] or {}, target)
+    generic.update(exact)
+    return generic
+
+
+def parse_value(text: str) -> Any:
+    """A ``-p name:=value`` value, read as YAML like ROS does."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+
+
+def parse_args(argv: Optional[Sequence[str]]) -> RosArgs:
+    """Split ``argv`` (without the program name) into a :class:`RosArgs`."""
+    args = list(argv or [])
+    out = RosArgs(transport=os.environ.get('PF_TRANSPORT', 'auto') or 'auto')
+    i = 0
+    in_ros = False
+    while i < len(args):
+        a = args[i]
+        if a == '--ros-args':
+            in_ros = True
+            out.ros_args.append(a)
+        elif in_ros and a == '--':
+            in_ros = False
+            out.ros_args.append(a)
+        elif in_ros and a in ('-p', '--param') and i + 1 < len(args):
+            name, sep, value = args[i + 1].partition(':=')
+            if not sep:
+                raise ValueError(f'-p expects name:=value, got {args[i + 1]!r}')
+            out.params[name] = parse_value(value)
+            out.ros_args += [a, args[i + 1]]
+            i += 1
+        elif in_ros and a == '--params-file' and i + 1 < len(args):
+            out.params_files.append(args[i + 1])
+            out.ros_args += [a, args[i + 1]]
+            i += 1
+        elif in_ros and a in ('-r', '--remap') and i + 1 < len(args):
+            name, sep, value = args[i + 1].partition(':=')
+            if name == '__node' or name.endswith(':__node'):
+                out.node_name = value
+            elif name == '__ns' or name.endswith(':__ns'):
+                out.namespace = value if value.startswith('/') else '/' + value
+            out.ros_args += [a, args[i + 1]]
+            i += 1
+        elif in_ros and a in ('--log-level', '--enclave', '-e') and i + 1 < len(args):
+            out.ros_args += [a, args[i + 1]]
+            i += 1
+        elif in_ros:
+            out.ros_args.append(a)
+        elif a == '--transport' and i + 1 < len(args):
+            out.transport = args[i + 1]
+            i += 1
+        elif a.startswith('--transport='):
+            out.transport = a.split('=', 1)[1]
+        else:
+            out.rest.append(a)
+        i += 1
+    if out.transport not in TRANSPORTS:
+        raise ValueError(f'--transport must be one of {TRANSPORTS}, got {out.transport!r}')
+    return out
+
+
+def resolve_parameters(ros: RosArgs, node_name: str, namespace: str = '/') -> Dict[str, Any]:
+    """Overrides for a node: parameter files in order, then ``-p`` values."""
+    merged: Dict[str, Any] = {}
+    for path in ros.params_files:
+        merged.update(load_params_file(path, node_name, namespace))
+    merged.update(ros.params)
+    return merged

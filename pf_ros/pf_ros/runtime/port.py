@@ -1,0 +1,234 @@
+"""The runtime port: what a node shell needs from a middleware, whatever the backend.
+
+Payloads are the ``data`` of ``std_msgs/msg/String`` (text); the shells encode and decode the
+suite's JSON messages. Callbacks run on the thread that spins. An exception raised by a
+callback is logged and swallowed by the backend, so bad input never kills a node.
+"""
+import abc
+from dataclasses import dataclass
+import logging
+import sys
+import time
+import traceback
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+TriggerCallback = Callable[[], Tuple[bool, str]]
+
+
+@dataclass(frozen=True)
+class QosProfile:
+    """The QoS subset we use: reliability, durability and history depth (KEEP_LAST)."""
+
+    reliable: bool = True
+    transient_local: bool = False
+    depth: int = 10
+
+
+#: rclpy's ``create_publisher(msg, topic, 10)``: RELIABLE, VOLATILE, KEEP_LAST 10.
+DEFAULT_QOS = QosProfile()
+#: Latched state: RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
+LATCHED_QOS = QosProfile(transient_local=True, depth=1)
+
+
+def latched(depth: int) -> QosProfile:
+    """Transient-local profile keeping ``depth`` samples for late joiners."""
+    return QosProfile(transient_local=True, depth=depth)
+
+
+def resolve_topic(name: str, namespace: str = '/') -> str:
+    """Fully qualified ROS name of ``name`` in ``namespace`` (absolute names stay)."""
+    if name.startswith('/'):
+        return name
+    ns = namespace if namespace.endswith('/') else namespace + '/'
+    if not ns.startswith('/'):
+        ns = '/' + ns
+    return ns + name
+
+
+class Logger:
+    """Minimal ROS-like logger (info/warning/error/debug) writing to stderr."""
+
+    def __init__(self, name: str):
+        self._log = logging.getLogger(name)
+        if not logging.getLogger().handlers:
+            logging.basicConfig(stream=sys.stderr, level=logging.INFO,
+                                format='[%(levelname)s] [%(created).3f] [%(name)s]: '
+                                       '%(message)s')
+
+    def debug(self, msg: str) -> None:
+        self._log.debug(msg)
+
+    def info(self, msg: str) -> None:
+        self._log.info(msg)
+
+    def warning(self, msg: str) -> None:
+        self._log.warning(msg)
+
+    warn = warning
+
+    def error(self, msg: str) -> None:
+        self._log.error(msg)
+
+
+class Publisher(abc.ABC):
+    """Publishes text on one topic."""
+
+    topic: str
+
+    @abc.abstractmethod
+    def publish(self, data: str) -> None:
+        """Send ``data`` as a std_msgs/String."""
+
+    def matched(self) -> int:
+        """Number of matched subscriptions (-1 when the backend cannot tell)."""
+        return -1
+
+
+class Timer:
+    """A periodic callback; ``cancel()`` stops it."""
+
+    def __init__(self, period_s: float, callback: Callable[[], None], now: float):
+        self.period_s = period_s
+        self.callback = callback
+        self.next_due = now + period_s
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+
+class Runtime(abc.ABC):
+    """One node's view of the middleware."""
+
+    backend = 'abstract'
+
+    def __init__(self, node_name: str, namespace: str = '/',
+                 parameters: Optional[Dict[str, Any]] = None):
+        self.node_name = node_name
+        self.namespace = namespace or '/'
+        self._overrides: Dict[str, Any] = dict(parameters or {})
+        self._params: Dict[str, Any] = {}
+        self._timers: List[Timer] = []
+        self._stopped = False
+        self.logger = Logger(node_name)
+        self.callback_errors = 0
+
+    # parameters -----------------------------------------------------------------------
+    def declare_parameter(self, name: str, default: Any) -> Any:
+        """Declare a parameter with a default; return its value (override wins)."""
+        value = self._overrides.get(name, default)
+        if default is not None and value is not None:
+            value = coerce(value, default, name)
+        self._params[name] = value
+        return value
+
+    def get_parameter(self, name: str) -> Any:
+        return self._params[name]
+
+    def parameters(self) -> Dict[str, Any]:
+        """All declared parameters and their values."""
+        return dict(self._params)
+
+    # endpoints ------------------------------------------------------------------------
+    @abc.abstractmethod
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
+        """A publisher of std_msgs/String on ``topic``."""
+
+    @abc.abstractmethod
+    def create_subscription(self, topic: str, callback: Callable[[str], None],
+                            qos: QosProfile = DEFAULT_QOS) -> Any:
+        """Call ``callback(data)`` for every std_msgs/String on ``topic``."""
+
+    def create_service(self, name: str, callback: TriggerCallback) -> bool:
+        """Offer a std_srvs/Trigger service; False when the backend has none."""
+        return False
+
+    def create_timer(self, period_s: float, callback: Callable[[], None]) -> Timer:
+        timer = Timer(period_s, callback, time.monotonic())
+        self._timers.append(timer)
+        return timer
+
+    # execution ------------------------------------------------------------------------
+    def now(self) -> float:
+        """Wall-clock seconds."""
+        return time.time()
+
+    def ok(self) -> bool:
+        return not self._stopped
+
+    def request_shutdown(self) -> None:
+        """Make ``spin()`` return (safe from a callback or a signal handler)."""
+        self._stopped = True
+
+    def _run_timers(self) -> float:
+        """Fire due timers; return seconds until the next one (inf when none)."""
+        now = time.monotonic()
+        nxt = float('inf')
+        for timer in list(self._timers):
+            if timer.cancelled:
+                self._timers.remove(timer)
+                continue
+            if now >= timer.next_due:
+                timer.next_due = max(timer.next_due + timer.period_s, now)
+                self._guarded(timer.callback)
+            nxt = min(nxt, timer.next_due - time.monotonic())
+        return max(nxt, 0.0)
+
+    def _guarded(self, fn: Callable[..., None], *args: Any) -> None:
+        """Run a callback; log and count any exception instead of propagating it."""
+        try:
+            fn(*args)
+        except Exception:  # noqa: B902 - a node must survive its callbacks
+            self.callback_errors += 1
+            self.logger.error('callback failed:\n' + traceback.format_exc(limit=4))
+
+    @abc.abstractmethod
+    def spin_once(self, timeout_s: float = 0.1) -> None:
+        """Process what is ready (waiting up to ``timeout_s``)."""
+
+    def spin(self, until: Optional[Callable[[], bool]] = None,
+             timeout_s: Optional[float] = None) -> bool:
+        """Spin until shutdown, ``until()`` is true, or ``timeout_s``; return ``until()``."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while self.ok():
+            if until is not None and until():
+                return True
+            if deadline is not None and time.monotonic() >= deadline:
+                break
+            step = 0.1 if deadline is None else max(0.0, min(0.1, deadline - time.monotonic()))
+            self.spin_once(step)
+        return bool(until()) if until is not None else False
+
+    @abc.abstractmethod
+    def shutdown(self) -> None:
+        """Release the middleware resources."""
+
+
+def coerce(value: Any, default: Any, name: str = '') -> Any:
+    """Convert an override to the type of its default (as ROS would reject a mismatch)."""
+    if isinstance(default, bool):
+        if isinstance(value, str):
+            low = value.strip().lower()
+            if low in ('true', '1', 'yes', 'on'):
+                return True
+            if low in ('false', '0', 'no', 'off'):
+                return False
+            raise ValueError(f'parameter {name}: expected a bool, got {value!r}')
+        return bool(value)
+    if isinstance(default, int):
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+        if isinstance(value, (str, bool)) or not isinstance(value, int):
+            raise ValueError(f'parameter {name}: expected an integer, got {value!r}')
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ValueError(f'parameter {name}: expected a number, got {value!r}')
+        return float(value)
+    if isinstance(default, str):
+        return str(value)
+    if isinstance(default, list):
+        if not isinstance(value, list):
+            raise ValueError(f'parameter {name}: expected a list, got {value!r}')
+        return value
+    return value

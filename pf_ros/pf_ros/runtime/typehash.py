@@ -1,0 +1,80 @@
+"""RIHS01 type hashes (REP 2016) of the ROS types the dds backend puts on the wire.
+
+``rihs01`` follows rosidl_generator_type_description: SHA-256 of the type description as JSON
+(``separators=(', ', ': ')``, default values left out). It reproduces the published Jazzy
+hashes of std_msgs/msg/String, builtin_interfaces/msg/Time and
+rmw_dds_common/msg/ParticipantEntitiesInfo (see tests), and gives the one of std_srvs/srv/Trigger.
+"""
+import hashlib
+import json
+from typing import Dict, List, Sequence
+
+# type_description_interfaces/msg/FieldType ids
+NESTED, UINT8, INT32, UINT32, INT64, BOOL, STRING, BOUNDED_STRING = 1, 3, 6, 7, 8, 15, 17, 21
+ARRAY, BOUNDED_SEQUENCE, UNBOUNDED_SEQUENCE = 48, 96, 144
+
+
+def field(name: str, type_id: int, capacity: int = 0, string_capacity: int = 0,
+          nested: str = '') -> Dict:
+    return {'name': name, 'type': {'type_id': type_id, 'capacity': capacity,
+                                   'string_capacity': string_capacity,
+                                   'nested_type_name': nested}}
+
+
+def type_description(name: str, fields: List[Dict]) -> Dict:
+    return {'type_name': name, 'fields': fields}
+
+
+def rihs01(top: Dict, referenced: Sequence[Dict] = ()) -> str:
+    """``RIHS01_<sha256 hex>`` of a type and the types it references."""
+    refs = sorted(referenced, key=lambda t: t['type_name'])
+    text = json.dumps({'type_description': top, 'referenced_type_descriptions': refs},
+                      separators=(', ', ': '))
+    return 'RIHS01_' + hashlib.sha256(text.encode('utf-8')).hexdigest()
+
+
+def user_data_for(type_hash: str) -> bytes:
+    """Endpoint USER_DATA as ROS writes it."""
+    return f'typehash={type_hash};'.encode('ascii')
+
+
+STRING = type_description('std_msgs/msg/String', [field('data', STRING)])
+TIME = type_description('builtin_interfaces/msg/Time',
+                        [field('sec', INT32), field('nanosec', UINT32)])
+GID = type_description('rmw_dds_common/msg/Gid', [field('data', UINT8 + ARRAY, 16)])
+NODE_ENTITIES_INFO = type_description('rmw_dds_common/msg/NodeEntitiesInfo', [
+    field('node_namespace', BOUNDED_STRING, 0, 256),
+    field('node_name', BOUNDED_STRING, 0, 256),
+    field('reader_gid_seq', NESTED + UNBOUNDED_SEQUENCE, nested='rmw_dds_common/msg/Gid'),
+    field('writer_gid_seq', NESTED + UNBOUNDED_SEQUENCE, nested='rmw_dds_common/msg/Gid'),
+])
+PARTICIPANT_ENTITIES_INFO = type_description('rmw_dds_common/msg/ParticipantEntitiesInfo', [
+    field('gid', NESTED, nested='rmw_dds_common/msg/Gid'),
+    field('node_entities_info_seq', NESTED + UNBOUNDED_SEQUENCE,
+          nested='rmw_dds_common/msg/NodeEntitiesInfo'),
+])
+TRIGGER_REQUEST = type_description('std_srvs/srv/Trigger_Request',
+                                   [field('structure_needs_at_least_one_member', UINT8)])
+TRIGGER_RESPONSE = type_description('std_srvs/srv/Trigger_Response',
+                                    [field('success', BOOL), field('message', STRING)])
+SERVICE_EVENT_INFO = type_description('service_msgs/msg/ServiceEventInfo', [
+    field('event_type', UINT8),
+    field('stamp', NESTED, nested='builtin_interfaces/msg/Time'),
+    field('client_gid', UINT8 + ARRAY, 16),
+    field('sequence_number', INT64),
+])
+TRIGGER_EVENT = type_description('std_srvs/srv/Trigger_Event', [
+    field('info', NESTED, nested='service_msgs/msg/ServiceEventInfo'),
+    field('request', NESTED + BOUNDED_SEQUENCE, 1, nested='std_srvs/srv/Trigger_Request'),
+    field('response', NESTED + BOUNDED_SEQUENCE, 1, nested='std_srvs/srv/Trigger_Response'),
+])
+TRIGGER = type_description('std_srvs/srv/Trigger', [
+    field('request_message', NESTED, nested='std_srvs/srv/Trigger_Request'),
+    field('response_message', NESTED, nested='std_srvs/srv/Trigger_Response'),
+    field('event_message', NESTED, nested='std_srvs/srv/Trigger_Event'),
+])
+
+STRING_HASH = rihs01(STRING)
+PARTICIPANT_ENTITIES_INFO_HASH = rihs01(PARTICIPANT_ENTITIES_INFO, [GID, NODE_ENTITIES_INFO])
+TRIGGER_HASH = rihs01(TRIGGER, [TRIGGER_REQUEST, TRIGGER_RESPONSE, TRIGGER_EVENT,
+                                SERVICE_EVENT_INFO, TIME])
