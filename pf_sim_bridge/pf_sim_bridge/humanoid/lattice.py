@@ -247,6 +247,7 @@ class PostureLattice:
         self._reference: Optional[np.ndarray] = None
         self._optimal_value: Optional[float] = None
         self.sim_steps = 0
+        self.blowups = 0
         self.last_run: Optional[LatticeRun] = None
 
     # -- physics -------------------------------------------------------------------------
@@ -282,7 +283,8 @@ class PostureLattice:
         try:
             s2, _ = self._execute(int(state), int(action), rng)
         except SimulationError:
-            self.robot.place(self.spec.postures[self.start])
+            self.robot.rebuild()
+            self.blowups += 1
             return int(state)
         return s2
 
@@ -318,7 +320,8 @@ class PostureLattice:
                 s2, status = self._execute(s, a, rng)
             except SimulationError as exc:
                 error = f'simulation blew up at action {t}: {exc}'
-                robot.place(self.spec.postures[self.start])
+                robot.rebuild()
+                self.blowups += 1
                 break
             falls += status == 'fallen'
             failed += s2 != self.spec.successors[s, a]

@@ -79,6 +79,16 @@ class Humanoid:
         self.config = config
         self.gui = gui
         self.client = p.connect(p.GUI if gui else p.DIRECT)
+        self._urdf = urdf or urdf_path()
+        self._load()
+        self.sim_time = 0.0
+        self.steps = 0
+        self.target = posture()
+        self.place(self.target)
+
+    def _load(self) -> None:
+        """(Re)build the world in this client: floor, robot, physics settings."""
+        config = self.config
         cid = self.client
         p.resetSimulation(physicsClientId=cid)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
@@ -90,7 +100,7 @@ class Humanoid:
         flags = p.URDF_USE_INERTIA_FROM_FILE
         if config.self_collision:
             flags |= p.URDF_USE_SELF_COLLISION | p.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
-        self.body = p.loadURDF(urdf or urdf_path(), [0.0, 0.0, 0.4], flags=flags,
+        self.body = p.loadURDF(self._urdf, [0.0, 0.0, 0.4], flags=flags,
                                physicsClientId=cid)
         n = p.getNumJoints(self.body, physicsClientId=cid)
         names = [p.getJointInfo(self.body, i, physicsClientId=cid)[1].decode() for i in range(n)]
@@ -100,14 +110,16 @@ class Humanoid:
         for i in [-1] + self.joints:
             p.changeDynamics(self.body, i, lateralFriction=config.friction,
                              physicsClientId=cid)
-        for i in self.joints:
-            p.changeDynamics(self.body, i, maxJointVelocity=float(MAX_VELOCITY[i]),
-                             physicsClientId=cid)
+        # PyBullet's joint velocity cap is per body: set it to the fastest joint's limit; the
+        # per-joint limits are enforced by the set-point ramps of move().
+        p.changeDynamics(self.body, -1, maxJointVelocity=float(MAX_VELOCITY.max()),
+                         physicsClientId=cid)
         p.changeDynamics(self.plane, -1, lateralFriction=config.friction, physicsClientId=cid)
-        self.sim_time = 0.0
-        self.steps = 0
+
+    def rebuild(self) -> None:
+        """Throw the physics state away and load the world afresh (after a blow-up)."""
+        self._load()
         self.target = posture()
-        self._torque = MAX_TORQUE.copy()
         self.place(self.target)
 
     # -- state ---------------------------------------------------------------------------
@@ -209,13 +221,16 @@ class Humanoid:
 def move(robot: Humanoid, target: np.ndarray, move_time: float, settle_time: float,
          torque_scale: Optional[np.ndarray] = None) -> str:
     """Drive the robot by PD control to ``target``: a linear ramp of set-points over
-    ``move_time`` then a hold for ``settle_time``. Returns 'ok' or 'fallen' (stops early on a
+    ``move_time`` (longer if a joint would exceed its published velocity limit) then a hold
+    for ``settle_time``. Returns 'ok' or 'fallen' (stops early on a
     fall); raises SimulationError on a blow-up. Checks the torso every control tick.
     """
     cfg = robot.config
     start = robot.target.copy()
     target = np.clip(np.asarray(target, dtype=float), LOWER, UPPER)
-    ticks_move = max(1, int(round(move_time / (cfg.time_step * cfg.control_every))))
+    tick = cfg.time_step * cfg.control_every
+    ramp = max(move_time, float(np.max(np.abs(target - start) / MAX_VELOCITY)))
+    ticks_move = max(1, int(math.ceil(ramp / tick - 1e-9)))
     ticks_hold = max(0, int(round(settle_time / (cfg.time_step * cfg.control_every))))
     for k in range(1, ticks_move + ticks_hold + 1):
         frac = min(1.0, k / ticks_move)

@@ -145,8 +145,12 @@ def write_urdf(path: Optional[str] = None, text: Optional[str] = None) -> str:
     return path
 
 
+_generated: Dict[str, str] = {}
+
+
 def urdf_path() -> str:
-    """A URDF file matching ``build_urdf()``: the shipped one if up to date, else a temp file."""
+    """A URDF file matching ``build_urdf()``: the shipped one if up to date, else a temp file
+    (generated once per process)."""
     shipped = default_urdf_path()
     text = build_urdf()
     try:
@@ -155,4 +159,6 @@ def urdf_path() -> str:
                 return shipped
     except OSError:
         pass
-    return write_urdf(None, text)
+    if text not in _generated or not os.path.exists(_generated[text]):
+        _generated[text] = write_urdf(None, text)
+    return _generated[text]

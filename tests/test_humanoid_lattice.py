@@ -1,0 +1,150 @@
+"""Posture-lattice tasks: structure, physics-driven transitions, demonstrations, bad input."""
+import numpy as np
+from pf_ros.mdp import estimate_transitions
+from pf_sim_bridge.humanoid.lattice import BRANCHES, build_lattice, InvalidPolicyError
+from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice
+from pf_sim_bridge.humanoid.lattice import shortest_path_lengths
+from pf_sim_bridge.humanoid.robot import Humanoid
+import pybullet as p
+import pytest
+
+
+@pytest.fixture(scope='module')
+def robot():
+    r = Humanoid()
+    yield r
+    r.close()
+
+
+@pytest.fixture(scope='module')
+def world13(robot):
+    return PostureLattice(13, robot=robot, reference_triplets_per_pair=6)
+
+
+@pytest.mark.parametrize('size,length', [(13, 5), (20, 10)])
+def test_every_target_is_exactly_the_papers_shortest_path_away(size, length):
+    spec = build_lattice(size)
+    assert spec.n_states == size
+    assert spec.postures.shape == (size, 26)
+    assert spec.successors.shape == (size, 3)
+    dist = shortest_path_lengths(spec.successors, spec.start)
+    assert np.all(dist >= 0)  # every posture reachable
+    assert len(spec.targets) >= 3 and 'right_hand_up' in spec.targets
+    for name in BRANCHES:
+        assert dist[spec.targets[name]] == length
+    # postures are distinct enough for a nearest-posture read-back
+    gaps = np.linalg.norm(spec.postures[:, None] - spec.postures[None], axis=2)
+    assert np.min(gaps[~np.eye(size, dtype=bool)]) > 0.15
+
+
+def test_unknown_size_or_target_is_rejected(robot):
+    with pytest.raises(ValueError, match='n_states'):
+        build_lattice(14)
+    with pytest.raises(ValueError, match='target'):
+        PostureLattice(13, target='moonwalk', robot=robot)
+
+
+def test_simulated_model_keeps_the_shortest_path(world13):
+    """Physics may fail a move but never offers a shortcut: the model's distance stays 5."""
+    model = world13.reference_model()
+    dist = model_shortest_path(model, world13.start)
+    for name in BRANCHES:
+        assert dist[world13.spec.targets[name]] == 5
+    ok = np.array([[model[a, s, world13.spec.successors[s, a]]
+                    for a in range(3)] for s in range(13)])
+    assert ok.mean() > 0.7  # most moves succeed ...
+
+
+def test_random_triplets_come_from_the_simulator(world13):
+    rng = np.random.default_rng(3)
+    steps0 = world13.robot.steps
+    trip = world13.random_triplets(60, rng)
+    assert trip.shape == (60, 3) and trip.dtype.kind == 'i'
+    assert world13.robot.steps > steps0 + 60 * 10  # every triplet ran physics
+    assert np.all((trip[:, [0, 2]] >= 0) & (trip[:, [0, 2]] < 13))
+    assert np.all((trip[:, 1] >= 0) & (trip[:, 1] < 3))
+    p_hat = estimate_transitions(trip, 13, 3)
+    assert np.allclose(p_hat.sum(axis=2), 1.0)
+
+
+def test_stochastic_failures_happen(world13):
+    """... but not all: the triplets of weak motors include failed moves."""
+    rng = np.random.default_rng(5)
+    trip = world13.random_triplets(150, rng)
+    intended = world13.spec.successors[trip[:, 0], trip[:, 1]]
+    success = np.mean(trip[:, 2] == intended)
+    assert 0.6 < success < 1.0
+
+
+def test_intended_policy_demonstration_reaches_the_raised_hand(world13):
+    rng = np.random.default_rng(0)
+    run = world13.run(world13.intended_policy(), rng, record_joints=True)
+    assert run.ok and len(run.states) == 11 and len(run.joint_trace) == 10
+    assert run.states[0] == world13.start
+    assert world13.target in run.states
+    assert run.y.shape == (13,) and run.y.sum() == pytest.approx(1.0)
+    assert run.sim_time > 10 * 0.3
+    hold = np.full(13, 2)
+    y_hold = world13.demonstrate(hold, rng)
+    assert y_hold[world13.start] == pytest.approx(1.0)
+    assert world13.true_utility(run.y) > world13.true_utility(y_hold)
+
+
+def test_values_are_normalisable(world13):
+    lo, hi = world13.random_policy_value(), world13.optimal_value()
+    assert hi > lo
+    assert world13.policy_value(world13.intended_policy()) == pytest.approx(hi, abs=0.02)
+    assert world13.policy_value(np.full(13, 2)) < lo
+
+
+@pytest.mark.parametrize('bad,match', [
+    (np.zeros(12, dtype=int), 'shape'),
+    (np.full(13, 3), 'outside'),
+    (np.full(13, -1), 'outside'),
+    (np.array([0.0] * 12 + [np.nan]), 'NaN'),
+    (np.array([0.5] * 13), 'integer'),
+    (np.array(['a'] * 13), 'numeric'),
+])
+def test_bad_policy_is_rejected_before_the_simulator(world13, bad, match):
+    steps0 = world13.robot.steps
+    with pytest.raises(InvalidPolicyError, match=match):
+        world13.run(bad, np.random.default_rng(0))
+    with pytest.raises(InvalidPolicyError):
+        world13.policy_value(bad)
+    assert world13.robot.steps == steps0
+
+
+def test_blow_up_ends_the_demonstration_with_an_error_flag(world13):
+    def through_floor(robot, t):
+        if t == 3:
+            p.resetBasePositionAndOrientation(robot.body, [0, 0, -1.0], [0, 0, 0, 1],
+                                              physicsClientId=robot.client)
+
+    rng = np.random.default_rng(1)
+    run = world13.run(world13.intended_policy(), rng, perturb=through_floor)
+    assert not run.ok and 'floor' in run.error and 'action 3' in run.error
+    assert len(run.states) == 4
+    assert run.y.sum() == pytest.approx(1.0)
+    # the world is usable again afterwards
+    again = world13.run(world13.intended_policy(), rng)
+    assert again.ok and len(again.states) == 11
+
+
+def test_nan_state_ends_the_demonstration_with_an_error_flag(world13):
+    def nan_torso(robot, t):
+        p.resetBasePositionAndOrientation(robot.body, [np.nan, 0, 0.3], [0, 0, 0, 1],
+                                          physicsClientId=robot.client)
+
+    run = world13.run(world13.intended_policy(), np.random.default_rng(1), perturb=nan_torso)
+    assert not run.ok and 'non-finite' in run.error and len(run.states) == 1
+
+
+def test_a_fall_sends_the_robot_back_to_the_start(world13):
+    def shove(robot, t):
+        if t == 2:
+            p.resetBaseVelocity(robot.body, [2.5, 0, 0], [0, 12.0, 0],
+                                physicsClientId=robot.client)
+
+    run = world13.run(world13.intended_policy(), np.random.default_rng(2), perturb=shove)
+    assert run.ok and run.falls >= 1
+    assert run.states[3] == world13.start
