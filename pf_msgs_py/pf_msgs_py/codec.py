@@ -96,6 +96,7 @@ def _semantic(msg: Any) -> None:
             raise MessageError('out_of_range', f'{name} must be >= 0, got {v}')
 
     for name in ('policy_id', 'query_id', 'new_policy_id', 'best_policy_id', 'iteration',
+                 'open_query_id',
                  'length', 'n_states', 'n_actions', 'n_queries', 'n_answers', 'request_id'):
         if hasattr(msg, name):
             nonneg(name)
@@ -106,6 +107,13 @@ def _semantic(msg: Any) -> None:
             raise MessageError('bad_value', 'a tabular policy needs non-negative actions')
         if msg.kind == 'vector' and not msg.params:
             raise MessageError('bad_value', 'a vector policy needs params')
+    if isinstance(msg, schemas.Score) and msg.subject not in schemas.SCORE_SUBJECTS:
+        raise MessageError('bad_value', f'subject must be one of {schemas.SCORE_SUBJECTS}')
+    if isinstance(msg, schemas.Transitions) and msg.state_features:
+        if len(msg.state_features) != msg.n_states:
+            raise MessageError('wrong_dimension', 'state_features needs one row per state')
+        if len({len(r) for r in msg.state_features}) != 1:
+            raise MessageError('wrong_dimension', 'state_features rows differ in length')
     if isinstance(msg, schemas.Demonstration) and not msg.features:
         raise MessageError('bad_value', 'features must not be empty')
     if isinstance(msg, schemas.Transitions):

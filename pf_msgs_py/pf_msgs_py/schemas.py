@@ -12,6 +12,7 @@ WINNERS = ('new', 'best', 'tie', 'skip')
 SOURCES = ('human', 'scripted')
 COMMANDS = ('reset', 'save', 'replay_best', 'stop')
 POLICY_KINDS = ('tabular', 'vector')
+SCORE_SUBJECTS = ('demonstration', 'recommendation')
 
 
 @dataclass
@@ -43,12 +44,14 @@ class Demonstration:
 
 @dataclass
 class Transitions:
-    """Executor -> learner: random (s, a, s') triplets for the learner's transition model."""
+    """Executor -> learner: a discrete world's description (state features, start, discount,
+    horizon) and random (s, a, s') triplets for the learner's transition model."""
 
     task: str
     n_states: int
     n_actions: int
     triplets: List[List[int]]
+    state_features: List[List[float]] = field(default_factory=list)
     start: int = 0
     gamma: float = 0.95
     horizon: int = 0
@@ -61,8 +64,10 @@ class Score:
     policy_id: int
     task: str
     true_utility: float
+    subject: str = 'demonstration'
+    iteration: int = 0
+    normalised: Optional[float] = None
     success: bool = False
-    optimal_utility: Optional[float] = None
 
 
 @dataclass
@@ -97,7 +102,7 @@ class Status:
     n_answers: int = 0
     open_query_id: Optional[int] = None
     best_policy_id: Optional[int] = None
-    recommended_policy_id: Optional[int] = None
+    task: str = ''
     w_mean: List[float] = field(default_factory=list)
     w_spread: List[float] = field(default_factory=list)
     noise_estimate: Optional[float] = None
@@ -109,15 +114,16 @@ class Status:
 
 @dataclass
 class BestPolicy:
-    """Learner (transient local): the current best policy, ready to deploy."""
+    """Learner (transient local): the policy to deploy now, optimal for the posterior-mean
+    utility (the paper's output), with the best demonstrated policy id for reference."""
 
-    policy_id: int
+    iteration: int
     task: str
+    best_policy_id: Optional[int] = None
     kind: str = 'tabular'
     actions: List[int] = field(default_factory=list)
     params: List[float] = field(default_factory=list)
     parameterisation: str = ''
-    iteration: int = 0
     w_mean: List[float] = field(default_factory=list)
 
 

@@ -25,6 +25,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
+
 from pf_ros.runtime.port import (
     DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
 )

@@ -8,14 +8,16 @@ documented Jazzy calls: ``rclpy.init``, ``Node(...)``, ``create_publisher``,
 """
 from typing import Any, Callable, Dict, List, Optional
 
-from pf_ros.runtime.port import (
-    coerce, DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
-)
 import rclpy
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+
+from pf_ros.runtime.port import (
+    coerce, DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
+)
 
 
 def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
@@ -97,7 +99,10 @@ class RclpyRuntime(Runtime):
         return _RclpyTimer(timer, period_s, callback)
 
     def spin_once(self, timeout_s: float = 0.1) -> None:
-        rclpy.spin_once(self.node, timeout_sec=timeout_s)
+        try:
+            rclpy.spin_once(self.node, timeout_sec=timeout_s)
+        except ExternalShutdownException:
+            self.request_shutdown()
 
     def ok(self) -> bool:
         return super().ok() and rclpy.ok()

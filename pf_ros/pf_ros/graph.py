@@ -1,0 +1,91 @@
+"""The suite's node graph: topic names, their QoS, and the shell base class of every node.
+
+Everything travels as JSON in std_msgs/msg/String. State topics are transient local so a late
+joiner (or a restarted node) gets the latest sample; ``/pf/feedback`` and ``/pf/command`` are
+volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
+"""
+from typing import Any, Callable, Dict, List, Optional, Tuple, Type
+
+from pf_msgs_py import decode, encode, MessageError
+from pf_ros.runtime import DEFAULT_QOS, latched, LATCHED_QOS, QosProfile, Runtime
+
+#: key -> (topic name, QoS)
+TOPICS: Dict[str, Tuple[str, QosProfile]] = {
+    'candidate': ('/pf/candidate', LATCHED_QOS),
+    'demonstration': ('/pf/demonstration', LATCHED_QOS),
+    'transitions': ('/pf/transitions', LATCHED_QOS),
+    'score': ('/pf/score', latched(500)),
+    'query': ('/pf/query', LATCHED_QOS),
+    'feedback': ('/pf/feedback', DEFAULT_QOS),
+    'preference': ('/pf/preference', LATCHED_QOS),
+    'status': ('/pf/status', latched(1)),
+    'best_policy': ('/pf/best_policy', LATCHED_QOS),
+    'command': ('/pf/command', DEFAULT_QOS),
+}
+#: readers of topics several nodes write keep a few samples
+READER_DEPTH = {'status': 20, 'score': 500}
+#: std_srvs/Trigger services, by node: (service name, command)
+SERVICES = {
+    'learner': [('~/reset', 'reset'), ('~/save', 'save')],
+    'executor': [('~/replay_best', 'replay_best')],
+}
+
+Out = List[Tuple[str, Any]]
+
+
+def reader_qos(key: str) -> QosProfile:
+    _, qos = TOPICS[key]
+    depth = READER_DEPTH.get(key, qos.depth)
+    return QosProfile(reliable=qos.reliable, transient_local=qos.transient_local, depth=depth)
+
+
+class NodeShell:
+    """Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
+
+    A payload that fails to decode is logged with its reason and handed to ``on_reject``;
+    the handler is never called with it.
+    """
+
+    def __init__(self, rt: Runtime):
+        self.rt = rt
+        self._pubs: Dict[str, Any] = {}
+        self.received = 0
+
+    def advertise(self, *keys: str) -> None:
+        for key in keys:
+            topic, qos = TOPICS[key]
+            self._pubs[key] = self.rt.create_publisher(topic, qos)
+
+    def publish(self, key: str, msg: Any) -> None:
+        self._pubs[key].publish(msg if isinstance(msg, str) else encode(msg))
+
+    def publish_all(self, out: Optional[Out]) -> None:
+        for key, msg in out or []:
+            self.publish(key, msg)
+
+    def subscribe(self, key: str, cls: Optional[Type], handler: Callable[[Any], Optional[Out]],
+                  on_reject: Optional[Callable[[str, str, str], Optional[Out]]] = None) -> None:
+        """Decode ``key``'s payloads as ``cls`` (None: raw text) and call ``handler``."""
+        topic, _ = TOPICS[key]
+
+        def callback(data: str) -> None:
+            self.received += 1
+            if cls is None:
+                self.publish_all(handler(data))
+                return
+            try:
+                msg = decode(data, cls)
+            except MessageError as exc:
+                self.rt.logger.warning(f'rejected {topic}: {exc.reason}: {exc.detail} '
+                                       f'(payload {data[:80]!r})')
+                if on_reject is not None:
+                    self.publish_all(on_reject(key, exc.reason, exc.detail))
+                return
+            self.publish_all(handler(msg))
+
+        self.rt.create_subscription(topic, callback, reader_qos(key))
+
+
+def declare(rt: Runtime, defaults: Dict[str, Any]) -> Dict[str, Any]:
+    """Declare every parameter with its default; return the values."""
+    return {name: rt.declare_parameter(name, value) for name, value in defaults.items()}

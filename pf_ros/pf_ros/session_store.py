@@ -1,0 +1,127 @@
+"""The durable session store of the learner: SQLite (stdlib) in WAL mode, one file per session.
+
+Every write is its own committed transaction (``synchronous=FULL``), so when a method returns
+the event is on disk: the learner node stores an answer before it acknowledges it. A learner
+restarted on the same folder reads back the world, demonstrations, answers, the pending
+candidate and the parameters, and resumes.
+"""
+import json
+import os
+import sqlite3
+import time
+from typing import Any, Dict, List, Optional, Tuple
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS demonstrations (
+    policy_id INTEGER PRIMARY KEY, policy TEXT NOT NULL, features TEXT NOT NULL,
+    info TEXT NOT NULL, t REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS answers (
+    query_id INTEGER PRIMARY KEY, new_policy_id INTEGER NOT NULL,
+    best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL, source TEXT NOT NULL,
+    latency_s REAL NOT NULL, t REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS events (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, kind TEXT NOT NULL, body TEXT NOT NULL, t REAL NOT NULL);
+"""
+
+
+class SessionStore:
+    """A session folder holding ``session.sqlite`` (and whatever else the session renders)."""
+
+    FILE = 'session.sqlite'
+
+    def __init__(self, folder: str):
+        self.folder = folder
+        os.makedirs(folder, exist_ok=True)
+        self.path = os.path.join(folder, self.FILE)
+        self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
+        self._db.execute('PRAGMA journal_mode=WAL')
+        self._db.execute('PRAGMA synchronous=FULL')
+        self._db.executescript(SCHEMA)
+
+    # meta -------------------------------------------------------------------------------
+    def set_meta(self, key: str, value: Any) -> None:
+        with self._db:
+            self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)',
+                             (key, json.dumps(value)))
+
+    def get_meta(self, key: str, default: Any = None) -> Any:
+        row = self._db.execute('SELECT value FROM meta WHERE key = ?', (key,)).fetchone()
+        return default if row is None else json.loads(row[0])
+
+    # events -----------------------------------------------------------------------------
+    def add_demonstration(self, policy_id: int, policy: List[Any], features: List[float],
+                          info: Optional[Dict[str, Any]] = None) -> None:
+        """Commit one demonstration (its policy and features); the pending candidate clears."""
+        with self._db:
+            self._db.execute('INSERT INTO demonstrations VALUES (?, ?, ?, ?, ?)',
+                             (int(policy_id), json.dumps(list(policy)),
+                              json.dumps([float(v) for v in features]),
+                              json.dumps(info or {}), time.time()))
+            self._db.execute("DELETE FROM meta WHERE key = 'pending'")
+
+    def add_answer(self, query_id: int, new_policy_id: int, best_policy_id: int, answer: str,
+                   source: str = 'human', latency_s: float = 0.0) -> None:
+        """Commit one answer; raises sqlite3.IntegrityError if the query was answered."""
+        with self._db:
+            self._db.execute('INSERT INTO answers VALUES (?, ?, ?, ?, ?, ?, ?)',
+                             (int(query_id), int(new_policy_id), int(best_policy_id), answer,
+                              source, float(latency_s), time.time()))
+
+    def set_pending(self, policy_id: int, policy: List[Any]) -> None:
+        """Remember the candidate sent for demonstration, so a restart re-sends the same one."""
+        self.set_meta('pending', {'policy_id': int(policy_id), 'policy': list(policy)})
+
+    def pending(self) -> Optional[Tuple[int, List[Any]]]:
+        p = self.get_meta('pending')
+        return None if p is None else (int(p['policy_id']), list(p['policy']))
+
+    def log_event(self, kind: str, body: Dict[str, Any]) -> None:
+        with self._db:
+            self._db.execute('INSERT INTO events (kind, body, t) VALUES (?, ?, ?)',
+                             (kind, json.dumps(body), time.time()))
+
+    # reading back -----------------------------------------------------------------------
+    def demonstrations(self) -> Dict[int, Tuple[List[Any], List[float]]]:
+        rows = self._db.execute(
+            'SELECT policy_id, policy, features FROM demonstrations ORDER BY policy_id')
+        return {int(pid): (json.loads(p), json.loads(f)) for pid, p, f in rows}
+
+    def answers(self) -> List[Tuple[int, int, int, str]]:
+        rows = self._db.execute('SELECT query_id, new_policy_id, best_policy_id, answer '
+                                'FROM answers ORDER BY query_id')
+        return [(int(q), int(n), int(b), str(a)) for q, n, b, a in rows]
+
+    def n_answers(self) -> int:
+        return int(self._db.execute('SELECT COUNT(*) FROM answers').fetchone()[0])
+
+    def is_empty(self) -> bool:
+        return not self.demonstrations()
+
+    # housekeeping -----------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget the session (a new one starts in the same folder)."""
+        with self._db:
+            for table in ('meta', 'demonstrations', 'answers'):
+                self._db.execute(f'DELETE FROM {table}')
+        self.log_event('reset', {})
+
+    def checkpoint(self) -> str:
+        """Fold the WAL into the database file and write a JSON export; return its path."""
+        self._db.execute('PRAGMA wal_checkpoint(TRUNCATE)')
+        out = os.path.join(self.folder, 'session.json')
+        export = {
+            'meta': {k: json.loads(v) for k, v in self._db.execute('SELECT key, value FROM meta')},
+            'demonstrations': {str(k): {'policy': p, 'features': f}
+                               for k, (p, f) in self.demonstrations().items()},
+            'answers': [dict(zip(('query_id', 'new_policy_id', 'best_policy_id', 'answer'), a))
+                        for a in self.answers()],
+        }
+        tmp = out + '.tmp'
+        with open(tmp, 'w', encoding='utf-8') as fh:
+            json.dump(export, fh)
+        os.replace(tmp, out)
+        return out
+
+    def close(self) -> None:
+        self._db.close()

@@ -1,0 +1,186 @@
+"""The executor node's core: runs candidate policies in a world and reports their features.
+
+Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). On
+start the core describes the world to the learner (``Transitions``: state features, start,
+discount, horizon and random triplets). For every candidate it publishes the demonstration's
+features and, for scripted feedback only, the hidden true utility (``Score``). For every
+recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is
+how a session knows it has succeeded.
+"""
+from dataclasses import dataclass
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from pf_msgs_py import BestPolicy, Candidate, Command, Demonstration, Score, Status, Transitions
+
+Out = List[Tuple[str, Any]]
+
+
+def _gridworld() -> Any:
+    from pf_sim_bridge.gridworld import GridWorld
+    return GridWorld()
+
+
+def _lattice(n_states: int) -> Callable[[], Any]:
+    def make() -> Any:
+        from pf_sim_bridge.humanoid.lattice import PostureLattice
+        return PostureLattice(n_states=n_states)
+    return make
+
+
+#: task name -> world factory (the discrete-world protocol of GridWorld)
+TASKS: Dict[str, Callable[[], Any]] = {
+    'gridworld': _gridworld,
+    'nao_lattice13': _lattice(13),
+    'nao_lattice20': _lattice(20),
+}
+
+
+def make_world(task: str) -> Any:
+    """The world of a task name; ValueError names the known tasks."""
+    try:
+        factory = TASKS[task]
+    except KeyError:
+        raise ValueError(f'unknown task {task!r}; known: {sorted(TASKS)}') from None
+    return factory()
+
+
+@dataclass
+class ExecutorConfig:
+    """Executor parameters; documented in config/*.yaml."""
+
+    task: str = 'gridworld'
+    seed: int = 0
+    n_triplets: int = 1000
+    success_tolerance: float = 0.05
+
+
+class ExecutorCore:
+    """Runs candidates in the world; one demonstration per policy id (re-sent if asked twice)."""
+
+    def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor'):
+        self.config = config
+        self.world = world if world is not None else make_world(config.task)
+        rng = np.random.default_rng(config.seed)
+        self.triplet_rng, self.demo_rng = (np.random.default_rng(s)
+                                           for s in rng.bit_generator.seed_seq.spawn(2))
+        self.node_name = node_name
+        self.rejected: Dict[str, int] = {}
+        self.last_rejection = ''
+        self.done: Dict[int, Tuple[Demonstration, Score]] = {}
+        self.last_best: Optional[BestPolicy] = None
+        self.n_demonstrations = 0
+        self._low: Optional[float] = None
+        self._high: Optional[float] = None
+
+    def reject(self, topic: str, reason: str, detail: str = '') -> Out:
+        key = f'{topic}:{reason}'
+        self.rejected[key] = self.rejected.get(key, 0) + 1
+        self.last_rejection = f'{key}: {detail}' if detail else key
+        return [('status', self.status())]
+
+    def status(self) -> Status:
+        return Status(node=self.node_name, state='ready', task=self.config.task,
+                      iteration=self.n_demonstrations, rejected=dict(self.rejected),
+                      rejected_total=sum(self.rejected.values()),
+                      last_rejection=self.last_rejection)
+
+    def describe(self) -> Transitions:
+        """The world for the learner: features, start, discount, horizon, random triplets."""
+        w = self.world
+        trip = np.asarray(w.random_triplets(self.config.n_triplets, self.triplet_rng), dtype=int)
+        return Transitions(task=self.config.task, n_states=int(w.n_states),
+                           n_actions=int(w.n_actions), triplets=trip.tolist(),
+                           state_features=np.asarray(w.features, dtype=float).tolist(),
+                           start=int(w.start), gamma=float(w.gamma),
+                           horizon=int(w.horizon or 0))
+
+    def start(self) -> Out:
+        return [('transitions', self.describe()), ('status', self.status())]
+
+    def _check_policy(self, topic: str, task: str, kind: str,
+                      actions: List[int]) -> Optional[Out]:
+        if task != self.config.task:
+            return self.reject(topic, 'wrong_task', f'{task!r}, this executor runs '
+                                                    f'{self.config.task!r}')
+        if kind != 'tabular':
+            return self.reject(topic, 'unsupported_kind', f'{kind!r} on a discrete world')
+        n_s, n_a = int(self.world.n_states), int(self.world.n_actions)
+        if len(actions) != n_s:
+            return self.reject(topic, 'wrong_dimension',
+                               f'{len(actions)} actions for {n_s} states')
+        if max(actions) >= n_a:
+            return self.reject(topic, 'out_of_range', f'actions must be < {n_a}')
+        return None
+
+    def normalised(self, value: float) -> float:
+        if self._low is None:
+            self._low = float(self.world.random_policy_value())
+            self._high = float(self.world.optimal_value())
+        span = self._high - self._low
+        return float((value - self._low) / span) if span > 0 else 0.0
+
+    def on_candidate(self, msg: Candidate) -> Out:
+        bad = self._check_policy('candidate', msg.task, msg.kind, msg.actions)
+        if bad is not None:
+            return bad
+        if msg.policy_id in self.done:  # a re-delivered candidate: same demonstration again
+            demo, score = self.done[msg.policy_id]
+            return [('demonstration', demo), ('score', score)]
+        policy = np.asarray(msg.actions, dtype=int)
+        t0 = time.perf_counter()
+        errors: List[str] = []
+        try:
+            y = np.asarray(self.world.demonstrate(policy, self.demo_rng), dtype=float)
+        except ValueError as exc:
+            return self.reject('candidate', 'invalid_policy', str(exc))
+        run = getattr(self.world, 'last_run', None)
+        if run is not None:  # the humanoid reports what went wrong during the run
+            if getattr(run, 'error', None):
+                errors.append(str(run.error))
+            if getattr(run, 'falls', 0):
+                errors.append(f'{run.falls} fall(s)')
+        length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
+        demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
+                             features=[float(v) for v in y], length=length,
+                             wall_time_s=time.perf_counter() - t0, errors=errors)
+        score = Score(policy_id=msg.policy_id, task=msg.task,
+                      true_utility=float(self.world.true_utility(y)),
+                      subject='demonstration', iteration=msg.iteration)
+        self.done[msg.policy_id] = (demo, score)
+        self.n_demonstrations += 1
+        return [('demonstration', demo), ('score', score), ('status', self.status())]
+
+    def on_best_policy(self, msg: BestPolicy) -> Out:
+        """Score the recommendation exactly (true world), for the session's success test."""
+        bad = self._check_policy('best_policy', msg.task, msg.kind, msg.actions)
+        if bad is not None:
+            return bad
+        self.last_best = msg
+        value = float(self.world.policy_value(np.asarray(msg.actions, dtype=int)))
+        norm = self.normalised(value)
+        return [('score', Score(policy_id=msg.best_policy_id or 0, task=msg.task,
+                                true_utility=value, subject='recommendation',
+                                iteration=msg.iteration, normalised=norm,
+                                success=norm >= 1.0 - self.config.success_tolerance))]
+
+    def replay_best(self) -> Tuple[bool, str]:
+        """Run the current recommendation once more (GUI/rendering shows it when enabled)."""
+        if self.last_best is None:
+            return False, 'no best policy received yet'
+        y = self.world.demonstrate(np.asarray(self.last_best.actions, dtype=int), self.demo_rng)
+        return True, (f'replayed recommendation of iteration {self.last_best.iteration}: '
+                      f'true utility {self.world.true_utility(y):.4f}')
+
+    def on_command(self, msg: Command) -> Tuple[Out, Tuple[bool, str]]:
+        if msg.target not in ('', self.node_name, 'executor'):
+            return [], (True, 'not for this node')
+        if msg.command == 'replay_best':
+            return [('status', self.status())], self.replay_best()
+        if msg.command == 'reset':
+            self.done = {}
+            self.last_best = None
+            return [('status', self.status())], (True, 'executor cache cleared')
+        return [], (True, f'{msg.command}: nothing to do for the executor')
