@@ -1,0 +1,25 @@
+# Parameters of the PF node suite for the paper's 25-state gridworld (ROS 2 YAML format).
+# ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml
+# pf-learner --ros-args --params-file config/gridworld.yaml -p seed:=3   (no ROS: dds backend)
+learner:
+  ros__parameters:
+    task: gridworld        # must match the executor's task
+    competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
+    n_samples: 1000        # weighted posterior samples of w
+    mcmc_steps: 12         # resample-move MCMC steps per rejuvenation
+    lapse: 0.01            # probability that an answer is a random slip
+    restarts: 10           # EUS_NL query-selection restarts (paper: 10)
+    max_steps: 10          # EUS_NL improvement steps per restart (paper: < 10)
+    seed: 0                # learner random seed
+    session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
+executor:
+  ros__parameters:
+    task: gridworld        # gridworld | nao_lattice13 | nao_lattice20
+    seed: 0                # world random seed (triplets and demonstrations)
+    n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)
+    success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success
+feedback:
+  ros__parameters:
+    mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
+    competence: 0.25       # M_E of the scripted user
+    seed: 0                # scripted user random seed

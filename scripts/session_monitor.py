@@ -1,0 +1,126 @@
+"""Watch a running PF session on the graph: one line per query, a summary, an exit status.
+
+Listens to /pf/preference, /pf/score and /pf/status (any backend: ``--transport``). Success is
+the first recommendation whose exact true value is within the executor's success tolerance
+of the optimum (``--confirm K``: K such recommendations in a row). Exit status: 0 success,
+1 query budget spent without success, 3 timeout, 4 a watched process died.
+Used by scripts/session.sh; ``--json PATH`` writes the summary.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+from typing import Dict, List
+
+from pf_msgs_py import decode, MessageError, Preference, Score, Status
+from pf_ros.graph import reader_qos, TOPICS
+from pf_ros.runtime import install_signal_handlers, make_runtime
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    try:  # a zombie child of our parent shell counts as dead
+        with open(f'/proc/{pid}/stat', encoding='ascii') as fh:
+            return fh.read().split(')')[-1].split()[0] != 'Z'
+    except OSError:
+        return True
+
+
+def main(argv: List[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--budget', type=int, default=30, help='queries allowed')
+    parser.add_argument('--timeout', type=float, default=300.0, help='seconds allowed')
+    parser.add_argument('--confirm', type=int, default=1)
+    parser.add_argument('--pids', default='', help='comma-separated PIDs that must stay alive')
+    parser.add_argument('--json', default='')
+    parser.add_argument('--task', default='')
+    rt, ros = make_runtime('pf_session_monitor', argv)
+    opts = parser.parse_args(ros.rest)
+    install_signal_handlers(rt)
+    pids = [int(p) for p in opts.pids.split(',') if p.strip()]
+    answers: Dict[int, Preference] = {}
+    lines: List[dict] = []
+    statuses: Dict[str, Status] = {}
+    state = {'streak': 0, 'success_at': None, 'last_iteration': 0, 'code': None}
+    t0 = time.monotonic()
+
+    def on_preference(data: str) -> None:
+        try:
+            p = decode(data, Preference)
+        except MessageError:
+            return
+        answers[p.query_id] = p
+
+    def on_status(data: str) -> None:
+        try:
+            st = decode(data, Status)
+        except MessageError:
+            return
+        statuses[st.node] = st
+
+    def on_score(data: str) -> None:
+        try:
+            s = decode(data, Score)
+        except MessageError:
+            return
+        if s.subject != 'recommendation' or s.iteration <= state['last_iteration']:
+            return
+        state['last_iteration'] = s.iteration
+        learner = statuses.get('learner')
+        pref = answers.get(s.iteration)
+        state['streak'] = state['streak'] + 1 if s.success else 0
+        row = {'query': s.iteration, 'answer': pref.winner if pref else '?',
+               'normalised': round(float(s.normalised or 0.0), 4), 'success': s.success,
+               'noise_estimate': learner.noise_estimate if learner else None,
+               't': round(time.monotonic() - t0, 3)}
+        lines.append(row)
+        print(f'query {s.iteration:3d}  answer {row["answer"]:<4}  recommendation '
+              f'{row["normalised"]:+.3f} of optimum{"  SUCCESS" if s.success else ""}  '
+              f'(t={row["t"]:.1f}s)', flush=True)
+        if state['streak'] >= opts.confirm and state['success_at'] is None:
+            state['success_at'] = s.iteration - opts.confirm + 1
+            state['code'] = 0
+        elif s.iteration >= opts.budget and state['code'] is None:
+            state['code'] = 1
+
+    rt.create_subscription(TOPICS['preference'][0], on_preference, reader_qos('preference'))
+    rt.create_subscription(TOPICS['status'][0], on_status, reader_qos('status'))
+    rt.create_subscription(TOPICS['score'][0], on_score, reader_qos('score'))
+    deadline = t0 + opts.timeout
+    next_check = 0.0
+    while rt.ok() and state['code'] is None:
+        rt.spin_once(0.1)
+        now = time.monotonic()
+        if now > deadline:
+            state['code'] = 3
+        elif now > next_check:
+            next_check = now + 0.5
+            dead = [p for p in pids if not alive(p)]
+            if dead:
+                print(f'session: process(es) {dead} died', flush=True)
+                state['code'] = 4
+    code = state['code'] if state['code'] is not None else 3
+    rejected = {n: st.rejected for n, st in statuses.items() if st.rejected}
+    summary = {'task': opts.task, 'result': {0: 'success', 1: 'budget_spent', 3: 'timeout',
+                                             4: 'process_died'}[code],
+               'queries_to_success': state['success_at'], 'queries': state['last_iteration'],
+               'budget': opts.budget, 'wall_time_s': round(time.monotonic() - t0, 3),
+               'rejected': rejected, 'lines': lines}
+    print(f'summary: {summary["result"]}; queries to success '
+          f'{summary["queries_to_success"]}; {summary["queries"]} queries in '
+          f'{summary["wall_time_s"]:.1f}s; rejected inputs {rejected or "none"}', flush=True)
+    if opts.json:
+        with open(opts.json, 'w', encoding='utf-8') as fh:
+            json.dump(summary, fh, indent=1)
+    rt.shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv[1:]))
