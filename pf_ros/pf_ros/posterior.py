@@ -1,0 +1,212 @@
+"""The posterior over the user's utility weights w on the unit sphere, from their answers.
+
+Represented by weighted samples (importance sampling with resample-move MCMC rejuvenation):
+each answer reweights the samples by its likelihood under the noise model; when the effective
+sample size falls, samples are resampled and moved by random-walk Metropolis steps on the
+sphere that target the posterior of the whole archive. Memory is N samples plus the archive.
+
+The user's competence M_A is either fixed or learned jointly with w: each sample then carries
+an index into a grid of competences, refreshed by an exact Gibbs step, so the posterior over
+M_A is the weighted histogram of those indices.
+"""
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+
+from pf_ros.noise import answer_likelihood
+
+#: Competences the learner considers when it learns M_A (uniform prior over them).
+DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
+
+
+def _direction(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+#: Priors over w = v / |v|, as (sampler of v, log density of v up to a constant). 'sphere' is
+#: uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy coordinates)
+#: favours utilities where a few features matter much more than the rest, such as reaching a
+#: target region: it explores far-away features as readily as near ones and is not misled by
+#: coin-flip answers between equally bad demonstrations (see README, "Beyond the paper").
+PRIORS = {
+    'sphere': (lambda rng, shape: rng.standard_normal(shape),
+               lambda v: -0.5 * np.sum(v * v, axis=-1)),
+    'heavy_tailed': (lambda rng, shape: rng.standard_cauchy(shape),
+                     lambda v: -np.sum(np.log1p(v * v), axis=-1)),
+}
+
+
+def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.ndarray:
+    """Indices of a systematic resample of normalised weights (low variance)."""
+    n = len(weights)
+    positions = (rng.random() + np.arange(n)) / n
+    idx = np.searchsorted(np.cumsum(weights), positions)
+    return np.minimum(idx, n - 1)
+
+
+class Posterior:
+    """Weighted samples of (w, M_A) given the archive of answers "winner beats loser"."""
+
+    def __init__(self, dim: int, rng: np.random.Generator, n_samples: int = 2000,
+                 competence: Optional[float] = 0.25,
+                 competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
+                 lapse: float = 0.01, mcmc_steps: int = 20, ess_fraction: float = 0.5,
+                 prior: str = 'sphere'):
+        if dim < 1 or n_samples < 2:
+            raise ValueError('need dim >= 1 and n_samples >= 2')
+        if not 0.0 < lapse < 1.0:
+            raise ValueError(f'lapse must lie in (0, 1), got {lapse!r}')
+        self.dim = dim
+        self.rng = rng
+        self.lapse = float(lapse)
+        self.mcmc_steps = int(mcmc_steps)
+        self.ess_fraction = float(ess_fraction)
+        self.learn_competence = competence is None
+        grid = np.asarray(competence_grid if competence is None else [competence], dtype=float)
+        if np.any(grid <= 0):
+            raise ValueError('competences must be positive')
+        self.competence_grid = grid
+        if prior not in PRIORS:
+            raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {prior!r}')
+        self.prior = prior
+        self._latent = PRIORS[prior][0](rng, (n_samples, dim))
+        self.samples = _direction(self._latent)
+        self.m_index = rng.integers(len(grid), size=n_samples)
+        self.log_weights = np.zeros(n_samples)
+        self.diffs = np.zeros((0, dim))
+        self.step_size = 0.3
+
+    # -- the belief ------------------------------------------------------------------------
+    @property
+    def n_samples(self) -> int:
+        """Number of weighted samples."""
+        return len(self.samples)
+
+    @property
+    def competences(self) -> np.ndarray:
+        """Each sample's user competence M_A."""
+        return self.competence_grid[self.m_index]
+
+    @property
+    def weights(self) -> np.ndarray:
+        """Normalised sample weights."""
+        w = np.exp(self.log_weights - self.log_weights.max())
+        return w / w.sum()
+
+    def ess(self) -> float:
+        """Effective sample size of the weights."""
+        w = self.weights
+        return float(1.0 / np.sum(w * w))
+
+    def mean(self, weights: Optional[np.ndarray] = None) -> np.ndarray:
+        """Posterior mean of w (not renormalised: its length shrinks as the belief spreads)."""
+        return (self.weights if weights is None else weights) @ self.samples
+
+    def spread(self) -> float:
+        """1 - |E[w]|: 0 when the belief is a point, near 1 when it is uniform on the sphere."""
+        return float(1.0 - np.linalg.norm(self.mean()))
+
+    def competence_posterior(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The grid of competences and their posterior probabilities."""
+        probs = np.bincount(self.m_index, weights=self.weights,
+                            minlength=len(self.competence_grid))
+        return self.competence_grid.copy(), probs
+
+    def competence_mean(self) -> float:
+        """Posterior mean of the user's competence M_A."""
+        return float(self.weights @ self.competences)
+
+    def draw(self, k: int) -> np.ndarray:
+        """k samples of w drawn from the posterior."""
+        return self.samples[self.rng.choice(self.n_samples, size=k, p=self.weights)]
+
+    # -- likelihoods ---------------------------------------------------------------------
+    def likelihood(self, diff: np.ndarray, samples: Optional[np.ndarray] = None,
+                   competences: Optional[np.ndarray] = None) -> np.ndarray:
+        """Per-sample likelihood of answers "a beats b" for gaps diff = y_a - y_b, (N,) or (N, K).
+
+        diff may be one vector (D,) or a batch (K, D).
+        """
+        s = self.samples if samples is None else samples
+        m = self.competences if competences is None else competences
+        z = s @ np.asarray(diff, dtype=float).T
+        return answer_likelihood(z, m if z.ndim == 1 else m[:, None], self.lapse)
+
+    def log_likelihood(self, samples: np.ndarray, competences: np.ndarray) -> np.ndarray:
+        """Log-likelihood of the whole archive for each sample (N,)."""
+        if len(self.diffs) == 0:
+            return np.zeros(len(samples))
+        return np.log(self.likelihood(self.diffs, samples, competences)).sum(axis=1)
+
+    def hypothetical_weights(self, diff: np.ndarray) -> np.ndarray:
+        """Weights of the belief updated with one more, hypothetical answer (nothing stored).
+
+        diff may be one vector (D,) -> (N,), or a batch (K, D) -> (K, N).
+        """
+        like = self.likelihood(diff)
+        w = self.weights[:, None] * like if like.ndim == 2 else self.weights * like
+        w = w / w.sum(axis=0)
+        return w.T if w.ndim == 2 else w
+
+    # -- learning ------------------------------------------------------------------------
+    def observe(self, diff: np.ndarray) -> None:
+        """Condition on one answer: the winner's features minus the loser's."""
+        diff = np.asarray(diff, dtype=float)
+        if diff.shape != (self.dim,) or not np.all(np.isfinite(diff)):
+            raise ValueError(f'answer gap must be a finite vector of length {self.dim}')
+        self.diffs = np.vstack([self.diffs, diff])
+        self.log_weights = self.log_weights + np.log(self.likelihood(diff))
+        self.log_weights -= self.log_weights.max()
+        if self.ess() < self.ess_fraction * self.n_samples:
+            self.rejuvenate()
+
+    def rebuild(self, diffs: np.ndarray) -> None:
+        """Replace the archive of answers (e.g. a restored session) and refit from the prior."""
+        diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
+        self.diffs = np.zeros((0, self.dim))
+        self.log_weights = np.zeros(self.n_samples)
+        for diff in diffs:
+            self.observe(diff)
+
+    def rejuvenate(self, steps: Optional[int] = None) -> None:
+        """Resample to equal weights, then move every sample by MCMC on the full posterior."""
+        idx = systematic_resample(self.rng, self.weights)
+        self._latent = self._latent[idx]
+        self.samples = self.samples[idx]
+        self.m_index = self.m_index[idx]
+        self.log_weights = np.zeros(self.n_samples)
+        loglik = self.log_likelihood(self.samples, self.competences)
+        for _ in range(self.mcmc_steps if steps is None else steps):
+            loglik = self._move_w(loglik)
+            if self.learn_competence:
+                loglik = self._gibbs_competence()
+
+    def _move_w(self, loglik: np.ndarray) -> np.ndarray:
+        """One random-walk Metropolis step on the latent v (a symmetric proposal)."""
+        n = self.n_samples
+        log_prior = PRIORS[self.prior][1]
+        prop_v = self._latent + self.step_size * self.rng.standard_normal((n, self.dim))
+        prop = _direction(prop_v)
+        prop_loglik = self.log_likelihood(prop, self.competences)
+        log_ratio = prop_loglik - loglik + log_prior(prop_v) - log_prior(self._latent)
+        accept = np.log(self.rng.random(n)) < log_ratio
+        self._latent[accept] = prop_v[accept]
+        self.samples[accept] = prop[accept]
+        rate = accept.mean()
+        self.step_size = float(np.clip(self.step_size * np.exp(rate - 0.3), 1e-3, 1.0))
+        return np.where(accept, prop_loglik, loglik)
+
+    def _gibbs_competence(self) -> np.ndarray:
+        """Draw each sample's competence exactly from its conditional given w."""
+        grid = self.competence_grid
+        if len(self.diffs) == 0:
+            self.m_index = self.rng.integers(len(grid), size=self.n_samples)
+            return np.zeros(self.n_samples)
+        z = self.samples @ self.diffs.T
+        ll = np.stack([np.log(answer_likelihood(z, m, self.lapse)).sum(axis=1) for m in grid],
+                      axis=1)
+        p = np.exp(ll - ll.max(axis=1, keepdims=True))
+        cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
+        self.m_index = np.minimum((self.rng.random((self.n_samples, 1)) > cum).sum(axis=1),
+                                  len(grid) - 1)
+        return ll[np.arange(self.n_samples), self.m_index]

@@ -1,0 +1,118 @@
+"""Query selection: the expected utility of selection and PF's sequence of linear problems.
+
+Every query pits one new demonstration against the best so far y*. The next one maximises the
+noise-aware expected utility of selection EUS_NL(ybar(x), y*), approached by the paper's
+sequence: x_1 optimal for a w_0 drawn from the posterior, x_{i+1} optimal for the posterior mean
+updated with the hypothetical answer "ybar(x_i) beats y*"; several restarts, the best kept.
+All restarts advance in lockstep so the optimiser sees one batch of utilities per step.
+"""
+from dataclasses import dataclass, field
+from typing import Any, List, Optional, Protocol, Sequence, Tuple
+
+import numpy as np
+
+from pf_ros.noise import answer_likelihood
+from pf_ros.posterior import Posterior
+
+
+class LinearOptimiser(Protocol):
+    """What query selection needs from a world's policy optimiser (pycma-like: no evaluation).
+
+    optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
+    with their expected features ybar (K, D).
+    """
+
+    dim: int
+
+    def optimise(self, w: np.ndarray) -> Tuple[Any, np.ndarray]:
+        ...
+
+
+def _utilities(posterior: Posterior, y: np.ndarray, y_best: np.ndarray):
+    y = np.atleast_2d(np.asarray(y, dtype=float))
+    u_new = posterior.samples @ y.T
+    u_best = posterior.samples @ np.asarray(y_best, dtype=float)
+    return u_new, u_best[:, None]
+
+
+def eus(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
+        weights: Optional[np.ndarray] = None) -> np.ndarray:
+    """EUS(y, y*) = E[max(<w, y>, <w, y*>)] for each row of y (K, D) -> (K,)."""
+    u_new, u_best = _utilities(posterior, y, y_best)
+    w = posterior.weights if weights is None else weights
+    return w @ np.maximum(u_new, u_best)
+
+
+def eus_nl(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
+           weights: Optional[np.ndarray] = None) -> np.ndarray:
+    """EUS_NL(y, y*) = E[P(y > y*) <w, y> + (1 - P(y > y*)) <w, y*>] under the noise model."""
+    u_new, u_best = _utilities(posterior, y, y_best)
+    p = answer_likelihood(u_new - u_best, posterior.competences[:, None], posterior.lapse)
+    w = posterior.weights if weights is None else weights
+    return w @ (u_best + p * (u_new - u_best))
+
+
+@dataclass
+class QueryChoice:
+    """The selected demonstration to show next and how it was found."""
+
+    policy: Any
+    ybar: np.ndarray
+    value: float
+    traces: List[List[float]] = field(default_factory=list)
+
+
+def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
+                    w0: np.ndarray, max_steps: int = 10,
+                    stop_without_gain: bool = True) -> Tuple[list, np.ndarray, np.ndarray, list]:
+    """Run the PF sequence from each start w0 (R, D) in lockstep.
+
+    Returns every point visited, as (policies, ybar (P, D), EUS_NL (P,), traces), where
+    traces[r] lists EUS_NL along restart r's sequence. With stop_without_gain a restart stops
+    at its first step without gain (a local optimum), as in the paper.
+    """
+    policies, ybar = optimiser.optimise(np.atleast_2d(w0))
+    ybar = np.asarray(ybar, dtype=float)
+    value = eus_nl(posterior, ybar, y_best)
+    points_pol, points_y, points_v = list(policies), [ybar], [value]
+    traces = [[float(v)] for v in value]
+    active = np.arange(len(value))
+    current_y, current_v = ybar, value
+    for _ in range(max_steps):
+        hw = posterior.hypothetical_weights(current_y - y_best)
+        new_pol, new_y = optimiser.optimise(hw @ posterior.samples)
+        new_y = np.asarray(new_y, dtype=float)
+        new_v = eus_nl(posterior, new_y, y_best)
+        for j, r in enumerate(active):
+            traces[r].append(float(new_v[j]))
+        points_pol.extend(new_pol)
+        points_y.append(new_y)
+        points_v.append(new_v)
+        keep = np.ones(len(active), dtype=bool)
+        if stop_without_gain:
+            moved = ~np.all(np.isclose(new_y, current_y, rtol=0.0, atol=1e-9), axis=1)
+            keep = (new_v > current_v + 1e-12) & moved
+        active, current_y, current_v = active[keep], new_y[keep], new_v[keep]
+        if len(active) == 0:
+            break
+    return points_pol, np.vstack(points_y), np.concatenate(points_v), traces
+
+
+def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
+                 restarts: int = 10, max_steps: int = 10,
+                 exclude: Sequence[np.ndarray] = ()) -> QueryChoice:
+    """The demonstration maximising EUS_NL against the best so far, over `restarts` sequences.
+
+    Points whose expected features equal one in `exclude` (e.g. the best so far's policy:
+    comparing a policy with itself wastes the person's answer) are passed over unless nothing
+    else was found.
+    """
+    policies, ybar, value, traces = query_sequences(
+        posterior, y_best, optimiser, posterior.draw(restarts), max_steps)
+    order = np.argsort(-value, kind='stable')
+    excluded = np.zeros(len(value), dtype=bool)
+    for e in exclude:
+        excluded |= np.all(np.isclose(ybar, e, rtol=0.0, atol=1e-9), axis=1)
+    allowed = order[~excluded[order]]
+    best = int(allowed[0]) if len(allowed) else int(order[0])
+    return QueryChoice(policies[best], ybar[best], float(value[best]), traces)

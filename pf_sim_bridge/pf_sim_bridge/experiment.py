@@ -1,0 +1,93 @@
+"""A scripted PF session in one process: a world, the learner and an emulated user.
+
+The user answers from the world's hidden utility with competence M_E; after every answer the
+learner's recommendation is scored by its true utility, normalised between a uniformly random
+policy (0) and the optimal one (1). Queries to success is defined once here for every world.
+"""
+from dataclasses import dataclass, field
+import time
+from typing import Any, Callable, List, Optional
+
+import numpy as np
+
+from pf_ros.loop import PFConfig, PFLoop
+from pf_ros.mdp import estimate_transitions, TabularOptimiser
+from pf_ros.noise import ScriptedUser
+
+#: A recommendation within this fraction of the optimum (normalised scale) counts as success.
+SUCCESS_TOLERANCE = 0.05
+
+SUCCESS_DEFINITION = (
+    'queries to success = the first query after which the recommended policy\'s true utility '
+    f'stays within {SUCCESS_TOLERANCE:.0%} of the optimum for the rest of the run, on the scale '
+    'where a uniformly random policy is 0 and the optimal policy is 1')
+
+
+def queries_to_success(normalised: List[float],
+                       tolerance: float = SUCCESS_TOLERANCE) -> Optional[int]:
+    """First query count q (1-based) after which every score is >= 1 - tolerance, else None."""
+    ok = np.asarray(normalised) >= 1.0 - tolerance
+    if len(ok) == 0 or not ok[-1]:
+        return None
+    failures = np.nonzero(~ok)[0]
+    return int(failures[-1]) + 2 if len(failures) else 1
+
+
+def tabular_optimiser(world: Any, rng: np.random.Generator,
+                      n_triplets: int = 1000) -> TabularOptimiser:
+    """The learner's optimiser for a discrete world: a model estimated from random triplets."""
+    triplets = world.random_triplets(n_triplets, rng)
+    model = estimate_transitions(triplets, world.n_states, world.n_actions)
+    return TabularOptimiser(model, world.features, world.start, world.gamma, world.horizon)
+
+
+@dataclass
+class SessionResult:
+    """What one scripted session measured, query by query."""
+
+    normalised: List[float] = field(default_factory=list)
+    latencies: List[float] = field(default_factory=list)
+    user_errors: List[bool] = field(default_factory=list)
+    competence_estimates: List[float] = field(default_factory=list)
+    queries_to_success: Optional[int] = None
+    error_rate: float = 0.0
+
+
+def run_scripted_session(world: Any, user_competence: float, config: PFConfig, budget: int,
+                         seed: int,
+                         make_optimiser: Callable[[Any, np.random.Generator], Any] = (
+                             tabular_optimiser),
+                         on_query: Optional[Callable[[int, float, float, bool], None]] = None,
+                         ) -> SessionResult:
+    """Run `budget` queries of PF against `world` with a scripted user of competence M_E.
+
+    on_query(query number, normalised utility, latency, answered new) is called after each.
+    """
+    rng = np.random.default_rng(seed)
+    world_rng, learner_rng, user_rng = (np.random.default_rng(s)
+                                        for s in rng.bit_generator.seed_seq.spawn(3))
+    loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng)
+    user = ScriptedUser(user_competence, user_rng)
+    low, high = world.random_policy_value(), world.optimal_value()
+    result = SessionResult()
+
+    candidate = loop.propose()
+    loop.on_demonstration(candidate.policy_id, world.demonstrate(candidate.policy, world_rng))
+    candidate = loop.propose()
+    for q in range(1, budget + 1):
+        y = world.demonstrate(candidate.policy, world_rng)
+        query = loop.on_demonstration(candidate.policy_id, y)
+        errors_before = user.errors
+        new = user.prefers_new(world.true_utility(y), world.true_utility(loop.best_features))
+        start = time.perf_counter()
+        candidate = loop.on_answer(query.query_id, 'new' if new else 'best')
+        result.latencies.append(time.perf_counter() - start)
+        result.user_errors.append(user.errors > errors_before)
+        score = (world.policy_value(loop.recommend()) - low) / (high - low)
+        result.normalised.append(float(score))
+        result.competence_estimates.append(loop.posterior.competence_mean())
+        if on_query is not None:
+            on_query(q, float(score), result.latencies[-1], new)
+    result.queries_to_success = queries_to_success(result.normalised)
+    result.error_rate = user.error_rate
+    return result
