@@ -1,12 +1,13 @@
 """Posture-lattice tasks: structure, physics-driven transitions, demonstrations, bad input."""
 import numpy as np
+import pybullet as p
+import pytest
+
 from pf_ros.mdp import estimate_transitions
 from pf_sim_bridge.humanoid.lattice import BRANCHES, build_lattice, InvalidPolicyError
 from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice
 from pf_sim_bridge.humanoid.lattice import shortest_path_lengths
 from pf_sim_bridge.humanoid.robot import Humanoid
-import pybullet as p
-import pytest
 
 
 @pytest.fixture(scope='module')

@@ -3,13 +3,14 @@ import math
 from xml.etree import ElementTree
 
 import numpy as np
+import pybullet as p
+import pytest
+
 from pf_sim_bridge.humanoid import robot as robot_mod
 from pf_sim_bridge.humanoid.facts import NAO_H25
 from pf_sim_bridge.humanoid.lattice import build_lattice
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, move, posture, SimulationError
 from pf_sim_bridge.humanoid.urdf import build_urdf, default_urdf_path
-import pybullet as p
-import pytest
 
 
 @pytest.fixture(scope='module')

@@ -23,13 +23,14 @@ so a weak move under gravity can fail (stay, or stop between postures); a fall p
 back on its feet at the start. Features: discounted time in each posture over the 11 states
 of a 10-action demonstration (weights summing to 1). Hidden true utility for scripted users:
 graded by joint-space closeness of each posture to the target posture (the target itself
-scores highest).
+scores highest, see ``true_weights``).
 """
 from dataclasses import dataclass, field
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+
 from pf_ros.mdp import discounted_features, estimate_transitions, expected_features
 from pf_ros.mdp import occupancy, policy_iteration
 from pf_sim_bridge.humanoid.robot import Humanoid, move, posture, SimConfig, SimulationError
@@ -224,7 +225,8 @@ class PostureLattice:
     def __init__(self, n_states: int = 13, target: str = 'right_hand_up', gamma: float = 0.95,
                  demo_actions: int = 10, noise: ActionNoise = ActionNoise(),
                  sim: SimConfig = SimConfig(), reference_triplets_per_pair: int = 30,
-                 reference_seed: int = 12345, robot: Optional[Humanoid] = None):
+                 reference_seed: int = 12345, utility_sharpness: float = 4.0,
+                 robot: Optional[Humanoid] = None):
         """Build the lattice and the robot (DIRECT); the reference model is built lazily."""
         if target not in TARGETS:
             raise ValueError(f'target must be one of {sorted(TARGETS)}, got {target!r}')
@@ -240,7 +242,7 @@ class PostureLattice:
         self.horizon = self.demo_actions + 1  # states s_0 .. s_10 of a 10-action run
         self.noise = noise
         self.features = np.eye(self.n_states)
-        self.w_star = true_weights(self.spec, self.target)
+        self.w_star = true_weights(self.spec, self.target, utility_sharpness)
         self.robot = robot if robot is not None else Humanoid(sim)
         self.reference_triplets_per_pair = reference_triplets_per_pair
         self.reference_seed = reference_seed
@@ -419,9 +421,13 @@ def _distances_to(successors: np.ndarray, goal: int) -> np.ndarray:
     return dist
 
 
-def true_weights(spec: LatticeSpec, target: int) -> np.ndarray:
-    """Hidden utility weights: 1 at the target falling linearly with joint-space distance to
-    0 at the farthest posture, then normalised to unit length."""
+def true_weights(spec: LatticeSpec, target: int, sharpness: float = 4.0) -> np.ndarray:
+    """Hidden utility weights: closeness c = 1 - d / d_max of each posture to the target in
+    joint space (1 at the target, 0 at the farthest posture), raised to ``sharpness`` (a
+    person cares mostly about the target itself, a little about getting close), normalised
+    to unit length."""
+    if not sharpness > 0:
+        raise ValueError('sharpness must be positive')
     d = np.linalg.norm(spec.postures - spec.postures[target], axis=1)
-    w = 1.0 - d / d.max()
+    w = (1.0 - d / d.max()) ** sharpness
     return w / np.linalg.norm(w)

@@ -11,10 +11,11 @@ import os
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from pf_sim_bridge.humanoid.facts import NAO_H25
-from pf_sim_bridge.humanoid.urdf import urdf_path
 import pybullet as p
 import pybullet_data
+
+from pf_sim_bridge.humanoid.facts import NAO_H25
+from pf_sim_bridge.humanoid.urdf import urdf_path
 
 JOINT_NAMES: Tuple[str, ...] = tuple(j['name'] for j in NAO_H25['joints'])
 N_JOINTS = len(JOINT_NAMES)

@@ -1,0 +1,217 @@
+#!/usr/bin/env python3
+"""Benchmark of the humanoid executor and of PF on the paper's Nao posture lattices.
+
+(a) rollout throughput: the executor running demonstrations vs bare stepSimulation of the
+    same model with the same motor settings, measured in this one run (ratio, target >= 0.8);
+(b) queries to success with a scripted user on the 13- and 20-posture lattices, one session
+    per seed, each seed drawing its own 1,000 random triplets in the simulator;
+(c) learner latency per query (answer in -> next candidate out).
+
+Prints a table and writes JSON rows {"world", "setting", "seeds", "median_queries_to_success",
+"latency_median_s", "latency_p95_s", ..., "rollout_ratio", "sim_seconds_per_wall_second"}.
+The evaluator's reference model of each lattice (for the normalised true value of the
+learner's recommendation, never seen by the learner) is built once per lattice and cached in
+--cache; with --cache, each seed's own triplets are cached too, so a re-run with other learner
+settings reuses the same physics.
+"""
+import argparse
+import hashlib
+import json
+from multiprocessing import get_context
+import os
+import sys
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+import pybullet as p
+
+from pf_ros.loop import PFConfig
+from pf_ros.mdp import estimate_transitions, TabularOptimiser
+from pf_sim_bridge.experiment import run_scripted_session, SUCCESS_DEFINITION
+from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.robot import Humanoid, posture
+
+
+def _fingerprint(world: PostureLattice) -> str:
+    """A key of everything that shapes the physics of the lattice."""
+    text = repr((world.n_states, world.noise, world.robot.config, world.spec.postures.round(6),
+                 world.reference_triplets_per_pair, world.reference_seed))
+    return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+
+def reference_model(world: PostureLattice, cache: Optional[str]) -> np.ndarray:
+    """The world's reference model, from the cache when present."""
+    path = None
+    if cache:
+        os.makedirs(cache, exist_ok=True)
+        path = os.path.join(cache, f'reference_{world.n_states}_{_fingerprint(world)}.npy')
+        if os.path.exists(path):
+            return np.load(path)
+    model = world.reference_model()
+    if path:
+        np.save(path, model)
+    return model
+
+
+def _session(job: Dict[str, Any]) -> Dict[str, Any]:
+    """One seed: own triplets (simulated, or this seed's cached ones), one scripted session."""
+    world = PostureLattice(job['n_states'], target=job['target'])
+    world.set_reference_model(np.asarray(job['reference']))
+    cache, seed = job['cache'], job['seed']
+    info: Dict[str, Any] = {'triplet_wall_s': 0.0, 'triplets_cached': False}
+
+    def make_optimiser(w: PostureLattice, rng: np.random.Generator) -> TabularOptimiser:
+        path = None
+        if cache:
+            path = os.path.join(cache, f'triplets_{w.n_states}_{_fingerprint(w)}_seed{seed}.npy')
+        if path and os.path.exists(path):
+            triplets = np.load(path)
+            info['triplets_cached'] = True
+        else:
+            t0 = time.perf_counter()
+            triplets = w.random_triplets(job['n_triplets'], rng)
+            info['triplet_wall_s'] = time.perf_counter() - t0
+            if path:
+                np.save(path, triplets)
+        model = estimate_transitions(triplets, w.n_states, w.n_actions)
+        return TabularOptimiser(model, w.features, w.start, w.gamma, w.horizon)
+
+    config = PFConfig(competence=job['learner_competence'])
+    t0 = time.perf_counter()
+    result = run_scripted_session(world, job['user_competence'], config, job['budget'], seed,
+                                  make_optimiser=make_optimiser)
+    wall = time.perf_counter() - t0
+    world.close()
+    return {'seed': seed, 'queries_to_success': result.queries_to_success,
+            'latencies': result.latencies, 'error_rate': result.error_rate,
+            'final': result.normalised[-1], 'wall_s': wall, **info}
+
+
+def throughput(seconds: float) -> Dict[str, float]:
+    """Executor demonstrations vs bare stepSimulation of the same model, same process."""
+    world = PostureLattice(13)
+    rng = np.random.default_rng(0)
+    policy = world.intended_policy()
+    world.run(policy, rng)  # warm-up
+    steps0, t0 = world.robot.steps, time.perf_counter()
+    sim0 = world.robot.sim_time
+    runs = 0
+    while time.perf_counter() - t0 < seconds:
+        world.run(policy, rng)
+        runs += 1
+    exec_wall = time.perf_counter() - t0
+    exec_steps = world.robot.steps - steps0
+    exec_sim = world.robot.sim_time - sim0
+    robot: Humanoid = world.robot
+    robot.place(posture())
+    cid = robot.client
+    t0 = time.perf_counter()
+    for _ in range(exec_steps):
+        p.stepSimulation(physicsClientId=cid)
+    bare_wall = time.perf_counter() - t0
+    world.close()
+    dt = robot.config.time_step
+    return {'executor_sim_s_per_wall_s': exec_sim / exec_wall,
+            'bare_sim_s_per_wall_s': exec_steps * dt / bare_wall,
+            'rollout_ratio': (exec_sim / exec_wall) / (exec_steps * dt / bare_wall),
+            'steps': exec_steps, 'demonstrations': runs,
+            'demonstrations_per_s': runs / exec_wall}
+
+
+def _median_qts(values: List[Optional[int]], budget: int) -> Optional[float]:
+    """Median over seeds, a failed seed counting as more than the budget."""
+    arr = np.array([v if v is not None else np.inf for v in values], dtype=float)
+    med = float(np.median(arr))
+    return med if np.isfinite(med) else None
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the benchmark; print the table; write the JSON."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--seeds', type=int, default=21)
+    ap.add_argument('--json', default='results/bench_humanoid.json')
+    ap.add_argument('--sizes', type=int, nargs='+', default=[13, 20])
+    ap.add_argument('--target', default='right_hand_up')
+    ap.add_argument('--user-competence', type=float, default=0.25, help='M_E')
+    ap.add_argument('--learner-competence', type=float, default=None,
+                    help='M_A (default: = M_E); <= 0: the learner estimates it')
+    ap.add_argument('--budget13', type=int, default=30)
+    ap.add_argument('--budget20', type=int, default=50)
+    ap.add_argument('--n-triplets', type=int, default=1000)
+    ap.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument('--cache', default='results/humanoid_cache',
+                    help='cache of reference models and per-seed triplets ("" = none)')
+    ap.add_argument('--throughput-seconds', type=float, default=5.0)
+    args = ap.parse_args(argv)
+    m_a = args.user_competence if args.learner_competence is None else args.learner_competence
+    m_a_cfg = None if m_a <= 0 else m_a
+
+    tp = throughput(args.throughput_seconds)
+    print(f"(a) throughput: executor {tp['executor_sim_s_per_wall_s']:.1f} sim s/wall s, bare "
+          f"stepSimulation {tp['bare_sim_s_per_wall_s']:.1f}, ratio {tp['rollout_ratio']:.3f} "
+          f"({tp['demonstrations']} demonstrations, {tp['steps']} steps)", flush=True)
+    rows = []
+    for size in args.sizes:
+        t0 = time.perf_counter()
+        world = PostureLattice(size, target=args.target)
+        reference = reference_model(world, args.cache)
+        world.close()
+        ref_wall = time.perf_counter() - t0
+        budget = args.budget13 if size == 13 else args.budget20
+        jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
+                     cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
+                     user_competence=args.user_competence, learner_competence=m_a_cfg)
+                for seed in range(args.seeds)]
+        t0 = time.perf_counter()
+        with get_context('spawn').Pool(args.workers) as pool:
+            results = []
+            for res in pool.imap_unordered(_session, jobs):
+                results.append(res)
+                print(f"  lattice{size} seed {res['seed']:2d}: queries to success "
+                      f"{res['queries_to_success']}, final {res['final']:.2f}, "
+                      f"{res['wall_s']:.1f} s", flush=True)
+        wall = time.perf_counter() - t0
+        qts = [r['queries_to_success'] for r in results]
+        lat = np.concatenate([r['latencies'] for r in results])
+        solved = [q for q in qts if q is not None]
+        rows.append({
+            'world': f'nao_lattice{size}', 'target': args.target,
+            'setting': f'M_E={args.user_competence} M_A={m_a if m_a > 0 else "learned"}',
+            'seeds': args.seeds, 'budget': budget,
+            'median_queries_to_success': _median_qts(qts, budget),
+            'mean_queries_to_success_solved': float(np.mean(solved)) if solved else None,
+            'success_rate': len(solved) / len(qts),
+            'queries_to_success': qts,
+            'latency_median_s': float(np.median(lat)),
+            'latency_p95_s': float(np.percentile(lat, 95)),
+            'user_error_rate': float(np.mean([r['error_rate'] for r in results])),
+            'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
+            'triplets_cached': any(r['triplets_cached'] for r in results),
+            'reference_wall_s': ref_wall, 'wall_s': wall,
+            'rollout_ratio': tp['rollout_ratio'],
+            'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
+            'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
+        })
+    print()
+    print(f"{'world':14s} {'setting':22s} {'seeds':>5s} {'median q':>8s} {'solved':>6s} "
+          f"{'lat med ms':>10s} {'lat p95 ms':>10s} {'ratio':>6s} {'sim s/s':>7s}")
+    for r in rows:
+        med = r['median_queries_to_success']
+        print(f"{r['world']:14s} {r['setting']:22s} {r['seeds']:5d} "
+              f"{'>' + str(r['budget']) if med is None else f'{med:g}':>8s} "
+              f"{r['success_rate']:6.0%} {1e3 * r['latency_median_s']:10.1f} "
+              f"{1e3 * r['latency_p95_s']:10.1f} {r['rollout_ratio']:6.3f} "
+              f"{r['sim_seconds_per_wall_second']:7.1f}")
+    print(f'\n{SUCCESS_DEFINITION}')
+    if args.json:
+        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
+        with open(args.json, 'w', encoding='utf-8') as fh:
+            json.dump({'rows': rows, 'throughput': tp, 'success_definition': SUCCESS_DEFINITION},
+                      fh, indent=1)
+        print(f'wrote {args.json}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
