@@ -32,18 +32,19 @@ PARAMS="$ROOT/config/$TASK.yaml"
 if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix pf_ros >/dev/null 2>&1 \
     && [ "$TRANSPORT" != "dds" ]; then
   MODE=ros2; PY=python3
-  run_node() { local pkg="$1" exe="$2"; shift 2; ros2 run "$pkg" "$exe" "$@"; }
+  run_node() { local pkg="$1" exe="$2"; shift 2; exec ros2 run "$pkg" "$exe" "$@"; }
 else
   MODE=scripts
   # shellcheck source=setup.sh
   source "$ROOT/scripts/setup.sh"
   PY="$PF_PYTHON"
   [ "$TRANSPORT" = "auto" ] && TRANSPORT=dds
-  run_node() { local pkg="$1" exe="$2"; shift 2; "pf-$exe" --transport "$TRANSPORT" "$@"; }
+  run_node() { local pkg="$1" exe="$2"; shift 2; exec "pf-$exe" --transport "$TRANSPORT" "$@"; }
 fi
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ROOT/config/cyclonedds_loopback.xml}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-0}"
+# A private domain per session unless ROS_DOMAIN_ID is set (set it to watch with ros2 CLI).
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( $$ % 100 + 100 ))}"
 DIR="${DIR:-$ROOT/sessions/$TASK-$(date +%Y%m%d-%H%M%S)-$$}"
 mkdir -p "$DIR"
 echo "session: task $TASK, budget $BUDGET queries, timeout ${TIMEOUT}s, $MODE" \
@@ -52,7 +53,7 @@ echo "session: task $TASK, budget $BUDGET queries, timeout ${TIMEOUT}s, $MODE" \
 PIDS=()
 cleanup() {
   local pid
-  for pid in "${PIDS[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
   for _ in 1 2 3 4 5 6 7 8 9 10; do
     local any=0
     for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && any=1; done

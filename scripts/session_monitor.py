@@ -69,7 +69,8 @@ def main(argv: List[str]) -> int:
             s = decode(data, Score)
         except MessageError:
             return
-        if s.subject != 'recommendation' or s.iteration <= state['last_iteration']:
+        if (s.subject != 'recommendation' or s.iteration <= state['last_iteration']
+                or (opts.task and s.task != opts.task)):
             return
         state['last_iteration'] = s.iteration
         learner = statuses.get('learner')

@@ -58,6 +58,7 @@ def install_signal_handlers(rt: Runtime) -> None:
 
     def handler(signum, frame):  # noqa: ANN001
         rt.request_shutdown()
+        raise KeyboardInterrupt  # leave a long callback too; main() cleans up
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)

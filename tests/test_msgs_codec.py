@@ -1,0 +1,115 @@
+"""pf_msgs_py: round trips, strict validation with reasons, lenient feedback text."""
+import json
+
+import pytest
+
+from pf_msgs_py import (
+    BestPolicy, Candidate, Command, decode, decode_any, Demonstration, encode, Feedback,
+    MessageError, parse_feedback, Preference, Query, Score, Status, Transitions,
+)
+
+SAMPLES = [
+    Candidate(policy_id=3, task='gridworld', actions=[0, 1, 4], iteration=2, session='s'),
+    Candidate(policy_id=0, task='cart', kind='vector', params=[0.5, -1.0], parameterisation='k'),
+    Demonstration(policy_id=3, task='gridworld', features=[0.25, 0.75], length=300,
+                  wall_time_s=0.01, errors=['fell']),
+    Transitions(task='g', n_states=2, n_actions=2, triplets=[[0, 1, 1], [1, 0, 0]],
+                state_features=[[1.0, 0.0], [0.0, 1.0]], start=0, gamma=0.9, horizon=10),
+    Score(policy_id=1, task='g', true_utility=-0.5, subject='recommendation', iteration=4,
+          normalised=0.97, success=True),
+    Query(query_id=7, new_policy_id=8, best_policy_id=5, iteration=6, session='abc'),
+    Preference(query_id=7, winner='tie', source='scripted', latency_s=0.5),
+    Status(node='learner', state='waiting_answer', open_query_id=7, w_mean=[0.1, 0.2],
+           rejected={'preference:unknown_query': 2}, rejected_total=2, noise_estimate=0.3),
+    BestPolicy(iteration=4, task='g', best_policy_id=5, actions=[1, 2], w_mean=[0.5, 0.5]),
+    Command(command='reset', target='learner', request_id=3),
+]
+
+
+@pytest.mark.parametrize('msg', SAMPLES, ids=lambda m: type(m).__name__)
+def test_round_trip(msg):
+    text = encode(msg)
+    data = json.loads(text)
+    assert data['schema'] == 'pf_msgs/' + type(msg).__name__ and data['version'] == 1
+    assert decode(text, type(msg)) == msg
+    assert decode_any(text) == msg
+
+
+def _wire(**fields):
+    body = {'schema': 'pf_msgs/Demonstration', 'version': 1, 'policy_id': 1, 'task': 'g',
+            'features': [0.5, 0.5]}
+    body.update(fields)
+    return json.dumps({k: v for k, v in body.items() if v is not ...})
+
+
+@pytest.mark.parametrize('text, reason', [
+    ('not json', 'not_json'),
+    ('[1, 2]', 'not_object'),
+    (_wire(schema='pf_msgs/Query'), 'wrong_schema'),
+    (_wire(schema=...), 'wrong_schema'),
+    (_wire(version=2), 'wrong_version'),
+    (_wire(version=True), 'wrong_version'),
+    (_wire(features=...), 'missing_field'),
+    (_wire(colour='red'), 'unknown_field'),
+    (_wire(policy_id='1'), 'wrong_type'),
+    (_wire(policy_id=True), 'wrong_type'),
+    (_wire(policy_id=-1), 'out_of_range'),
+    (_wire(features=[0.5, 'x']), 'wrong_type'),
+    (_wire(features=[]), 'bad_value'),
+    (_wire(features=[1.0, 1e999]), 'not_finite'),
+    ('{"schema": "pf_msgs/Demonstration", "version": 1, "policy_id": 1, "task": "g", '
+     '"features": [NaN]}', 'not_finite'),
+    ('{"schema": "pf_msgs/Demonstration", "version": 1, "policy_id": 1, "task": "g", '
+     '"features": [Infinity]}', 'not_finite'),
+])
+def test_strict_decode_rejects_with_reason(text, reason):
+    with pytest.raises(MessageError) as err:
+        decode(text, Demonstration)
+    assert err.value.reason == reason
+    assert str(err.value)
+
+
+@pytest.mark.parametrize('msg, reason', [
+    (Preference(query_id=1, winner='maybe'), 'bad_value'),
+    (Preference(query_id=1, winner='new', source='robot'), 'bad_value'),
+    (Command(command='explode'), 'bad_value'),
+    (Candidate(policy_id=1, task='g', actions=[]), 'bad_value'),
+    (Candidate(policy_id=1, task='g', kind='neural', actions=[1]), 'bad_value'),
+    (Transitions(task='g', n_states=2, n_actions=2, triplets=[[0, 2, 1]]), 'out_of_range'),
+    (Transitions(task='g', n_states=2, n_actions=2, triplets=[[0, 1]]), 'bad_value'),
+    (Transitions(task='g', n_states=2, n_actions=2, triplets=[[0, 1, 1]],
+                 state_features=[[1.0]]), 'wrong_dimension'),
+    (Score(policy_id=1, task='g', true_utility=float('nan')), 'not_finite'),
+    (Score(policy_id=1, task='g', true_utility=1.0, subject='vibes'), 'bad_value'),
+])
+def test_encode_refuses_invalid_messages(msg, reason):
+    with pytest.raises(MessageError) as err:
+        encode(msg)
+    assert err.value.reason == reason
+
+
+def test_integral_floats_accepted_as_ints():
+    text = json.dumps({'schema': 'pf_msgs/Query', 'version': 1, 'query_id': 2.0,
+                       'new_policy_id': 3, 'best_policy_id': 1})
+    assert decode(text, Query).query_id == 2
+
+
+@pytest.mark.parametrize('text, winner, qid', [
+    ('new', 'new', None), ('NEW', 'new', None), (' best ', 'best', None), ('tie', 'tie', None),
+    ('skip', 'skip', None), ('1', 'new', None), ('0', 'best', None), ('new #4', 'new', 4),
+    ('best#12', 'best', 12), ('#7 tie', 'tie', 7), ('0 #3', 'best', 3), ('skip, 9', 'skip', 9),
+    ('query 5 new', 'new', 5), ('Yes!', 'new', None), ('n', 'new', None), ('b', 'best', None),
+    ('{"winner": "best", "query_id": 2}', 'best', 2), ('{"winner": "1"}', 'new', None),
+])
+def test_lenient_feedback(text, winner, qid):
+    assert parse_feedback(text) == Feedback(winner=winner, query_id=qid)
+
+
+@pytest.mark.parametrize('text', [
+    '', 'maybe', 'new #', 'new #x', '2', 'new best', '{"query_id": 3}', '{"winner": "new", '
+    '"query_id": -1}', '{broken', 'new #4 #5',
+])
+def test_lenient_feedback_refuses_garbage(text):
+    with pytest.raises(MessageError) as err:
+        parse_feedback(text)
+    assert err.value.reason == 'bad_feedback'

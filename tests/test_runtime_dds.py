@@ -1,0 +1,169 @@
+"""The dds backend: ROS 2 wire conventions, checked independently, and real two-process traffic.
+
+The XCDR1 bytes are built here by hand from the CDR rules (encapsulation header 00 01 00 00
+= CDR little endian; uint32 length including the NUL; the bytes; the NUL; each primitive
+aligned to its size, 8-byte types to 8 in XCDR1) and compared with what the backend sends.
+"""
+import os
+import struct
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+pytest.importorskip('cyclonedds')
+
+from pf_ros.runtime import typehash  # noqa: E402
+from pf_ros.runtime.dds import (  # noqa: E402
+    DdsRuntime, ParticipantEntitiesInfo, ros_qos, String, string_payload, TriggerResponse,
+)
+from pf_ros.runtime.port import DEFAULT_QOS, LATCHED_QOS  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LOOPBACK = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
+
+
+@pytest.fixture(autouse=True)
+def _private_domain(monkeypatch):
+    monkeypatch.setenv('CYCLONEDDS_URI', LOOPBACK)
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(150 + os.getpid() % 50))
+
+
+def cdr_string(body: bytes, offset: int) -> bytes:
+    """A CDR string at body offset ``offset``: aligned uint32 length (incl. NUL), bytes, NUL."""
+    pad = (-offset) % 4
+    return b'\0' * pad + struct.pack('<I', len(body) + 1) + body + b'\0'
+
+
+@pytest.mark.parametrize('text', ['', 'a', 'hi', 'new', 'four', 'h\u00e9llo \u2713',
+                                  '{"schema":"pf_msgs/Query","version":1}' * 3])
+def test_string_payload_is_ros2_xcdr1(text):
+    body = text.encode('utf-8')
+    expected = b'\x00\x01\x00\x00' + cdr_string(body, 0)
+    assert string_payload(text) == expected
+    assert String.deserialize(expected).data == text
+
+
+def test_trigger_response_alignment_is_xcdr1():
+    """guid u64 @0, seq i64 @8, bool @16, 3 pad bytes, string length @20 (CDR alignment)."""
+    msg = TriggerResponse(client_guid=0x0102030405060708, sequence=-2, success=True,
+                          message='ok')
+    expected = (b'\x00\x01\x00\x00' + struct.pack('<Qq?', msg.client_guid, -2, True)
+                + cdr_string(b'ok', 17))
+    assert msg.serialize() == expected
+
+
+def test_type_names_and_hashes():
+    assert String.__idl_typename__ == 'std_msgs::msg::dds_::String_'
+    assert (ParticipantEntitiesInfo.__idl_typename__
+            == 'rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_')
+    # published Jazzy hashes: our RIHS01 implementation reproduces them
+    assert typehash.STRING_HASH == ('RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db128802174350'
+                                    '3259e948f6b1a18')
+    assert typehash.rihs01(typehash.TIME) == (
+        'RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197')
+    assert typehash.PARTICIPANT_ENTITIES_INFO_HASH == (
+        'RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e')
+    assert typehash.TRIGGER_HASH.startswith('RIHS01_') and len(typehash.TRIGGER_HASH) == 71
+
+
+def test_qos_matches_rclpy_defaults():
+    from cyclonedds.core import Policy
+    q = ros_qos(DEFAULT_QOS, typehash.STRING_HASH, writer=True)
+    assert isinstance(q[Policy.Reliability], Policy.Reliability.Reliable)
+    assert q[Policy.History] == Policy.History.KeepLast(10)
+    assert q[Policy.Durability] == Policy.Durability.Volatile
+    assert q[Policy.Userdata].data == b'typehash=' + typehash.STRING_HASH.encode() + b';'
+    assert q[Policy.WriterDataLifecycle] == Policy.WriterDataLifecycle(autodispose=False)
+    lq = ros_qos(LATCHED_QOS, typehash.STRING_HASH, writer=False)
+    assert lq[Policy.Durability] == Policy.Durability.TransientLocal
+    assert lq[Policy.History] == Policy.History.KeepLast(1)
+
+
+def test_graph_announcement_and_enclave():
+    """Participant USER_DATA enclave=/; and ros_discovery_info naming the node and its
+    endpoints (what `ros2 node list` reads)."""
+    from cyclonedds.core import Policy, Qos
+    from cyclonedds.domain import DomainParticipant
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+    from cyclonedds.util import duration
+
+    rt = DdsRuntime('graph_probe', namespace='/ns')
+    pub = rt.create_publisher('/pf/x')
+    rt.create_subscription('rel', lambda d: None)
+    dp = DomainParticipant(rt.domain_id)
+    reader = DataReader(dp, Topic(dp, 'ros_discovery_info', ParticipantEntitiesInfo),
+                        qos=Qos(Policy.Reliability.Reliable(duration(seconds=1)),
+                                Policy.Durability.TransientLocal, Policy.History.KeepLast(1)))
+    found = None
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not found:
+        for info in reader.take(N=10):
+            if bytes(info.gid.data) == rt.participant.guid.bytes:
+                found = info
+        time.sleep(0.05)
+    assert found is not None
+    # (the builtin participant reader of cyclonedds-python 11 crashes, so read our own QoS)
+    assert rt.participant.get_qos()[Policy.Userdata].data == b'enclave=/;'
+    node = found.node_entities_info_seq[0]
+    assert (node.node_namespace, node.node_name) == ('/ns', 'graph_probe')
+    assert pub.writer.guid.bytes in [bytes(g.data) for g in node.writer_gid_seq]
+    assert len(node.reader_gid_seq) == 1
+    rt.shutdown()
+
+
+def test_in_process_pub_sub_and_latched_late_joiner():
+    a = DdsRuntime('a')
+    b = DdsRuntime('b')
+    latched = a.create_publisher('/pf/test_latched', LATCHED_QOS)
+    latched.publish('first')
+    latched.publish('last')
+    got = []
+    b.create_subscription('/pf/test_latched', got.append, LATCHED_QOS)
+    assert b.spin(until=lambda: got, timeout_s=10)
+    time.sleep(0.2)
+    b.spin_once(0.1)
+    assert got == ['last']  # KEEP_LAST 1: the late joiner gets the latest only
+    a.shutdown()
+    b.shutdown()
+
+
+CHILD = textwrap.dedent('''
+    import sys
+    from pf_ros.runtime.dds import DdsRuntime
+    rt = DdsRuntime('echo')
+    pub = rt.create_publisher('/pf/test_pong')
+    rt.create_subscription('/pf/test_ping', lambda d: pub.publish('pong:' + d))
+    print('ready', flush=True)
+    rt.spin(timeout_s=30)
+''')
+
+
+def test_two_processes_round_trip(tmp_path):
+    proc = subprocess.Popen([sys.executable, '-c', CHILD], cwd=str(tmp_path),
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == 'ready'
+        rt = DdsRuntime('ping')
+        got = []
+        rt.create_subscription('/pf/test_pong', got.append)
+        pub = rt.create_publisher('/pf/test_ping')
+        assert rt.wait_for_subscribers(pub, timeout_s=10)
+        deadline = time.monotonic() + 10
+        while not got and time.monotonic() < deadline:  # until both directions matched
+            pub.publish('hello')
+            rt.spin(until=lambda: got, timeout_s=0.2)
+        rt.spin(timeout_s=0.3)
+        assert got and set(got) == {'pong:hello'}
+        got.clear()
+        for i in range(20):  # sequential round trips (a burst would overflow KEEP_LAST 10)
+            pub.publish(f'{i}')
+            assert rt.spin(until=lambda: len(got) > i, timeout_s=10)
+        assert got == [f'pong:{i}' for i in range(20)]
+        rt.shutdown()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
