@@ -64,6 +64,7 @@ class Candidate:
 
     policy_id: int
     policy: Any
+    expected: Optional[np.ndarray] = None  # E[Phi(policy)] under the learner's model
 
 
 @dataclass(frozen=True)
@@ -151,8 +152,7 @@ class PFLoop:
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude)
             policy, ybar = choice.policy, choice.ybar
-        self.pending = Candidate(self._next_policy_id, policy)
-        self._pending_expected = np.asarray(ybar, dtype=float)
+        self.pending = Candidate(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
         self._next_policy_id += 1
         return self.pending
 
@@ -165,7 +165,7 @@ class PFLoop:
         pid = self.pending.policy_id
         self.archive.policies[pid] = self.pending.policy
         self.archive.features[pid] = y
-        self.archive.expected[pid] = self._pending_expected
+        self.archive.expected[pid] = y if self.pending.expected is None else self.pending.expected
         self.pending = None
         if self.best_policy_id is None:
             self.best_policy_id = pid
@@ -233,13 +233,16 @@ class PFLoop:
         self.open_query = None
 
     def restore(self, policies: Dict[int, Any], features: Dict[int, Sequence[float]],
-                answers: Sequence[AnswerRecord]) -> None:
+                answers: Sequence[AnswerRecord],
+                expected: Optional[Dict[int, Sequence[float]]] = None) -> None:
         """Rebuild the learner from a stored archive (a restarted session resumes here).
 
-        Checked in full before anything changes. A demonstration without an answer is kept as
-        the open query if it is the last one shown.
+        `expected` holds each policy's model-expected features (Candidate.expected); where it
+        is missing the observed features stand in. Checked in full before anything changes.
+        A demonstration without an answer is kept as the open query if it is the last shown.
         """
         feats = {int(k): self.check_features(v) for k, v in features.items()}
+        expect = {k: self.check_features((expected or {}).get(k, feats[k])) for k in feats}
         if set(feats) != set(policies):
             raise PFInputError('archive policies and features name different ids')
         for rec in answers:
@@ -252,7 +255,7 @@ class PFLoop:
                 best = rec.new_policy_id
             elif rec.answer == 'best':
                 diffs.append(feats[rec.best_policy_id] - feats[rec.new_policy_id])
-        self.archive = Archive(dict(policies), feats, list(answers))
+        self.archive = Archive(dict(policies), feats, expect, list(answers))
         self.posterior.rebuild(np.array(diffs).reshape(-1, self.dim))
         self.best_policy_id = best
         self.pending = None

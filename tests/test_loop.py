@@ -1,0 +1,128 @@
+"""The PF loop (Algorithm 1): events, bad input, restore, and a whole scripted session."""
+import numpy as np
+import pytest
+
+from pf_ros.loop import (DimensionMismatch, DuplicateAnswer, InvalidAnswer, InvalidFeatures,
+                         PFConfig, PFInputError, PFLoop, StaleQuery, UnknownPolicy,
+                         UnknownQuery)
+from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, tabular_optimiser
+from pf_sim_bridge.gridworld import GridWorld
+
+SMALL = PFConfig(n_samples=400, mcmc_steps=5)
+
+
+def _loop(seed=0):
+    world = GridWorld()
+    rng = np.random.default_rng(seed)
+    return world, rng, PFLoop(tabular_optimiser(world, rng), SMALL, rng)
+
+
+def _snapshot(loop):
+    a = loop.archive
+    return (dict(a.policies).keys(), {k: v.copy() for k, v in a.features.items()},
+            list(a.answers), loop.posterior.diffs.copy(), loop.posterior.samples.copy(),
+            loop.best_policy_id, loop.open_query, loop.pending)
+
+
+def _assert_same(s1, s2):
+    assert s1[0] == s2[0] and s1[2] == s2[2] and s1[5:] == s2[5:]
+    for k in s1[1]:
+        np.testing.assert_array_equal(s1[1][k], s2[1][k])
+    np.testing.assert_array_equal(s1[3], s2[3])
+    np.testing.assert_array_equal(s1[4], s2[4])
+
+
+def test_event_flow_answers_move_the_best_and_the_posterior():
+    world, rng, loop = _loop()
+    c0 = loop.propose()
+    assert loop.propose() is c0  # asking again returns the pending candidate
+    assert loop.on_demonstration(c0.policy_id, world.demonstrate(c0.policy, rng)) is None
+    assert loop.best_policy_id == c0.policy_id
+    c1 = loop.propose()
+    q1 = loop.on_demonstration(c1.policy_id, world.demonstrate(c1.policy, rng))
+    assert (q1.new_policy_id, q1.best_policy_id) == (c1.policy_id, c0.policy_id)
+    c2 = loop.on_answer(q1.query_id, 'new')
+    assert loop.best_policy_id == c1.policy_id and len(loop.posterior.diffs) == 1
+    q2 = loop.on_demonstration(c2.policy_id, world.demonstrate(c2.policy, rng))
+    c3 = loop.on_answer(q2.query_id, 'skip')
+    assert loop.best_policy_id == c1.policy_id and len(loop.posterior.diffs) == 1
+    assert c3.policy_id == c2.policy_id + 1 and loop.n_answers == 2
+    assert loop.recommend().shape == (world.n_states,)
+
+
+@pytest.mark.parametrize('bad,error', [
+    ([np.nan] * 25, InvalidFeatures), ([np.inf] + [0.0] * 24, InvalidFeatures),
+    ([0.1] * 24, DimensionMismatch), ('not numbers', InvalidFeatures),
+    ([[0.0] * 25], DimensionMismatch)])
+def test_bad_features_raise_typed_errors_and_change_nothing(bad, error):
+    world, rng, loop = _loop()
+    c0 = loop.propose()
+    loop.on_demonstration(c0.policy_id, world.demonstrate(c0.policy, rng))
+    c1 = loop.propose()
+    before = _snapshot(loop)
+    with pytest.raises(error) as info:
+        loop.on_demonstration(c1.policy_id, bad)
+    assert isinstance(info.value, PFInputError) and info.value.code
+    _assert_same(before, _snapshot(loop))
+
+
+def test_bad_answers_raise_typed_errors_and_change_nothing():
+    world, rng, loop = _loop()
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    with pytest.raises(UnknownPolicy):
+        loop.on_demonstration(c.policy_id + 7, world.demonstrate(c.policy, rng))
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.on_answer(q.query_id, 'best')
+    q2 = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    before = _snapshot(loop)
+    for qid, answer, error in [(q.query_id, 'new', DuplicateAnswer), (999, 'new', UnknownQuery),
+                               (q2.query_id, 'maybe', InvalidAnswer),
+                               ('x', 'new', UnknownQuery)]:
+        with pytest.raises(error):
+            loop.on_answer(qid, answer)
+        _assert_same(before, _snapshot(loop))
+    loop.on_answer(q2.query_id, 'tie')
+    c = loop.propose()
+    q3 = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    with pytest.raises((StaleQuery, DuplicateAnswer)):
+        loop.on_answer(q2.query_id, 'new')
+    assert loop.open_query == q3
+
+
+def test_restore_resumes_the_same_belief_and_open_query():
+    world, rng, loop = _loop(3)
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    for answer in ('new', 'best', 'new', 'tie'):
+        q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+        c = loop.on_answer(q.query_id, answer)
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    a = loop.archive
+    _, _, fresh = _loop(4)
+    fresh.restore(a.policies, a.features, a.answers, a.expected)
+    assert fresh.best_policy_id == loop.best_policy_id
+    np.testing.assert_array_equal(fresh.posterior.diffs, loop.posterior.diffs)
+    assert fresh.open_query.new_policy_id == q.new_policy_id
+    assert fresh.open_query.best_policy_id == q.best_policy_id
+    fresh.on_answer(fresh.open_query.query_id, 'new')
+    with pytest.raises(PFInputError):
+        fresh.restore({0: None}, {0: [0.0] * 24}, [])
+    assert fresh.n_answers == 5
+
+
+def test_queries_to_success_definition():
+    assert queries_to_success([0.1, 0.97, 0.5, 0.96, 1.0]) == 4
+    assert queries_to_success([0.99, 0.99]) == 1
+    assert queries_to_success([0.99, 0.5]) is None
+    assert queries_to_success([]) is None
+
+
+def test_scripted_session_on_the_gridworld_learns_the_target():
+    world = GridWorld()
+    reached = [run_scripted_session(world, 0.25, PFConfig(), 30, seed).normalised[-1]
+               for seed in range(3)]
+    # every run heads for the target region (0 is a random policy, 1 the optimum)
+    assert min(reached) > 0.85, reached

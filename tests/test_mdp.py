@@ -1,0 +1,78 @@
+"""Discrete worlds: transition estimation, policy iteration, expected features."""
+import numpy as np
+import pytest
+
+from pf_ros.mdp import (discounted_features, estimate_transitions, expected_features,
+                        policy_iteration, TabularOptimiser)
+from pf_sim_bridge.gridworld import GridWorld
+
+
+def test_estimated_model_converges_and_unseen_pairs_stay_put():
+    world = GridWorld()
+    rng = np.random.default_rng(0)
+    model = estimate_transitions(world.random_triplets(200_000, rng), 25, 5)
+    assert np.abs(model - world.transitions).max() < 0.03
+    sparse = estimate_transitions(np.array([[0, 3, 1]]), 25, 5)
+    assert sparse[3, 0, 1] == 1.0 and sparse[1, 7, 7] == 1.0
+    np.testing.assert_allclose(sparse.sum(axis=2), 1.0)
+
+
+@pytest.mark.parametrize('bad', [np.array([[0, 9, 1]]), np.array([[0, 1]]),
+                                 np.array([[0.5, 1, 1]]), np.array([[30, 1, 1]])])
+def test_bad_triplets_are_refused(bad):
+    with pytest.raises(ValueError):
+        estimate_transitions(bad, 25, 5)
+
+
+def test_expected_features_by_linear_solve_match_rollouts():
+    world = GridWorld()
+    rng = np.random.default_rng(1)
+    policy = rng.integers(5, size=25)
+    exact = expected_features(world.transitions, policy, world.start, world.features,
+                              world.gamma, world.horizon)
+    assert exact.sum() == pytest.approx(1.0)
+    mc = np.mean([world.demonstrate(policy, rng) for _ in range(3000)], axis=0)
+    assert np.abs(mc - exact).max() < 0.01
+
+
+def test_finite_horizon_occupancy_equals_direct_sum():
+    world = GridWorld()
+    policy = np.full(25, 3)
+    p_pi = world.transitions[policy, np.arange(25)]
+    d, acc = np.eye(25)[0], np.zeros(25)
+    for t in range(7):
+        acc += world.gamma ** t * d
+        d = d @ p_pi
+    direct = acc / acc.sum()
+    np.testing.assert_allclose(
+        expected_features(world.transitions, policy, 0, np.eye(25), world.gamma, 7), direct)
+    states = [0, 1, 1, 2]
+    y = discounted_features(states, np.eye(25), 0.5)
+    np.testing.assert_allclose(y[:3], np.array([1, 0.5 + 0.25, 0.125]) / 1.875)
+
+
+def test_policy_iteration_is_optimal_and_batched():
+    world = GridWorld()
+    rng = np.random.default_rng(2)
+    rewards = rng.standard_normal((6, 25))
+    batch = policy_iteration(world.transitions, rewards, world.gamma)
+    for k in range(6):
+        single = policy_iteration(world.transitions, rewards[k], world.gamma)
+        np.testing.assert_array_equal(single, batch[k])
+        value = expected_features(world.transitions, single, 0, np.eye(25),
+                                  world.gamma) @ rewards[k]
+        for _ in range(50):  # no random deterministic policy does better
+            other = rng.integers(5, size=25)
+            assert value >= expected_features(world.transitions, other, 0, np.eye(25),
+                                              world.gamma) @ rewards[k] - 1e-12
+
+
+def test_optimiser_reaches_the_target_for_the_true_utility():
+    world = GridWorld()
+    opt = TabularOptimiser(world.transitions, world.features, world.start, world.gamma,
+                           world.horizon)
+    policy, ybar = opt.optimise(world.w_star[None, :])
+    assert ybar.shape == (1, 25)
+    assert ybar[0, world.target].sum() > 0.4
+    assert world.policy_value(policy[0]) == pytest.approx(world.optimal_value())
+    assert world.random_policy_value() < world.optimal_value()

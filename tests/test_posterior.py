@@ -1,0 +1,103 @@
+"""The posterior over w: agreement with brute-force grid posteriors on D = 2 and D = 3."""
+import numpy as np
+import pytest
+
+from pf_ros.noise import answer_likelihood
+from pf_ros.posterior import Posterior, PRIORS
+
+
+def _grid(dim):
+    if dim == 2:
+        theta = np.linspace(0, 2 * np.pi, 20_000, endpoint=False)
+        return np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    n = 200_000  # Fibonacci sphere: near-uniform points on S^2
+    i = np.arange(n) + 0.5
+    z = 1 - 2 * i / n
+    phi = np.pi * (1 + 5 ** 0.5) * i
+    r = np.sqrt(1 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+def _answers(dim, rng, w_true, n, competence, scale=1.0):
+    diffs = []
+    for _ in range(n):
+        d = rng.uniform(-1, 1, dim) * scale / dim
+        z = w_true @ d
+        p = answer_likelihood(z, competence)
+        diffs.append(d if rng.random() < p else -d)
+    return np.array(diffs)
+
+
+@pytest.mark.parametrize('dim,n_answers,competence', [(2, 8, 0.25), (3, 12, 0.25),
+                                                      (3, 25, 0.5)])
+def test_mean_and_credible_mass_match_grid(dim, n_answers, competence):
+    rng = np.random.default_rng(dim * 100 + n_answers)
+    w_true = rng.standard_normal(dim)
+    w_true /= np.linalg.norm(w_true)
+    diffs = _answers(dim, rng, w_true, n_answers, competence)
+    post = Posterior(dim, np.random.default_rng(7), n_samples=4000, competence=competence,
+                     prior='sphere')
+    for d in diffs:
+        post.observe(d)
+    grid = _grid(dim)
+    logp = np.log(answer_likelihood(grid @ diffs.T, competence, post.lapse)).sum(axis=1)
+    p = np.exp(logp - logp.max())
+    p /= p.sum()
+    grid_mean = p @ grid
+    np.testing.assert_allclose(post.mean(), grid_mean, atol=0.04)
+    # credible mass of the half-space around the grid's mean direction, and of a cap
+    direction = grid_mean / np.linalg.norm(grid_mean)
+    for cos in (0.0, 0.9):
+        grid_mass = p[grid @ direction > cos].sum()
+        sample_mass = post.weights[post.samples @ direction > cos].sum()
+        assert sample_mass == pytest.approx(grid_mass, abs=0.04)
+
+
+def test_heavy_tailed_prior_matches_its_grid_posterior():
+    dim, rng = 2, np.random.default_rng(11)
+    diffs = _answers(dim, rng, np.array([0.6, 0.8]), 6, 0.25)
+    post = Posterior(dim, np.random.default_rng(3), n_samples=4000, prior='heavy_tailed')
+    for d in diffs:
+        post.observe(d)
+    # the prior density of a direction: integrate the latent density along the ray
+    grid = _grid(dim)
+    radii = np.linspace(1e-3, 60, 6000)
+    log_prior = PRIORS['heavy_tailed'][1]
+    dens = np.array([np.trapezoid(np.exp(log_prior(radii[:, None] * g)) * radii ** (dim - 1),
+                                  radii) for g in grid[::20]])
+    prior = np.repeat(dens, 20)
+    logp = np.log(answer_likelihood(grid @ diffs.T, 0.25, post.lapse)).sum(axis=1)
+    p = prior * np.exp(logp - logp.max())
+    p /= p.sum()
+    np.testing.assert_allclose(post.mean(), p @ grid, atol=0.05)
+
+
+def test_learned_competence_tracks_the_user():
+    dim = 5
+    estimates = []
+    for competence in (0.1, 1.0):
+        rng = np.random.default_rng(5)
+        w_true = rng.standard_normal(dim)
+        w_true /= np.linalg.norm(w_true)
+        post = Posterior(dim, np.random.default_rng(9), n_samples=2000, competence=None)
+        for d in _answers(dim, rng, w_true, 80, competence, scale=3.0):
+            post.observe(d)
+        grid, probs = post.competence_posterior()
+        assert probs.sum() == pytest.approx(1.0)
+        estimates.append(post.competence_mean())
+    assert estimates[0] < 0.35 < estimates[1]
+
+
+def test_memory_is_bounded_and_bad_gaps_change_nothing():
+    post = Posterior(4, np.random.default_rng(0), n_samples=500)
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        post.observe(rng.uniform(-0.3, 0.3, 4))
+    assert post.samples.shape == (500, 4) and post.diffs.shape == (300, 4)
+    np.testing.assert_allclose(np.linalg.norm(post.samples, axis=1), 1.0)
+    before = post.samples.copy(), post.diffs.copy()
+    for bad in (np.array([np.nan, 0, 0, 0]), np.zeros(3)):
+        with pytest.raises(ValueError):
+            post.observe(bad)
+    np.testing.assert_array_equal(before[0], post.samples)
+    np.testing.assert_array_equal(before[1], post.diffs)

@@ -1,0 +1,56 @@
+"""Query selection: EUS, EUS_NL and the PF sequence (the paper's Proposition 2)."""
+import numpy as np
+import pytest
+
+from pf_ros.noise import answer_likelihood
+from pf_ros.posterior import Posterior
+from pf_ros.query import eus, eus_nl, query_sequences, select_query
+from pf_sim_bridge.experiment import tabular_optimiser
+from pf_sim_bridge.gridworld import GridWorld
+
+
+def _posterior_with_answers(seed, prior='sphere'):
+    world = GridWorld()
+    rng = np.random.default_rng(seed)
+    opt = tabular_optimiser(world, rng)
+    post = Posterior(world.n_states, rng, n_samples=1500, prior=prior)
+    _, ybar = opt.optimise(post.draw(8))
+    for i in range(6):
+        d = ybar[i + 1] - ybar[i]
+        post.observe(d if rng.random() < 0.5 else -d)
+    return post, opt, ybar
+
+
+def test_eus_and_eus_nl_by_hand():
+    post = Posterior(2, np.random.default_rng(0), n_samples=500, competence=0.5)
+    y, y_best = np.array([[0.8, 0.2]]), np.array([0.3, 0.7])
+    u, ub = post.samples @ y[0], post.samples @ y_best
+    w = post.weights
+    assert eus(post, y, y_best)[0] == pytest.approx(w @ np.maximum(u, ub))
+    p = answer_likelihood(u - ub, 0.5, post.lapse)
+    assert eus_nl(post, y, y_best)[0] == pytest.approx(w @ (p * u + (1 - p) * ub))
+    # noise can only lose utility against the noise-free selection
+    assert eus_nl(post, y, y_best)[0] <= eus(post, y, y_best)[0] + 1e-12
+
+
+@pytest.mark.parametrize('seed,prior', [(0, 'sphere'), (1, 'sphere'), (2, 'heavy_tailed'),
+                                        (3, 'heavy_tailed')])
+def test_proposition_2_eus_nl_does_not_decrease_along_the_sequence(seed, prior):
+    post, opt, ybar = _posterior_with_answers(seed, prior)
+    _, _, _, traces = query_sequences(post, ybar[0], opt, post.draw(10), max_steps=8,
+                                      stop_without_gain=False)
+    steps = 0
+    for trace in traces:
+        assert len(trace) == 9
+        assert np.all(np.diff(trace) >= -1e-9), trace
+        steps += np.sum(np.diff(trace) > 1e-9)
+    assert steps > 0  # the sequences do move
+
+
+def test_select_query_keeps_the_best_restart_and_skips_the_best_so_far():
+    post, opt, ybar = _posterior_with_answers(4)
+    choice = select_query(post, ybar[0], opt, restarts=6)
+    assert choice.value == pytest.approx(max(max(t) for t in choice.traces))
+    np.testing.assert_allclose(opt.expected_features(choice.policy), choice.ybar)
+    again = select_query(post, ybar[0], opt, restarts=6, exclude=[choice.ybar])
+    assert not np.allclose(again.ybar, choice.ybar)
