@@ -1,0 +1,161 @@
+"""Benchmark plumbing shared by the world benchmarks: settings x seeds, table, JSON, plots.
+
+A row is one (world, setting) over many seeds of run_scripted_session. Runs go to a process
+pool (one process per core); a world is built in each worker from a picklable factory.
+"""
+from dataclasses import dataclass, replace
+import json
+import multiprocessing as mp
+import os
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+from pf_ros.loop import PAPER_CONFIG, PFConfig
+from pf_sim_bridge.experiment import (run_scripted_session, SUCCESS_DEFINITION,
+                                      tabular_optimiser)
+
+#: Query counts at which the true utility of the recommendation is reported.
+CHECKPOINTS = (10, 20, 30, 60)
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A user competence M_E and the learner's configuration (its M_A, or learned)."""
+
+    name: str
+    user_competence: float
+    config: PFConfig
+
+
+def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
+    """The paper's (M_E, M_A) grid, M_A learned online, and the paper's own set-up."""
+    base = base or PFConfig()
+    pairs = [(.25, .25), (.25, .5), (.25, 1.0), (.5, .5), (.5, 1.0), (1.0, 1.0)]
+    settings = [Setting(f'M_E={me:g} M_A={ma:g}', me, replace(base, competence=ma))
+                for me, ma in pairs]
+    settings.append(Setting('M_E=0.25 M_A=learned', .25, replace(base, competence=None)))
+    settings.append(Setting('M_E=0.25 M_A=0.25 paper set-up', .25,
+                            replace(PAPER_CONFIG, competence=.25)))
+    return settings
+
+
+def _one_run(job: tuple) -> Dict[str, Any]:
+    world_factory, setting, seed, budget, make_optimiser = job
+    world = world_factory()
+    result = run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
+                                  make_optimiser=make_optimiser)
+    return {'setting': setting.name, 'seed': seed, 'normalised': result.normalised,
+            'latencies': result.latencies, 'user_errors': result.user_errors,
+            'queries_to_success': result.queries_to_success, 'error_rate': result.error_rate,
+            'competence': result.competence_estimates}
+
+
+def run_rows(world_name: str, world_factory: Callable[[], Any], settings: Sequence[Setting],
+             seeds: int, budget: int, processes: Optional[int] = None,
+             make_optimiser: Callable = tabular_optimiser) -> List[Dict[str, Any]]:
+    """Run every setting on `seeds` seeds and summarise each as a row."""
+    jobs = [(world_factory, s, seed, budget, make_optimiser) for s in settings
+            for seed in range(seeds)]
+    processes = processes or min(os.cpu_count() or 1, len(jobs))
+    if processes > 1:
+        with mp.get_context('fork').Pool(processes) as pool:
+            runs = pool.map(_one_run, jobs, chunksize=1)
+    else:
+        runs = [_one_run(j) for j in jobs]
+    rows = []
+    for s in settings:
+        mine = [r for r in runs if r['setting'] == s.name]
+        rows.append(summarise(world_name, s, mine, budget))
+    return rows
+
+
+def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
+              budget: int) -> Dict[str, Any]:
+    """One JSON row from the runs of one setting; failures to succeed count as budget + 1."""
+    qts = np.array([r['queries_to_success'] or budget + 1 for r in runs], dtype=float)
+    curves = np.array([r['normalised'] for r in runs])
+    errors = np.array([r['user_errors'] for r in runs], dtype=float)
+    lat = np.concatenate([r['latencies'] for r in runs])
+    row = {
+        'world': world_name, 'setting': setting.name, 'seeds': len(runs),
+        'user_competence': setting.user_competence,
+        'learner_competence': setting.config.competence,
+        'prior': setting.config.prior, 'restarts': setting.config.restarts,
+        'budget': budget,
+        'median_queries_to_success': float(np.median(qts)),
+        'queries_to_success': [r['queries_to_success'] for r in runs],
+        'success_rate': float(np.mean(qts <= budget)),
+        'user_error_rate': float(errors.mean()),
+        'latency_median_s': float(np.median(lat)),
+        'latency_p95_s': float(np.percentile(lat, 95)),
+        'utility_curve': curves.mean(axis=0).tolist(),
+        'error_curve': errors.mean(axis=0).tolist(),
+        'final_competence_estimate': float(np.mean([r['competence'][-1] for r in runs])),
+    }
+    for q in CHECKPOINTS:
+        if q <= budget:
+            row[f'utility_after_{q}'] = float(curves[:, q - 1].mean())
+    return row
+
+
+def print_table(rows: List[Dict[str, Any]], extra: Sequence[str] = ()) -> str:
+    """The rows as an aligned text table, with the definition of queries to success."""
+    cols = (['world', 'setting', 'seeds', 'median_queries_to_success', 'success_rate']
+            + [f'utility_after_{q}' for q in CHECKPOINTS]
+            + ['user_error_rate', 'latency_median_s', 'latency_p95_s'] + list(extra))
+    cols = [c for c in cols if any(c in r for r in rows)]
+    short = {'median_queries_to_success': 'median_qts', 'success_rate': 'success',
+             'user_error_rate': 'user_err', 'latency_median_s': 'lat_med_s',
+             'latency_p95_s': 'lat_p95_s'}
+    head = [short.get(c, c.replace('utility_after_', 'U@')) for c in cols]
+
+    def fmt(v: Any) -> str:
+        return f'{v:.3f}' if isinstance(v, float) else str(v)
+
+    table = [head] + [[fmt(r.get(c, '')) for c in cols] for r in rows]
+    widths = [max(len(line[i]) for line in table) for i in range(len(cols))]
+    lines = ['  '.join(cell.ljust(w) for cell, w in zip(line, widths)) for line in table]
+    text = '\n'.join(lines) + '\n\n' + SUCCESS_DEFINITION + (
+        '; runs that never succeed count as budget + 1. U@q: mean normalised true utility of'
+        ' the recommended policy after q queries.')
+    print(text)
+    return text
+
+
+def write_json(path: str, rows: List[Dict[str, Any]], **meta: Any) -> None:
+    """Write {"rows": [...], ...meta} to path (folders created)."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, 'w') as f:
+        json.dump({'rows': rows, 'success_definition': SUCCESS_DEFINITION, **meta}, f, indent=1)
+
+
+def plot_curves(rows: List[Dict[str, Any]], prefix: str) -> List[str]:
+    """Plots like the paper's Fig. 2(b) (true utility vs queries) and 2(c) (user error rate)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for key, ylabel, suffix in (('utility_curve', 'true utility of the recommendation '
+                                 '(normalised)', 'utility'),
+                                ('error_curve', 'user error rate (sliding mean over 5)',
+                                 'user_error')):
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for r in rows:
+            y = np.asarray(r[key])
+            if suffix == 'user_error':
+                y = np.convolve(y, np.ones(5) / 5, mode='valid')
+            ax.plot(np.arange(1, len(y) + 1), y, label=r['setting'])
+        ax.set_xlabel('number of queries')
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{rows[0]['world']}: {suffix.replace('_', ' ')}")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = f'{prefix}_{suffix}.png'
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# PF on the paper's gridworld: queries to success, utility curves, user error, latency.
+# Options: --seeds N (default 21), --budget Q (default 60), --json PATH, --plots PREFIX.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/scripts/setup.sh"
+cd "$ROOT"
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
+exec "$PF_PYTHON" scripts/bench_gridworld.py "$@"
