@@ -33,8 +33,8 @@ import numpy as np
 
 from pf_ros.mdp import discounted_features, estimate_transitions, expected_features
 from pf_ros.mdp import occupancy, policy_iteration
-from pf_sim_bridge.humanoid.robot import Humanoid, move, posture, SimConfig, SimulationError
-from pf_sim_bridge.humanoid.robot import JOINT_NAMES, STAND
+from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, move, posture, Recorder
+from pf_sim_bridge.humanoid.robot import SimConfig, SimulationError, STAND
 
 N_ACTIONS = 3
 #: Leg joints (hips, knees, ankles): stronger motors, less stiffness variation.
@@ -257,7 +257,8 @@ class PostureLattice:
         """The lattice posture nearest (joint space) to measured joint angles q."""
         return int(np.argmin(np.linalg.norm(self.spec.postures - q, axis=1)))
 
-    def _execute(self, s: int, a: int, rng: np.random.Generator) -> Tuple[int, str]:
+    def _execute(self, s: int, a: int, rng: np.random.Generator,
+                 recorder: Optional[Recorder] = None) -> Tuple[int, str]:
         """Drive from the robot's current state toward the intended successor of (s, a)."""
         robot = self.robot
         goal = self.spec.postures[self.spec.successors[s, a]]
@@ -267,7 +268,8 @@ class PostureLattice:
         scale = np.where(moving, low + (1.0 - low) * u, 1.0)
         noisy_goal = goal + rng.normal(0.0, self.noise.setpoint_sigma, goal.shape) * moving
         steps0 = robot.steps
-        status = move(robot, noisy_goal, self.noise.move_time, self.noise.settle_time, scale)
+        status = move(robot, noisy_goal, self.noise.move_time, self.noise.settle_time, scale,
+                      recorder)
         self.sim_steps += robot.steps - steps0
         if status == 'fallen':
             robot.place(self.spec.postures[self.start])
@@ -298,10 +300,11 @@ class PostureLattice:
         return np.stack([s, a, s2], axis=1).reshape(n, 3)
 
     def run(self, policy, rng: np.random.Generator, perturb: Optional[Perturb] = None,
-            record_joints: bool = False) -> LatticeRun:
+            record_joints: bool = False, recorder: Optional[Recorder] = None) -> LatticeRun:
         """Execute a tabular policy for demo_actions from the start; never raises on physics.
 
-        ``perturb(robot, t)`` (optional) is called before action t, e.g. to push the robot.
+        ``perturb(robot, t)`` (optional) is called before action t, e.g. to push the robot;
+        ``recorder(robot)`` after every control tick (see ``render.FrameRecorder``).
         A blow-up ends the run early with ``error`` set; y covers the states reached so far.
         """
         policy = check_tabular_policy(policy, self.n_states, self.n_actions)
@@ -319,7 +322,7 @@ class PostureLattice:
                 if perturb is not None:
                     perturb(robot, t)
                     robot.check()
-                s2, status = self._execute(s, a, rng)
+                s2, status = self._execute(s, a, rng, recorder)
             except SimulationError as exc:
                 error = f'simulation blew up at action {t}: {exc}'
                 robot.rebuild()

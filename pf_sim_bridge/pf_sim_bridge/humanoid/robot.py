@@ -8,7 +8,7 @@ control tick, so the Python overhead per physics step stays small.
 from dataclasses import dataclass
 import math
 import os
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 import pybullet as p
@@ -219,12 +219,16 @@ class Humanoid:
             pass
 
 
+Recorder = Callable[['Humanoid'], None]
+
+
 def move(robot: Humanoid, target: np.ndarray, move_time: float, settle_time: float,
-         torque_scale: Optional[np.ndarray] = None) -> str:
+         torque_scale: Optional[np.ndarray] = None, recorder: Optional[Recorder] = None) -> str:
     """Drive the robot by PD control to ``target``: a linear ramp of set-points over
     ``move_time`` (longer if a joint would exceed its published velocity limit) then a hold
     for ``settle_time``. Returns 'ok' or 'fallen' (stops early on a
-    fall); raises SimulationError on a blow-up. Checks the torso every control tick.
+    fall); raises SimulationError on a blow-up. Checks the torso every control tick and
+    calls ``recorder(robot)`` after it (frames for rendering, live pacing in the GUI).
     """
     cfg = robot.config
     start = robot.target.copy()
@@ -239,4 +243,6 @@ def move(robot: Humanoid, target: np.ndarray, move_time: float, settle_time: flo
         robot.step(cfg.control_every)
         if robot.check() == 'fallen':
             return 'fallen'
+        if recorder is not None:
+            recorder(robot)
     return 'ok'

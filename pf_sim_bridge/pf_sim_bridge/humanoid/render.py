@@ -1,0 +1,142 @@
+"""Offscreen rendering of demonstrations (PyBullet TinyRenderer, works in DIRECT mode).
+
+``FrameRecorder`` is a ``recorder`` for ``PostureLattice.run`` / ``ContinuousTask.run``: it
+grabs an RGB frame every few control ticks. ``save_frames`` writes PNGs, ``save_gif`` a GIF,
+``side_by_side`` joins two demonstrations (new vs best so far) into one labelled strip, and
+``render_lattice_pair`` does all of it for two tabular policies. ``LivePacer`` slows a run
+to real time for the PyBullet GUI.
+"""
+import os
+import time
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+from PIL import Image, ImageDraw
+import pybullet as p
+
+from pf_sim_bridge.humanoid.robot import Humanoid
+
+
+class FrameRecorder:
+    """Collects frames of a robot every ``every`` control ticks (TinyRenderer, offscreen)."""
+
+    def __init__(self, width: int = 240, height: int = 240, every: int = 5,
+                 yaw: float = 35.0, pitch: float = -10.0, distance: float = 0.9):
+        """Frame size (pixels), frame interval (control ticks) and camera placement."""
+        if width < 16 or height < 16 or every < 1:
+            raise ValueError('frames must be at least 16 x 16 pixels, every >= 1 tick')
+        self.width, self.height, self.every = width, height, every
+        self.yaw, self.pitch, self.distance = yaw, pitch, distance
+        self.frames: List[np.ndarray] = []
+        self._ticks = 0
+
+    def grab(self, robot: Humanoid) -> np.ndarray:
+        """One RGB frame (H, W, 3) uint8, the camera looking at the torso."""
+        pos, _ = robot.base_pose()
+        target = [float(pos[0]), float(pos[1]), 0.25]
+        view = p.computeViewMatrixFromYawPitchRoll(target, self.distance, self.yaw, self.pitch,
+                                                   0.0, 2, physicsClientId=robot.client)
+        proj = p.computeProjectionMatrixFOV(50.0, self.width / self.height, 0.05, 5.0,
+                                            physicsClientId=robot.client)
+        img = p.getCameraImage(self.width, self.height, view, proj,
+                               renderer=p.ER_TINY_RENDERER, physicsClientId=robot.client)
+        rgba = np.reshape(np.asarray(img[2], dtype=np.uint8), (self.height, self.width, 4))
+        return rgba[:, :, :3].copy()
+
+    def __call__(self, robot: Humanoid) -> None:
+        """The recorder hook: keep a frame every ``every`` ticks."""
+        if self._ticks % self.every == 0:
+            self.frames.append(self.grab(robot))
+        self._ticks += 1
+
+
+class LivePacer:
+    """A recorder that sleeps so that a GUI run plays at ``speed`` times real time."""
+
+    def __init__(self, speed: float = 1.0):
+        """speed > 0: 1 = real time."""
+        if not speed > 0:
+            raise ValueError('speed must be positive')
+        self.speed = speed
+        self._t0: Optional[float] = None
+        self._sim0 = 0.0
+
+    def __call__(self, robot: Humanoid) -> None:
+        """Sleep until wall time catches up with simulated time."""
+        if self._t0 is None:
+            self._t0, self._sim0 = time.perf_counter(), robot.sim_time
+        ahead = (robot.sim_time - self._sim0) / self.speed - (time.perf_counter() - self._t0)
+        if ahead > 0:
+            time.sleep(ahead)
+
+
+def label(frame: np.ndarray, text: str) -> np.ndarray:
+    """The frame with a caption in its top-left corner."""
+    img = Image.fromarray(frame)
+    draw = ImageDraw.Draw(img)
+    draw.rectangle([0, 0, 8 + 7 * len(text), 16], fill=(255, 255, 255))
+    draw.text((4, 3), text, fill=(0, 0, 0))
+    return np.asarray(img)
+
+
+def side_by_side(left: Sequence[np.ndarray], right: Sequence[np.ndarray],
+                 labels: Tuple[str, str] = ('new', 'best so far'),
+                 gap: int = 6) -> List[np.ndarray]:
+    """Two frame sequences joined left | right; the shorter one holds its last frame."""
+    if not left or not right:
+        raise ValueError('both demonstrations need at least one frame')
+    n = max(len(left), len(right))
+    out = []
+    for i in range(n):
+        a = label(left[min(i, len(left) - 1)], labels[0])
+        b = label(right[min(i, len(right) - 1)], labels[1])
+        h = max(a.shape[0], b.shape[0])
+        canvas = np.full((h, a.shape[1] + gap + b.shape[1], 3), 255, dtype=np.uint8)
+        canvas[:a.shape[0], :a.shape[1]] = a
+        canvas[:b.shape[0], a.shape[1] + gap:] = b
+        out.append(canvas)
+    return out
+
+
+def save_frames(frames: Sequence[np.ndarray], folder: str, prefix: str = 'frame') -> List[str]:
+    """Write frames as numbered PNGs; returns their paths."""
+    os.makedirs(folder, exist_ok=True)
+    paths = []
+    for i, frame in enumerate(frames):
+        path = os.path.join(folder, f'{prefix}_{i:04d}.png')
+        Image.fromarray(frame).save(path)
+        paths.append(path)
+    return paths
+
+
+def save_gif(frames: Sequence[np.ndarray], path: str, fps: float = 10.0) -> str:
+    """Write frames as a looping GIF; returns its path."""
+    if not frames:
+        raise ValueError('no frames to write')
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:],
+                   duration=int(round(1000.0 / fps)), loop=0)
+    return path
+
+
+def render_lattice_pair(world, new_policy, best_policy, folder: str,
+                        rng: Optional[np.random.Generator] = None,
+                        width: int = 200, height: int = 200, every: int = 5) -> dict:
+    """Run and render two tabular policies of a PostureLattice; write PNGs and three GIFs.
+
+    Returns the paths and both runs (their features and errors) so that a caller can publish
+    the demonstrations it showed.
+    """
+    rng = rng if rng is not None else np.random.default_rng()
+    out = {}
+    frames = {}
+    for name, policy in (('new', new_policy), ('best', best_policy)):
+        rec = FrameRecorder(width, height, every)
+        out[name + '_run'] = world.run(policy, rng, recorder=rec)
+        frames[name] = rec.frames or [rec.grab(world.robot)]
+        save_frames(frames[name], os.path.join(folder, name))
+        out[name + '_gif'] = save_gif(frames[name], os.path.join(folder, f'{name}.gif'))
+    both = side_by_side(frames['new'], frames['best'])
+    out['side_by_side_gif'] = save_gif(both, os.path.join(folder, 'side_by_side.gif'))
+    return out
