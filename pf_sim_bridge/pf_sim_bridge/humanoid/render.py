@@ -140,3 +140,38 @@ def render_lattice_pair(world, new_policy, best_policy, folder: str,
     both = side_by_side(frames['new'], frames['best'])
     out['side_by_side_gif'] = save_gif(both, os.path.join(folder, 'side_by_side.gif'))
     return out
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Render the shortest-path policy of a lattice next to 'hold still' (or play it live).
+
+    python -m pf_sim_bridge.humanoid.render --states 13 --target crouch --out results/render
+    python -m pf_sim_bridge.humanoid.render --gui   (on a desktop: a live PyBullet window)
+    """
+    import argparse
+
+    from pf_sim_bridge.humanoid.lattice import PostureLattice, TARGETS
+    ap = argparse.ArgumentParser(description='Render humanoid lattice demonstrations.')
+    ap.add_argument('--states', type=int, default=13, choices=(13, 20))
+    ap.add_argument('--target', default='right_hand_up', choices=sorted(TARGETS))
+    ap.add_argument('--out', default='results/render')
+    ap.add_argument('--seed', type=int, default=0)
+    ap.add_argument('--gui', action='store_true', help='play live in the PyBullet GUI')
+    args = ap.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    if args.gui:
+        world = PostureLattice(args.states, target=args.target, robot=Humanoid(gui=True))
+        run = world.run(world.intended_policy(), rng, recorder=LivePacer())
+        print('states visited:', [world.spec.names[s] for s in run.states])
+        world.close()
+        return 0
+    world = PostureLattice(args.states, target=args.target)
+    out = render_lattice_pair(world, world.intended_policy(), np.full(world.n_states, 2),
+                              args.out, rng)
+    print('wrote', out['new_gif'], out['best_gif'], out['side_by_side_gif'])
+    world.close()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
