@@ -1,0 +1,37 @@
+"""The three packages are well-formed ament_python packages that also install with pip."""
+import configparser
+from importlib.metadata import entry_points
+import pathlib
+import re
+
+from catkin_pkg.package import parse_package
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PACKAGES = ('pf_msgs_py', 'pf_ros', 'pf_sim_bridge')
+
+
+@pytest.mark.parametrize('name', PACKAGES)
+def test_package_xml_is_format_3_ament_python_with_valid_maintainer(name):
+    pkg = parse_package(str(ROOT / name))  # raises on an invalid file or maintainer email
+    assert pkg.name == name and pkg.package_format == 3
+    assert pkg.get_build_type() == 'ament_python'
+    assert re.fullmatch(r'[^@\s]+@[^@\s]+\.[a-z]+', pkg.maintainers[0].email)
+    assert (ROOT / name / 'resource' / name).is_file()
+
+
+@pytest.mark.parametrize('name', PACKAGES)
+def test_setup_cfg_installs_scripts_where_ros2_run_looks(name):
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / name / 'setup.cfg')
+    assert cfg['develop']['script_dir'] == f'$base/lib/{name}'
+    assert cfg['install']['install_scripts'] == f'$base/lib/{name}'
+
+
+def test_console_scripts_resolve_to_callables():
+    wanted = {'learner', 'feedback', 'executor', 'pf-learner', 'pf-feedback', 'pf-executor',
+              'pf-say'}
+    scripts = {ep.name: ep for ep in entry_points(group='console_scripts') if ep.name in wanted}
+    assert set(scripts) == wanted
+    for ep in scripts.values():
+        assert callable(ep.load()), ep
