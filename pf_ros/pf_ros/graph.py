@@ -22,8 +22,9 @@ TOPICS: Dict[str, Tuple[str, QosProfile]] = {
     'best_policy': ('/pf/best_policy', LATCHED_QOS),
     'command': ('/pf/command', DEFAULT_QOS),
 }
-#: readers of topics several nodes write keep a few samples
+#: readers keep at least 10 samples so that a burst is not lost between two takes
 READER_DEPTH = {'status': 20, 'score': 500}
+MIN_READER_DEPTH = 10
 #: std_srvs/Trigger services, by node: (service name, command)
 SERVICES = {
     'learner': [('~/reset', 'reset'), ('~/save', 'save')],
@@ -35,7 +36,7 @@ Out = List[Tuple[str, Any]]
 
 def reader_qos(key: str) -> QosProfile:
     _, qos = TOPICS[key]
-    depth = READER_DEPTH.get(key, qos.depth)
+    depth = READER_DEPTH.get(key, max(qos.depth, MIN_READER_DEPTH))
     return QosProfile(reliable=qos.reliable, transient_local=qos.transient_local, depth=depth)
 
 

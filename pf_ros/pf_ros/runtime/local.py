@@ -121,8 +121,8 @@ def spin_all(runtimes: Sequence[LocalRuntime], until: Callable[[], bool],
         for rt in runtimes:
             busy = busy or rt.pending() > 0
             rt.spin_once(0.0)
+        if time.monotonic() > deadline:
+            break
         if not busy:
-            if time.monotonic() > deadline:
-                break
             time.sleep(0.001)
     return until()

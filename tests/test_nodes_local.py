@@ -1,0 +1,195 @@
+"""Node cores and shells wired over the local backend: a whole scripted session, and every
+kind of malformed input refused with a reason, counted, changing nothing."""
+import json
+
+import numpy as np
+import pytest
+
+from pf_msgs_py import (
+    BestPolicy, Candidate, Command, decode, Demonstration, encode, Preference, Query, Score,
+    Status,
+)
+from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
+from pf_ros.feedback_node import FeedbackNode
+from pf_ros.learner_core import LearnerConfig, LearnerCore
+from pf_ros.learner_node import LearnerNode
+from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
+from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, make_world, TASKS
+from pf_sim_bridge.executor_node import ExecutorNode
+
+FAST = {'n_samples': 200, 'restarts': 2, 'max_steps': 3}
+
+
+def graph(learner_params=None, feedback_params=None):
+    bus = LocalBus()
+    rts = {name: LocalRuntime(name, bus, parameters=params) for name, params in (
+        ('executor', {}), ('learner', dict(FAST, **(learner_params or {}))),
+        ('feedback', feedback_params or {}), ('probe', {}))}
+    nodes = {'executor': ExecutorNode(rts['executor']), 'learner': LearnerNode(rts['learner']),
+             'feedback': FeedbackNode(rts['feedback'])}
+    return bus, rts, nodes
+
+
+def collect(rt, topic, cls, depth=50):
+    from pf_ros.runtime import latched
+    out = []
+    rt.create_subscription(topic, lambda d: out.append(decode(d, cls)), latched(depth))
+    return out
+
+
+def test_scripted_session_over_local_backend():
+    bus, rts, nodes = graph()
+    scores = collect(rts['probe'], '/pf/score', Score, 500)
+    learner = nodes['learner'].core
+    assert spin_all(list(rts.values()), lambda: len(
+        [s for s in scores if s.subject == 'recommendation']) >= 5, timeout_s=60)
+    recs = [s for s in scores if s.subject == 'recommendation'][:5]
+    assert [s.iteration for s in recs] == [1, 2, 3, 4, 5]
+    assert all(-1.5 <= s.normalised <= 1.0 + 1e-9 for s in recs)
+    st = learner.status()
+    assert st.state in ('waiting_demonstration', 'waiting_answer') and st.rejected_total == 0
+    assert len(st.w_mean) == 25 and st.noise_estimate == pytest.approx(0.25)
+
+
+def test_malformed_inputs_refused_and_counted():
+    bus, rts, nodes = graph(feedback_params={'mode': 'topic'})
+    learner = nodes['learner'].core
+    everyone = list(rts.values())
+    assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
+    archive = (dict(learner.loop.archive.features), list(learner.loop.archive.answers))
+    open_q = learner.loop.open_query
+    probe = rts['probe']
+    pubs = {t: probe.create_publisher('/pf/' + t) for t in
+            ('demonstration', 'preference', 'feedback', 'candidate')}
+    bad = [
+        ('demonstration', 'not json at all', 'demonstration:not_json'),
+        ('demonstration', json.dumps({'schema': 'pf_msgs/Demonstration', 'version': 9}),
+         'demonstration:wrong_version'),
+        ('demonstration', json.dumps({'schema': 'pf_msgs/Query', 'version': 1}),
+         'demonstration:wrong_schema'),
+        ('demonstration', json.dumps({'schema': 'pf_msgs/Demonstration', 'version': 1,
+                                      'task': 'gridworld', 'features': [0.1]}),
+         'demonstration:missing_field'),
+        ('demonstration', '{"schema": "pf_msgs/Demonstration", "version": 1, "policy_id": 0,'
+         ' "task": "gridworld", "features": [NaN]}', 'demonstration:not_finite'),
+        ('demonstration', encode(Demonstration(policy_id=0, task='gridworld',
+                                               features=[0.5, 0.5])),
+         'demonstration:stale_policy'),
+        ('demonstration', encode(Demonstration(policy_id=99, task='gridworld',
+                                               features=[0.04] * 25)),
+         'demonstration:unknown_policy'),
+        ('preference', encode(Preference(query_id=999, winner='new')),
+         'preference:unknown_query'),
+        ('preference', '{"schema": "pf_msgs/Preference", "version": 1, "query_id": 1, '
+         '"winner": "perhaps"}', 'preference:bad_value'),
+    ]
+    for topic, payload, _ in bad:
+        pubs[topic].publish(payload)
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    st = learner.status()
+    for _, _, key in bad:
+        assert st.rejected.get(key, 0) >= 1, (key, st.rejected)
+    assert st.rejected_total == len(bad)
+    assert learner.loop.open_query == open_q  # nothing changed
+    assert (dict(learner.loop.archive.features).keys() == archive[0].keys()
+            and learner.loop.archive.answers == archive[1])
+
+    # a person's text through the topic-mode feedback node
+    fb = nodes['feedback'].core
+    for text in ('perhaps', f'new #{open_q.query_id + 5}', f'new #{open_q.query_id - 1}'):
+        pubs['feedback'].publish(text)
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    assert set(fb.rejected) == {'feedback:bad_feedback', 'feedback:unknown_query',
+                                'feedback:stale_query'}
+    assert learner.loop.n_answers == 0
+    pubs['feedback'].publish(f'best #{open_q.query_id}')
+    assert spin_all(everyone, lambda: learner.loop.n_answers == 1, timeout_s=30)
+    pubs['feedback'].publish(f'new #{open_q.query_id}')  # the same query again
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    assert fb.rejected.get('feedback:duplicate_answer') == 1
+    # and a duplicate strict preference straight to the learner
+    pubs['preference'].publish(encode(Preference(query_id=open_q.query_id, winner='new')))
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    assert learner.status().rejected.get('preference:duplicate_answer') == 1
+    assert learner.loop.n_answers == 1
+    # the executor refuses a candidate it cannot run
+    pubs['candidate'].publish(encode(Candidate(policy_id=50, task='gridworld',
+                                               actions=[0, 1])))
+    pubs['candidate'].publish(encode(Candidate(policy_id=51, task='cartpole', actions=[0])))
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    assert set(nodes['executor'].core.rejected) == {'candidate:wrong_dimension',
+                                                    'candidate:wrong_task'}
+
+
+def test_learner_core_wrong_dimension_and_before_world():
+    core = LearnerCore(LearnerConfig(**FAST))
+    out = core.on_demonstration(Demonstration(policy_id=0, task='gridworld', features=[1.0]))
+    assert out[0][1].rejected == {'demonstration:not_ready': 1}
+    ex = ExecutorCore(ExecutorConfig())
+    out = core.on_transitions(ex.describe())
+    cand = [m for k, m in out if k == 'candidate'][0]
+    out = core.on_demonstration(Demonstration(policy_id=cand.policy_id, task='gridworld',
+                                              features=[0.5] * 24))
+    assert out[0][1].rejected['demonstration:wrong_dimension'] == 1
+    assert core.loop.pending.policy_id == cand.policy_id  # still waiting for it
+
+
+def test_feedback_core_scripted_waits_for_both_scores():
+    fb = FeedbackCore(FeedbackConfig(mode='scripted', competence=0.05, seed=1))
+    assert fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0), 10.0) == []
+    assert fb.on_score(Score(policy_id=1, task='g', true_utility=0.9), 10.5) == []
+    out = fb.on_score(Score(policy_id=0, task='g', true_utility=0.1), 11.0)
+    pref = out[0][1]
+    assert (pref.query_id, pref.winner, pref.source) == (1, 'new', 'scripted')
+    assert pref.latency_s == pytest.approx(1.0)
+    assert fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0), 12.0) == []
+    assert fb.on_text('new', 12.0)[0][1].rejected == {'feedback:scripted_mode': 1}
+
+
+def test_executor_core_demonstration_score_and_recommendation():
+    ex = ExecutorCore(ExecutorConfig(seed=3))
+    world = ex.world
+    policy = [3] * world.n_states
+    out = dict(ex.on_candidate(Candidate(policy_id=4, task='gridworld', actions=policy)))
+    demo, score = out['demonstration'], out['score']
+    assert demo.policy_id == 4 and len(demo.features) == 25
+    assert sum(demo.features) == pytest.approx(1.0, abs=1e-6)
+    assert score.true_utility == pytest.approx(world.true_utility(np.array(demo.features)))
+    again = dict(ex.on_candidate(Candidate(policy_id=4, task='gridworld', actions=policy)))
+    assert again['demonstration'] == demo  # re-delivered candidate: same demonstration
+    best = world.optimal_value()
+    from pf_ros.mdp import policy_iteration
+    opt = policy_iteration(world.transitions, world.features @ world.w_star, world.gamma)
+    rec = ex.on_best_policy(BestPolicy(iteration=3, task='gridworld', best_policy_id=4,
+                                       actions=[int(a) for a in opt]))[0][1]
+    assert rec.subject == 'recommendation' and rec.success
+    assert rec.true_utility == pytest.approx(best) and rec.normalised == pytest.approx(1.0)
+    ok, text = ex.replay_best()
+    assert ok and 'iteration 3' in text
+    assert set(TASKS) >= {'gridworld', 'nao_lattice13', 'nao_lattice20'}
+    with pytest.raises(ValueError, match='known'):
+        make_world('nope')
+
+
+def test_commands_reset_and_save(tmp_path):
+    bus, rts, nodes = graph(learner_params={'session_dir': str(tmp_path / 's')},
+                            feedback_params={'mode': 'topic'})
+    learner = nodes['learner'].core
+    everyone = list(rts.values())
+    say = rts['probe'].create_publisher('/pf/feedback')
+    for n, text in ((1, 'new'), (2, '0')):
+        assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
+        say.publish(text)
+        assert spin_all(everyone, lambda: learner.loop.n_answers == n, timeout_s=30)
+    statuses = collect(rts['probe'], '/pf/status', Status)
+    cmd = rts['probe'].create_publisher('/pf/command')
+    cmd.publish(encode(Command(command='save')))
+    spin_all(everyone, lambda: all(r.pending() == 0 for r in everyone), timeout_s=10)
+    export = json.loads((tmp_path / 's' / 'session.json').read_text())
+    assert len(export['answers']) >= 2
+    old = learner.session
+    cmd.publish(encode(Command(command='reset')))
+    assert spin_all(everyone, lambda: learner.session != old, timeout_s=10)
+    assert learner.loop.n_answers == 0
+    assert bus.call('/learner/save')[0] is True  # Trigger service on the local bus
+    assert any(s.node == 'learner' for s in statuses)
