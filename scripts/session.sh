@@ -76,6 +76,7 @@ PIDS+=($!)
 run_node pf_ros feedback "${FB_ARGS[@]}" >"$DIR/feedback.log" 2>&1 &
 PIDS+=($!)
 
+echo "${PIDS[*]}" > "$DIR/pids"
 MON=(--budget "$BUDGET" --timeout "$TIMEOUT" --task "$TASK"
      --pids "$(IFS=,; echo "${PIDS[*]}")" --json "${JSON:-$DIR/summary.json}")
 [ "$MODE" = scripts ] && MON+=(--transport "$TRANSPORT")

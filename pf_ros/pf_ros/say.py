@@ -53,6 +53,7 @@ def main(args: Optional[List[str]] = None) -> int:
     deadline = time.monotonic() + opts.timeout
     # wait for discovery: a matched subscriber and the learner's latched status
     rt.spin(until=lambda: pub.matched() != 0 and opts.learner in latest, timeout_s=opts.timeout)
+    rt.spin(timeout_s=0.3)  # the other nodes' latched status (the feedback node's, say)
     before = {name: (st.n_answers, st.rejected_total, st.session)
               for name, st in latest.items()}
     if opts.command:

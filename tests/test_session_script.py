@@ -1,0 +1,44 @@
+"""scripts/session.sh: three real processes over the dds backend; success within the budget
+on the 13-posture humanoid lattice, failure exit on a spent budget, children always stopped."""
+import json
+import os
+import subprocess
+
+import pytest
+
+pytest.importorskip('cyclonedds')
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run_session(tmp_path, task, *args, timeout=600):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(60 + os.getpid() % 30), PF_TRANSPORT='dds')
+    env.pop('CYCLONEDDS_URI', None)  # session.sh sets the loopback config itself
+    folder = tmp_path / task
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), task,
+                           '--dir', str(folder), '--transport', 'dds'] + list(args),
+                          cwd=str(tmp_path), env=env, capture_output=True, text=True,
+                          timeout=timeout)
+    pids = [int(p) for p in (folder / 'pids').read_text().split()]
+    for pid in pids:  # every child is gone
+        assert not os.path.exists(f'/proc/{pid}') or \
+            open(f'/proc/{pid}/stat').read().split(')')[-1].split()[0] == 'Z'
+    assert len(pids) == 3
+    summary = json.loads((folder / 'summary.json').read_text())
+    return proc, summary
+
+
+def test_session_timeout_fails_and_stops_children(tmp_path):
+    proc, summary = run_session(tmp_path, 'gridworld', '--budget', '30', '--timeout', '0.2')
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert summary['result'] == 'timeout' and 'summary: timeout' in proc.stdout
+
+
+def test_session_humanoid_lattice13_succeeds_within_budget(tmp_path):
+    proc, summary = run_session(tmp_path, 'nao_lattice13', '--budget', '30', '--timeout', '500')
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert summary['result'] == 'success'
+    assert 1 <= summary['queries_to_success'] <= 30
+    assert summary['rejected'] == {}
+    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith('query')]
+    assert len(lines) == summary['queries'] and 'SUCCESS' in lines[-1]

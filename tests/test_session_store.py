@@ -1,0 +1,96 @@
+"""The learner's durable session store: WAL SQLite, answers on disk before acknowledgement,
+a restarted learner resumes (same archive, same open query or pending candidate)."""
+import sqlite3
+
+import pytest
+
+from pf_msgs_py import Demonstration, Preference
+from pf_ros.learner_core import LearnerConfig, LearnerCore
+from pf_ros.session_store import SessionStore
+from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
+
+FAST = dict(n_samples=200, restarts=2, max_steps=3)
+
+
+def test_store_is_wal_and_durable(tmp_path):
+    store = SessionStore(str(tmp_path))
+    assert store._db.execute('PRAGMA journal_mode').fetchone()[0] == 'wal'
+    store.add_demonstration(0, [1, 2], [0.5, 0.5])
+    store.add_answer(1, 1, 0, 'new', 'human', 0.2)
+    with pytest.raises(sqlite3.IntegrityError):
+        store.add_answer(1, 1, 0, 'best')
+    other = SessionStore(str(tmp_path))  # a second connection sees committed data at once
+    assert other.answers() == [(1, 1, 0, 'new')]
+    assert other.demonstrations() == {0: ([1, 2], [0.5, 0.5])}
+    store.set_pending(1, [0, 0])
+    assert other.pending() == (1, [0, 0])
+    path = store.checkpoint()
+    assert path.endswith('session.json')
+    store.reset()
+    assert other.is_empty() and other.answers() == []
+
+
+def _step(core, ex, out):
+    """Feed the executor's answer to whatever the learner published."""
+    msgs = dict(out)
+    if 'candidate' in msgs:
+        demo = dict(ex.on_candidate(msgs['candidate']))['demonstration']
+        return core.on_demonstration(demo)
+    return None
+
+
+def test_answer_committed_before_acknowledged_and_resume(tmp_path):
+    ex = ExecutorCore(ExecutorConfig(seed=1))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, core.on_transitions(world))   # first demonstration: no query
+    out = _step(core, ex, out)                          # second: a query
+    query = dict(out)['query']
+    for n in range(3):
+        out = core.on_preference(Preference(query_id=query.query_id,
+                                            winner=('new', 'best', 'tie')[n]))
+        # acknowledged (a status and a next candidate are returned): it is on disk already
+        assert SessionStore(str(tmp_path)).n_answers() == n + 1
+        assert dict(out)['status'].n_answers == n + 1
+        out = _step(core, ex, out)
+        query = dict(out)['query']
+    # the learner dies with query `query` open; a new one on the same folder resumes
+    archive = dict(core.loop.archive.features)
+    answers = list(core.loop.archive.answers)
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    out = dict(fresh.on_transitions(world))
+    assert fresh.resumed and fresh.session == core.session
+    assert fresh.loop.archive.features.keys() == archive.keys()
+    assert [(a.query_id, a.answer) for a in fresh.loop.archive.answers] == \
+        [(a.query_id, a.answer) for a in answers]
+    assert fresh.loop.best_policy_id == core.loop.best_policy_id
+    resumed_q = out['query']
+    assert (resumed_q.new_policy_id, resumed_q.best_policy_id) == \
+        (query.new_policy_id, query.best_policy_id)
+    assert 'best_policy' in out
+    # the stale id of the dead learner's query is refused, the resumed one taken
+    if resumed_q.query_id != query.query_id:
+        st = dict(fresh.on_preference(Preference(query_id=query.query_id, winner='new')))
+        assert st['status'].rejected_total == 1
+    out = fresh.on_preference(Preference(query_id=resumed_q.query_id, winner='new'))
+    assert dict(out)['status'].n_answers == 4
+
+
+def test_resume_resends_the_same_pending_candidate(tmp_path):
+    ex = ExecutorCore(ExecutorConfig(seed=2))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, core.on_transitions(world))
+    pending = dict(out)['candidate']     # sent, not yet demonstrated when the learner dies
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    again = dict(fresh.on_transitions(world))['candidate']
+    assert (again.policy_id, again.actions) == (pending.policy_id, pending.actions)
+    demo = dict(ex.on_candidate(again))['demonstration']
+    assert 'query' in dict(fresh.on_demonstration(demo))
+    stale = Demonstration(policy_id=0, task='gridworld', features=demo.features)
+    assert dict(fresh.on_demonstration(stale))['status'].rejected == {
+        'demonstration:stale_policy': 1}
