@@ -1,0 +1,171 @@
+"""Node-graph overhead: one scripted PF session over the dds node graph vs in one process.
+
+The in-process run wires the very same node shells and cores over the local backend (same
+seeds, same parameters), so both runs are the same session, answer for answer (checked and
+reported as ``same_session``). Timed from the learner's first candidate (world received) to
+its N-th answer. Then the round-trip latency of a message between two dds processes.
+Prints a table and writes JSON (``--json``): graph_over_inprocess_ratio, rtt_median_ms, ...
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List
+
+from pf_msgs_py import decode, encode, Query, Status
+from pf_ros.graph import reader_qos, TOPICS
+from pf_ros.runtime.dds import DdsRuntime
+from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.dirname(sys.executable)
+
+
+def inprocess(task: str, queries: int, params: Dict) -> Dict:
+    from pf_ros.feedback_node import FeedbackNode
+    from pf_ros.learner_node import LearnerNode
+    from pf_sim_bridge.executor_node import ExecutorNode
+    bus = LocalBus()
+    rts = [LocalRuntime(n, bus, parameters=dict(params, task=task))
+           for n in ('executor', 'learner', 'feedback')]
+    ExecutorNode(rts[0])
+    learner = LearnerNode(rts[1]).core
+    FeedbackNode(rts[2])
+    spin_all(rts, lambda: learner.loop is not None, timeout_s=600)
+    t0 = time.perf_counter()
+    spin_all(rts, lambda: learner.loop.n_answers >= queries, timeout_s=3600)
+    wall = time.perf_counter() - t0
+    answers = [a.answer for a in learner.loop.archive.answers][:queries]
+    return {'wall_s': wall, 'answers': answers}
+
+
+def graph(task: str, queries: int, params: Dict, workdir: str) -> Dict:
+    env = dict(os.environ)
+    env.setdefault('CYCLONEDDS_URI', 'file://' + os.path.join(ROOT, 'config',
+                                                              'cyclonedds_loopback.xml'))
+    env.setdefault('ROS_DOMAIN_ID', str(200 + os.getpid() % 30))
+    os.environ.update({k: env[k] for k in ('CYCLONEDDS_URI', 'ROS_DOMAIN_ID')})
+    args = ['--transport', 'dds', '--ros-args', '-p', f'task:={task}']
+    for k, v in params.items():
+        args += ['-p', f'{k}:={v}']
+    probe = DdsRuntime('bench_graph')
+    status: Dict[str, Status] = {}
+    marks: Dict[str, float] = {}
+    answers: List[str] = []
+
+    def on_status(data: str) -> None:
+        st = decode(data, Status)
+        status[st.node] = st
+        if st.node == 'learner':
+            if st.state != 'waiting_world' and 'start' not in marks:
+                marks['start'] = time.perf_counter()
+            if st.n_answers >= queries and 'end' not in marks:
+                marks['end'] = time.perf_counter()
+
+    def on_pref(data: str) -> None:
+        answers.append(json.loads(data)['winner'])
+
+    probe.create_subscription(TOPICS['status'][0], on_status, reader_qos('status'))
+    probe.create_subscription(TOPICS['preference'][0], on_pref, reader_qos('preference'))
+    procs = []
+    try:
+        for exe in ('pf-executor', 'pf-learner', 'pf-feedback'):
+            log = open(os.path.join(workdir, exe + '.log'), 'w')
+            procs.append(subprocess.Popen([os.path.join(BIN, exe)] + args, cwd=workdir,
+                                          env=env, stdout=log, stderr=subprocess.STDOUT))
+        ok = probe.spin(until=lambda: 'end' in marks, timeout_s=3600)
+        if not ok:
+            raise RuntimeError(f'graph session did not finish; logs in {workdir}')
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+        probe.shutdown()
+    return {'wall_s': marks['end'] - marks['start'], 'answers': answers[:queries]}
+
+
+ECHO = '''
+from pf_ros.runtime.dds import DdsRuntime
+rt = DdsRuntime('bench_echo')
+pub = rt.create_publisher('/pf/bench_pong')
+rt.create_subscription('/pf/bench_ping', pub.publish)
+print('ready', flush=True)
+rt.spin(timeout_s=600)
+'''
+
+
+def rtt(samples: int, workdir: str) -> List[float]:
+    """Round trips of a Query-sized String between two dds processes (ms)."""
+    child = subprocess.Popen([sys.executable, '-c', ECHO], cwd=workdir,
+                             stdout=subprocess.PIPE, text=True)
+    try:
+        child.stdout.readline()
+        rt = DdsRuntime('bench_ping')
+        got: List[str] = []
+        rt.create_subscription('/pf/bench_pong', got.append)
+        pub = rt.create_publisher('/pf/bench_ping')
+        rt.wait_for_subscribers(pub, timeout_s=10)
+        payload = encode(Query(query_id=12, new_policy_id=13, best_policy_id=9, iteration=11,
+                               session='0123456789ab'))
+        while not got:  # both directions matched
+            pub.publish(payload)
+            rt.spin(until=lambda: got, timeout_s=0.2)
+        rt.spin(timeout_s=0.2)
+        out = []
+        for _ in range(samples):
+            got.clear()
+            t0 = time.perf_counter()
+            pub.publish(payload)
+            while not got:
+                rt.spin_once(0.01)
+            out.append((time.perf_counter() - t0) * 1000.0)
+        rt.shutdown()
+        return out
+    finally:
+        child.terminate()
+        child.wait(timeout=10)
+
+
+def main(argv: List[str]) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--task', default='gridworld')
+    parser.add_argument('--queries', type=int, default=30)
+    parser.add_argument('--rtt-samples', type=int, default=500)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--json', default='')
+    opts = parser.parse_args(argv)
+    params = {'seed': opts.seed}
+    with tempfile.TemporaryDirectory(prefix='pf_bench_graph_') as workdir:
+        local = inprocess(opts.task, opts.queries, params)
+        dds = graph(opts.task, opts.queries, params, workdir)
+        trips = rtt(opts.rtt_samples, workdir)
+    q = statistics.quantiles(trips, n=20)
+    result = {
+        'task': opts.task, 'queries': opts.queries, 'seed': opts.seed,
+        'inprocess_wall_s': round(local['wall_s'], 4), 'graph_wall_s': round(dds['wall_s'], 4),
+        'graph_over_inprocess_ratio': round(dds['wall_s'] / local['wall_s'], 4),
+        'same_session': local['answers'] == dds['answers'],
+        'per_query_overhead_ms': round((dds['wall_s'] - local['wall_s']) / opts.queries * 1e3,
+                                       3),
+        'rtt_median_ms': round(statistics.median(trips), 4), 'rtt_p95_ms': round(q[18], 4),
+        'rtt_samples': len(trips),
+        'inprocess': 'same node shells and cores over the local backend, one process',
+        'graph': 'pf-executor, pf-learner, pf-feedback as processes over dds (loopback)',
+    }
+    width = max(len(k) for k in result)
+    for key, value in result.items():
+        print(f'{key:<{width}}  {value}')
+    if opts.json:
+        os.makedirs(os.path.dirname(os.path.abspath(opts.json)), exist_ok=True)
+        with open(opts.json, 'w', encoding='utf-8') as fh:
+            json.dump(result, fh, indent=1)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv[1:]))
