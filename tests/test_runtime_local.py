@@ -1,0 +1,90 @@
+"""The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
+import pytest
+
+from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
+from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
+from pf_ros.runtime.port import resolve_topic
+
+
+def test_delivery_is_asynchronous_and_latched_replays():
+    bus = LocalBus()
+    a, b = LocalRuntime('a', bus), LocalRuntime('b', bus)
+    got = []
+    b.create_subscription('/t', got.append)
+    pub = a.create_publisher('/t')
+    pub.publish('x')
+    assert got == [] and b.pending() == 1  # like DDS: the callback runs when b spins
+    b.spin_once()
+    assert got == ['x']
+    lp = a.create_publisher('/l', latched(2))
+    for text in ('1', '2', '3'):
+        lp.publish(text)
+    late = []
+    b.create_subscription('/l', late.append, LATCHED_QOS)  # depth 1 reader: the last one
+    deep = []
+    b.create_subscription('/l', deep.append, latched(5))
+    b.spin_once()
+    assert late == ['3'] and deep == ['2', '3']
+    volatile = []
+    b.create_subscription('/t', volatile.append)  # volatile: no history
+    b.spin_once()
+    assert volatile == []
+
+
+def test_callback_exceptions_are_logged_not_fatal():
+    bus = LocalBus()
+    rt = LocalRuntime('n', bus)
+    seen = []
+
+    def bad(data):
+        seen.append(data)
+        raise RuntimeError('boom')
+
+    rt.create_subscription('/t', bad)
+    pub = LocalRuntime('p', bus).create_publisher('/t')
+    pub.publish('1')
+    pub.publish('2')
+    rt.spin_once()
+    assert seen == ['1', '2'] and rt.callback_errors == 2 and rt.ok()
+
+
+def test_timers_services_and_names():
+    bus = LocalBus()
+    rt = LocalRuntime('n', bus, namespace='/robot')
+    ticks = []
+    rt.create_timer(0.01, lambda: ticks.append(1))
+    assert spin_all([rt], lambda: len(ticks) >= 3, timeout_s=5)
+    assert rt.create_service('/n/reset', lambda: (True, 'done'))
+    assert bus.call('/n/reset') == (True, 'done') and bus.call('/nope') is None
+    assert resolve_topic('pf/x', '/robot') == '/robot/pf/x'
+    assert resolve_topic('/pf/x', '/robot') == '/pf/x'
+    rt.request_shutdown()
+    assert not rt.ok() and rt.spin(until=lambda: False) is False
+
+
+def test_auto_transport_takes_rclpy_only_where_it_imports(monkeypatch):
+    monkeypatch.delenv('PF_TRANSPORT', raising=False)
+    pytest.importorskip('cyclonedds')
+    rt, ros = make_runtime('probe_auto', [])
+    try:
+        assert rt.backend == ('rclpy' if rclpy_available() else 'dds')
+    finally:
+        rt.shutdown()
+
+
+def test_rclpy_backend_for_real():
+    """Runs only where ROS 2 Jazzy's rclpy imports (skipped on machines without ROS)."""
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    from pf_ros.runtime.rclpy_backend import RclpyRuntime
+    rt = RclpyRuntime('pf_rclpy_probe', ros_args=['--ros-args', '-p', 'seed:=5'])
+    try:
+        assert rt.declare_parameter('seed', 0) == 5
+        got = []
+        rt.create_subscription('/pf/rclpy_probe', got.append, LATCHED_QOS)
+        pub = rt.create_publisher('/pf/rclpy_probe', LATCHED_QOS)
+        pub.publish('hello')
+        assert rt.spin(until=lambda: got, timeout_s=10) and got == ['hello']
+        assert rt.create_service('/pf_rclpy_probe/reset', lambda: (True, 'ok'))
+    finally:
+        rt.shutdown()
