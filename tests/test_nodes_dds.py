@@ -204,3 +204,31 @@ def test_bad_input_never_kills_and_session_resumes(env, tmp_path):
         probe.rt.shutdown()
     with pytest.raises(MessageError):
         decode('{}', Command)
+
+
+def test_terminal_mode_prompts_and_takes_typed_answers(env, tmp_path):
+    graph = Graph(env, tmp_path)
+    probe = Probe()
+    try:
+        graph.start('executor', 'pf-executor')
+        graph.start('learner', 'pf-learner', *FAST)
+        term = subprocess.Popen(command('pf-feedback') + ['--transport', 'dds', '--ros-args',
+                                                          '-p', 'mode:=terminal'],
+                                cwd=str(tmp_path), env=env, stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        graph.procs['feedback'] = term
+        assert probe.wait(lambda: probe.status.get('learner') is not None
+                          and probe.status['learner'].state == 'waiting_answer', 60)
+        qid = probe.status['learner'].open_query_id
+        prompt = term.stdout.read(len(f'query #{qid}:'))
+        assert prompt == f'query #{qid}:'
+        term.stdin.write('what?\n')
+        term.stdin.write(f'best #{qid}\n')
+        term.stdin.flush()
+        assert probe.wait(lambda: probe.status['learner'].n_answers == 1, 30)
+        assert probe.wait(lambda: probe.rejected('feedback').get('terminal:bad_feedback') == 1,
+                          10)
+        assert all(graph.alive().values())
+    finally:
+        graph.close()
+        probe.rt.shutdown()
