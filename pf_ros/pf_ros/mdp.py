@@ -10,10 +10,14 @@ from typing import Optional, Tuple, Union
 import numpy as np
 
 
-def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np.ndarray:
-    """Maximum-likelihood transition model P[a, s, s'] from (s, a, s') triplets.
+def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
+                         prior_strength: float = 1.0) -> np.ndarray:
+    """Posterior-mean transition model P[a, s, s'] from (s, a, s') triplets.
 
-    A (state, action) pair never tried is modelled as staying put, the cautious guess.
+    Each (s, a) row has a Dirichlet prior of `prior_strength` pseudo-counts spread like the
+    successors seen from s under any action (empirical Bayes): a pair seen a few times is
+    pulled toward what the state usually does, so chance runs of a few samples do not make
+    an action look safer than one with more evidence. A state never seen stays put.
     """
     triplets = np.asarray(triplets)
     if triplets.ndim != 2 or triplets.shape[1] != 3:
@@ -29,9 +33,11 @@ def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int) ->
         raise ValueError(f'triplet action out of range [0, {n_actions})')
     counts = np.zeros((n_actions, n_states, n_states))
     np.add.at(counts, (a, s, s2), 1.0)
-    totals = counts.sum(axis=2, keepdims=True)
-    unseen = totals[..., 0] == 0
-    counts[unseen] = np.eye(n_states)[np.nonzero(unseen)[1]]
+    pooled = counts.sum(axis=0)
+    never = pooled.sum(axis=1) == 0
+    pooled[never] = np.eye(n_states)[never]
+    pooled /= pooled.sum(axis=1, keepdims=True)
+    counts += max(float(prior_strength), 1e-9) * pooled[None]
     return counts / counts.sum(axis=2, keepdims=True)
 
 
