@@ -89,6 +89,8 @@ class Probe:
     def pub(self, key):
         if key not in self.pubs:  # depth 10: a burst must not overwrite undelivered samples
             self.pubs[key] = self.rt.create_publisher(TOPICS[key][0], reader_qos(key))
+            assert self.rt.wait_for_subscribers(self.pubs[key], 1, timeout_s=10), key
+            self.rt.spin(timeout_s=0.2)  # all the readers of the topic, not just the first
         return self.pubs[key]
 
     def wait(self, cond, timeout=30.0):
@@ -229,6 +231,9 @@ def test_terminal_mode_prompts_and_takes_typed_answers(env, tmp_path):
         assert probe.wait(lambda: probe.rejected('feedback').get('terminal:bad_feedback') == 1,
                           10)
         assert all(graph.alive().values())
+        probe.pub('command').publish(encode(Command(command='stop')))  # every node stops
+        for name in list(graph.procs):
+            assert graph.procs.pop(name).wait(timeout=20) == 0, name
     finally:
         graph.close()
         probe.rt.shutdown()

@@ -167,3 +167,39 @@ def test_two_processes_round_trip(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_trigger_service_cyclone_style_request_reply():
+    """A Trigger server answers an rmw_cyclonedds-style client: request on
+    rq/<name>Request, reply on rr/<name>Reply, {guid, seq} echoed."""
+    from cyclonedds.domain import DomainParticipant
+    from cyclonedds.pub import DataWriter
+    from cyclonedds.sub import DataReader
+    from cyclonedds.topic import Topic
+    from pf_ros.runtime.dds import TriggerRequest
+
+    server = DdsRuntime('svc_node')
+    calls = []
+    assert server.create_service('/svc_node/reset', lambda: (calls.append(1) or True, 'done'))
+    dp = DomainParticipant(server.domain_id)
+    req_w = DataWriter(dp, Topic(dp, 'rq/svc_node/resetRequest', TriggerRequest),
+                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_HASH, writer=True))
+    rep_r = DataReader(dp, Topic(dp, 'rr/svc_node/resetReply', TriggerResponse),
+                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_HASH, writer=False))
+    deadline = time.monotonic() + 10
+    while not req_w.get_matched_subscriptions() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    while not rep_r.get_matched_publications() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    guid = 0xFEDCBA9876543210
+    req_w.write(TriggerRequest(client_guid=guid, sequence=7,
+                               structure_needs_at_least_one_member=0))
+    replies = []
+    while not replies and time.monotonic() < deadline:
+        server.spin_once(0.05)
+        replies = [r for r in rep_r.take(N=5) if isinstance(r, TriggerResponse)]
+    assert calls == [1]
+    (reply,) = replies
+    assert (reply.client_guid & 0xFFFFFFFFFFFFFFFF, reply.sequence) == (guid, 7)
+    assert reply.success and reply.message == 'done'
+    server.shutdown()

@@ -12,7 +12,7 @@ from typing import List, Optional
 
 from pf_msgs_py import Command, Query, Score
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
-from pf_ros.graph import declare, NodeShell
+from pf_ros.graph import declare, NodeShell, stop_requested
 from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
 
 DEFAULTS = {
@@ -34,7 +34,7 @@ class FeedbackNode(NodeShell):
         self.subscribe('score', Score, lambda m: self.core.on_score(m, rt.now()),
                        self.core.reject)
         self.subscribe('feedback', None, lambda text: self.core.on_text(text, rt.now()))
-        self.subscribe('command', Command, self.core.on_command, self.core.reject)
+        self.subscribe('command', Command, self._on_command, self.core.reject)
         self._lines: 'queue.Queue[str]' = queue.Queue()
         if p['mode'] == 'terminal':
             threading.Thread(target=self._read_stdin, daemon=True).start()
@@ -49,6 +49,11 @@ class FeedbackNode(NodeShell):
         elif self.core.config.mode == 'topic' and self.core.open_query is not None:
             self.rt.logger.info(self.core.prompt() + '(answer: pf-say new|best|tie|skip)')
         return out
+
+    def _on_command(self, msg: Command):
+        if stop_requested(self.rt, msg):
+            return []
+        return self.core.on_command(msg)
 
     def _read_stdin(self) -> None:
         for line in sys.stdin:

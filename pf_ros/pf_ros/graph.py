@@ -90,3 +90,12 @@ class NodeShell:
 def declare(rt: Runtime, defaults: Dict[str, Any]) -> Dict[str, Any]:
     """Declare every parameter with its default; return the values."""
     return {name: rt.declare_parameter(name, value) for name, value in defaults.items()}
+
+
+def stop_requested(rt: Runtime, msg: Any) -> bool:
+    """Handle the ``stop`` command (for every node, or this one): end ``spin()``."""
+    if msg.command == 'stop' and msg.target in ('', rt.node_name):
+        rt.logger.info('stop command: shutting down')
+        rt.request_shutdown()
+        return True
+    return False

@@ -9,7 +9,7 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
-from pf_ros.graph import declare, NodeShell
+from pf_ros.graph import declare, NodeShell, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
 from pf_ros.session_store import SessionStore
@@ -50,6 +50,8 @@ class LearnerNode(NodeShell):
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
 
     def _on_command(self, msg: Command):
+        if stop_requested(self.rt, msg):
+            return []
         out, (ok, text) = self.core.on_command(msg)
         self.rt.logger.info(f'command {msg.command}: {text}')
         return out + [('status', self.core.status())]

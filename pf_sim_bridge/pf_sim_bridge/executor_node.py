@@ -9,7 +9,7 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import BestPolicy, Candidate, Command
-from pf_ros.graph import declare, NodeShell
+from pf_ros.graph import declare, NodeShell, stop_requested
 from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 
@@ -37,6 +37,8 @@ class ExecutorNode(NodeShell):
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
 
     def _on_command(self, msg: Command):
+        if stop_requested(self.rt, msg):
+            return []
         out, (ok, text) = self.core.on_command(msg)
         self.rt.logger.info(f'command {msg.command}: {text}')
         return out
