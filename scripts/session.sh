@@ -32,7 +32,11 @@ PARAMS="$ROOT/config/$TASK.yaml"
 if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix pf_ros >/dev/null 2>&1 \
     && [ "$TRANSPORT" != "dds" ]; then
   MODE=ros2; PY=python3
-  run_node() { local pkg="$1" exe="$2"; shift 2; exec ros2 run "$pkg" "$exe" "$@"; }
+  # what `ros2 run PKG EXE` starts, exec'ed directly so that our signals reach the node
+  run_node() {
+    local pkg="$1" exe="$2"; shift 2
+    exec "$(ros2 pkg prefix "$pkg")/lib/$pkg/$exe" "$@"
+  }
 else
   MODE=scripts
   # shellcheck source=setup.sh
