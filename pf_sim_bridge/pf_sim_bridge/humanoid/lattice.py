@@ -243,6 +243,7 @@ class PostureLattice:
         self.noise = noise
         self.features = np.eye(self.n_states)
         self.w_star = true_weights(self.spec, self.target, utility_sharpness)
+        self.utility_scale = float(self.w_star @ self.flawless_features())
         self.robot = robot if robot is not None else Humanoid(sim)
         self.reference_triplets_per_pair = reference_triplets_per_pair
         self.reference_seed = reference_seed
@@ -347,9 +348,24 @@ class PostureLattice:
         return self.run(policy, rng).y
 
     # -- the hidden truth ----------------------------------------------------------------
+    def flawless_features(self) -> np.ndarray:
+        """Features of the shortest demonstration toward the target if no move ever failed."""
+        policy, states = self.intended_policy(), [self.start]
+        for _ in range(self.demo_actions):
+            states.append(int(self.spec.successors[states[-1], policy[states[-1]]]))
+        return discounted_features(np.array(states), self.features, self.gamma)
+
     def true_utility(self, y: np.ndarray) -> float:
-        """The hidden utility <w*, y> a scripted user judges by."""
-        return float(self.w_star @ y)
+        """The hidden utility a scripted user judges by: <w*, y> on a [0, 1] scale.
+
+        Scaled so that the flawless shortest demonstration scores 1 (a posture far from the
+        target scores 0): with the target reachable only late in a 10-action run, <w*, y>
+        itself spans a small range (about 0.06 on 20 postures), and a user of competence
+        M_E = 0.25 on that raw scale could not tell a run that reached the target from one
+        that never left the start. As pf_method.md does for the cartpole and the bicycle,
+        the scripted user applies its noise model to gaps of the utility scaled to [0, 1].
+        """
+        return float(self.w_star @ y) / self.utility_scale
 
     def reference_model(self) -> np.ndarray:
         """The evaluator's transition model: many simulated triplets per (s, a), fixed seed.
