@@ -5,18 +5,34 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${PF_VENV:-$ROOT/.venv}"
 PY="${PYTHON:-python3}"
+make_venv() { "$PY" -m venv "$VENV" >/dev/null 2>&1; }
 if [ ! -x "$VENV/bin/python" ]; then
   echo "[setup] creating $VENV" >&2
-  "$PY" -m venv "$VENV"
+  if ! make_venv; then
+    rm -rf "$VENV"
+    # Debian ships venv's pip bootstrap separately (python3-venv).
+    if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
+      echo "[setup] installing python3-venv with apt-get" >&2
+      apt-get update -qq >&2 && apt-get install -y -qq python3-venv >&2
+    elif command -v apt-get >/dev/null && sudo -n true 2>/dev/null; then
+      sudo apt-get update -qq >&2 && sudo apt-get install -y -qq python3-venv >&2
+    fi
+    make_venv || { echo "[setup] cannot create a venv with $PY; install python3-venv" >&2; exit 1; }
+  fi
 fi
 STAMP="$VENV/.pf-installed"
 HASH="$(cat "$ROOT"/*/setup.py "$ROOT/scripts/requirements-dev.txt" | sha256sum | cut -c1-16)"
 if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$HASH" ]; then
   echo "[setup] installing packages into $VENV" >&2
-  "$VENV/bin/python" -m pip install -q --upgrade pip >&2
-  "$VENV/bin/python" -m pip install -q -r "$ROOT/scripts/requirements-dev.txt" >&2
-  "$VENV/bin/python" -m pip install -q -e "$ROOT/pf_msgs_py" -e "$ROOT/pf_ros[dds]" \
-    -e "$ROOT/pf_sim_bridge" >&2
+  # pip's warnings about this machine's unused local indexes are noise; its exit code is kept.
+  pip_install() {
+    "$VENV/bin/python" -m pip install -q "$@" 2> >(grep -v "is ignored: it is neither" >&2)
+  }
+  pip_install --upgrade pip
+  pip_install -r "$ROOT/scripts/requirements-dev.txt"
+  pip_install -e "$ROOT/pf_msgs_py" -e "$ROOT/pf_ros[dds]" -e "$ROOT/pf_sim_bridge"
+  "$VENV/bin/python" -c "import pf_ros.loop, pf_sim_bridge.gridworld, pybullet, cyclonedds" \
+    || { echo "[setup] installation failed" >&2; exit 1; }
   echo "$HASH" > "$STAMP"
 fi
 export PF_PYTHON="$VENV/bin/python"
