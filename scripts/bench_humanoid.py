@@ -16,7 +16,6 @@ settings reuses the same physics.
 """
 import argparse
 import hashlib
-import json
 from multiprocessing import get_context
 import os
 import sys
@@ -28,7 +27,8 @@ import pybullet as p
 
 from pf_ros.loop import PFConfig
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
-from pf_sim_bridge.experiment import run_scripted_session, SUCCESS_DEFINITION
+from pf_sim_bridge.benchmark import print_table, run_record, Setting, summarise, write_json
+from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
@@ -77,53 +77,49 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
         model = estimate_transitions(triplets, w.n_states, w.n_actions)
         return TabularOptimiser(model, w.features, w.start, w.gamma, w.horizon)
 
-    config = PFConfig(competence=job['learner_competence'])
+    setting = job['setting']
     t0 = time.perf_counter()
-    result = run_scripted_session(world, job['user_competence'], config, job['budget'], seed,
-                                  make_optimiser=make_optimiser)
+    result = run_scripted_session(world, setting.user_competence, setting.config, job['budget'],
+                                  seed, make_optimiser=make_optimiser)
     wall = time.perf_counter() - t0
     world.close()
-    return {'seed': seed, 'queries_to_success': result.queries_to_success,
-            'latencies': result.latencies, 'error_rate': result.error_rate,
-            'final': result.normalised[-1], 'wall_s': wall, **info}
+    return {**run_record(setting, seed, result), 'wall_s': wall, **info}
 
 
-def throughput(seconds: float) -> Dict[str, float]:
-    """Executor demonstrations vs bare stepSimulation of the same model, same process."""
+def throughput(seconds: float, rounds: int = 5) -> Dict[str, float]:
+    """Executor demonstrations vs bare stepSimulation of the same model, same process.
+
+    Interleaved: each round runs the executor for seconds/rounds, then bare stepSimulation
+    for as many steps, so a change of machine load hits both sides alike; the ratio is the
+    median over rounds.
+    """
     world = PostureLattice(13)
     rng = np.random.default_rng(0)
     policy = world.intended_policy()
     world.run(policy, rng)  # warm-up
-    steps0, t0 = world.robot.steps, time.perf_counter()
-    sim0 = world.robot.sim_time
-    runs = 0
-    while time.perf_counter() - t0 < seconds:
-        world.run(policy, rng)
-        runs += 1
-    exec_wall = time.perf_counter() - t0
-    exec_steps = world.robot.steps - steps0
-    exec_sim = world.robot.sim_time - sim0
     robot: Humanoid = world.robot
-    robot.place(posture())
-    cid = robot.client
-    t0 = time.perf_counter()
-    for _ in range(exec_steps):
-        p.stepSimulation(physicsClientId=cid)
-    bare_wall = time.perf_counter() - t0
-    world.close()
     dt = robot.config.time_step
-    return {'executor_sim_s_per_wall_s': exec_sim / exec_wall,
-            'bare_sim_s_per_wall_s': exec_steps * dt / bare_wall,
-            'rollout_ratio': (exec_sim / exec_wall) / (exec_steps * dt / bare_wall),
-            'steps': exec_steps, 'demonstrations': runs,
-            'demonstrations_per_s': runs / exec_wall}
-
-
-def _median_qts(values: List[Optional[int]], budget: int) -> Optional[float]:
-    """Median over seeds, a failed seed counting as more than the budget."""
-    arr = np.array([v if v is not None else np.inf for v in values], dtype=float)
-    med = float(np.median(arr))
-    return med if np.isfinite(med) else None
+    exec_rates, bare_rates, runs, steps = [], [], 0, 0
+    for _ in range(rounds):
+        steps0, sim0, t0 = robot.steps, robot.sim_time, time.perf_counter()
+        while time.perf_counter() - t0 < seconds / rounds:
+            world.run(policy, rng)
+            runs += 1
+        n = robot.steps - steps0
+        exec_rates.append((robot.sim_time - sim0) / (time.perf_counter() - t0))
+        robot.place(posture())
+        t0 = time.perf_counter()
+        for _ in range(n):
+            p.stepSimulation(physicsClientId=robot.client)
+        bare_rates.append(n * dt / (time.perf_counter() - t0))
+        steps += n
+    world.close()
+    ratios = np.array(exec_rates) / np.array(bare_rates)
+    return {'executor_sim_s_per_wall_s': float(np.median(exec_rates)),
+            'bare_sim_s_per_wall_s': float(np.median(bare_rates)),
+            'rollout_ratio': float(np.median(ratios)),
+            'rollout_ratio_rounds': ratios.tolist(),
+            'steps': steps, 'demonstrations': runs}
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -159,9 +155,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         world.close()
         ref_wall = time.perf_counter() - t0
         budget = args.budget13 if size == 13 else args.budget20
+        setting = Setting(f'M_E={args.user_competence:g} M_A='
+                          f'{"learned" if m_a_cfg is None else f"{m_a_cfg:g}"}',
+                          args.user_competence, PFConfig(competence=m_a_cfg))
         jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
                      cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
-                     user_competence=args.user_competence, learner_competence=m_a_cfg)
+                     setting=setting)
                 for seed in range(args.seeds)]
         t0 = time.perf_counter()
         with get_context('spawn').Pool(args.workers) as pool:
@@ -169,46 +168,24 @@ def main(argv: Optional[List[str]] = None) -> int:
             for res in pool.imap_unordered(_session, jobs):
                 results.append(res)
                 print(f"  lattice{size} seed {res['seed']:2d}: queries to success "
-                      f"{res['queries_to_success']}, final {res['final']:.2f}, "
+                      f"{res['queries_to_success']}, final {res['normalised'][-1]:.2f}, "
                       f"{res['wall_s']:.1f} s", flush=True)
-        wall = time.perf_counter() - t0
-        qts = [r['queries_to_success'] for r in results]
-        lat = np.concatenate([r['latencies'] for r in results])
-        solved = [q for q in qts if q is not None]
-        rows.append({
-            'world': f'nao_lattice{size}', 'target': args.target,
-            'setting': f'M_E={args.user_competence} M_A={m_a if m_a > 0 else "learned"}',
-            'seeds': args.seeds, 'budget': budget,
-            'median_queries_to_success': _median_qts(qts, budget),
-            'mean_queries_to_success_solved': float(np.mean(solved)) if solved else None,
-            'success_rate': len(solved) / len(qts),
-            'queries_to_success': qts,
-            'latency_median_s': float(np.median(lat)),
-            'latency_p95_s': float(np.percentile(lat, 95)),
-            'user_error_rate': float(np.mean([r['error_rate'] for r in results])),
+        row = summarise(f'nao_lattice{size}', setting, sorted(results, key=lambda r: r['seed']),
+                        budget)
+        row.update({
+            'target': args.target,
             'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
             'triplets_cached': any(r['triplets_cached'] for r in results),
-            'reference_wall_s': ref_wall, 'wall_s': wall,
+            'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,
             'rollout_ratio': tp['rollout_ratio'],
             'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
             'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
         })
+        rows.append(row)
     print()
-    print(f"{'world':14s} {'setting':22s} {'seeds':>5s} {'median q':>8s} {'solved':>6s} "
-          f"{'lat med ms':>10s} {'lat p95 ms':>10s} {'ratio':>6s} {'sim s/s':>7s}")
-    for r in rows:
-        med = r['median_queries_to_success']
-        print(f"{r['world']:14s} {r['setting']:22s} {r['seeds']:5d} "
-              f"{'>' + str(r['budget']) if med is None else f'{med:g}':>8s} "
-              f"{r['success_rate']:6.0%} {1e3 * r['latency_median_s']:10.1f} "
-              f"{1e3 * r['latency_p95_s']:10.1f} {r['rollout_ratio']:6.3f} "
-              f"{r['sim_seconds_per_wall_second']:7.1f}")
-    print(f'\n{SUCCESS_DEFINITION}')
+    print_table(rows, extra=('rollout_ratio', 'sim_seconds_per_wall_second'))
     if args.json:
-        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
-        with open(args.json, 'w', encoding='utf-8') as fh:
-            json.dump({'rows': rows, 'throughput': tp, 'success_definition': SUCCESS_DEFINITION},
-                      fh, indent=1)
+        write_json(args.json, rows, throughput=tp, command='scripts/bench_humanoid.sh')
         print(f'wrote {args.json}')
     return 0
 

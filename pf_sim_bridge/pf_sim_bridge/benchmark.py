@@ -12,7 +12,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 import numpy as np
 
 from pf_ros.loop import PAPER_CONFIG, PFConfig
-from pf_sim_bridge.experiment import (run_scripted_session, SUCCESS_DEFINITION,
+from pf_sim_bridge.experiment import (run_scripted_session, SessionResult, SUCCESS_DEFINITION,
                                       tabular_optimiser)
 
 #: Query counts at which the true utility of the recommendation is reported.
@@ -40,15 +40,20 @@ def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
     return settings
 
 
+def run_record(setting: Setting, seed: int, result: SessionResult) -> Dict[str, Any]:
+    """What summarise() needs of one run, as plain data (crosses process boundaries)."""
+    return {'setting': setting.name, 'seed': seed, 'normalised': result.normalised,
+            'latencies': result.latencies, 'user_errors': result.user_errors,
+            'queries_to_success': result.queries_to_success, 'error_rate': result.error_rate,
+            'competence': result.competence_estimates}
+
+
 def _one_run(job: tuple) -> Dict[str, Any]:
     world_factory, setting, seed, budget, make_optimiser = job
     world = world_factory()
     result = run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
                                   make_optimiser=make_optimiser)
-    return {'setting': setting.name, 'seed': seed, 'normalised': result.normalised,
-            'latencies': result.latencies, 'user_errors': result.user_errors,
-            'queries_to_success': result.queries_to_success, 'error_rate': result.error_rate,
-            'competence': result.competence_estimates}
+    return run_record(setting, seed, result)
 
 
 def run_rows(world_name: str, world_factory: Callable[[], Any], settings: Sequence[Setting],
