@@ -35,6 +35,8 @@ class _RclpyPub(Publisher):
         self.topic = topic
 
     def publish(self, data: str) -> None:
+        if not rclpy.ok():  # shutting down (SIGINT/SIGTERM): a late callback's output is moot
+            return
         msg = String()
         msg.data = data
         self._pub.publish(msg)
