@@ -66,7 +66,13 @@ def test_type_names_and_hashes():
         'RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197')
     assert typehash.PARTICIPANT_ENTITIES_INFO_HASH == (
         'RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e')
-    assert typehash.TRIGGER_HASH.startswith('RIHS01_') and len(typehash.TRIGGER_HASH) == 71
+    # what a Jazzy rclpy Trigger service (rmw_cyclonedds) sends in its request reader's USER_DATA
+    assert typehash.TRIGGER_REQUEST_HASH == (
+        'RIHS01_d010825374ce8918e72bfd826c82603e60f45419e932ea976f807b74a863a199')
+    assert typehash.TRIGGER_RESPONSE_HASH == (
+        'RIHS01_2d946c21e2fc3f1e9ca6986a8191d85fcc70097a8bb7771a053564bc47009cdf')
+    assert typehash.TRIGGER_HASH == (  # std_srvs/srv/Trigger.json of a Jazzy build
+        'RIHS01_eeff2cd6fa5ad9d27cdf4dec64818317839b62f212a91e6b5304b634b2062c5f')
 
 
 def test_qos_matches_rclpy_defaults():
@@ -183,9 +189,9 @@ def test_trigger_service_cyclone_style_request_reply():
     assert server.create_service('/svc_node/reset', lambda: (calls.append(1) or True, 'done'))
     dp = DomainParticipant(server.domain_id)
     req_w = DataWriter(dp, Topic(dp, 'rq/svc_node/resetRequest', TriggerRequest),
-                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_HASH, writer=True))
+                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_REQUEST_HASH, writer=True))
     rep_r = DataReader(dp, Topic(dp, 'rr/svc_node/resetReply', TriggerResponse),
-                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_HASH, writer=False))
+                       qos=ros_qos(DEFAULT_QOS, typehash.TRIGGER_RESPONSE_HASH, writer=False))
     deadline = time.monotonic() + 10
     while not req_w.get_matched_subscriptions() and time.monotonic() < deadline:
         time.sleep(0.01)

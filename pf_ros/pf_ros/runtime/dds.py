@@ -30,7 +30,8 @@ from pf_ros.runtime.port import (
     DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
 )
 from pf_ros.runtime.typehash import (
-    PARTICIPANT_ENTITIES_INFO_HASH, STRING_HASH, TRIGGER_HASH, user_data_for,
+    PARTICIPANT_ENTITIES_INFO_HASH, STRING_HASH, TRIGGER_REQUEST_HASH, TRIGGER_RESPONSE_HASH,
+    user_data_for,
 )
 
 U64 = 0xFFFFFFFFFFFFFFFF
@@ -202,8 +203,8 @@ class DdsRuntime(Runtime):
         """A std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
         with Cyclone) can call."""
         svc = resolve_topic(name, self.namespace)
-        req_qos = ros_qos(QosProfile(), TRIGGER_HASH, writer=False)
-        rep_qos = ros_qos(QosProfile(), TRIGGER_HASH, writer=True)
+        req_qos = ros_qos(QosProfile(), TRIGGER_REQUEST_HASH, writer=False)
+        rep_qos = ros_qos(QosProfile(), TRIGGER_RESPONSE_HASH, writer=True)
         reader = DataReader(self.participant,
                             self._topic('rq' + svc + 'Request', TriggerRequest), qos=req_qos)
         writer = DataWriter(self.participant,

@@ -2,8 +2,8 @@
 
 ``rihs01`` follows rosidl_generator_type_description: SHA-256 of the type description as JSON
 (``separators=(', ', ': ')``, default values left out). It reproduces the published Jazzy
-hashes of std_msgs/msg/String, builtin_interfaces/msg/Time and
-rmw_dds_common/msg/ParticipantEntitiesInfo (see tests), and gives the one of std_srvs/srv/Trigger.
+hashes of std_msgs/msg/String, builtin_interfaces/msg/Time,
+rmw_dds_common/msg/ParticipantEntitiesInfo and std_srvs/srv/Trigger_Request (see tests).
 """
 import hashlib
 import json
@@ -38,7 +38,7 @@ def user_data_for(type_hash: str) -> bytes:
     return f'typehash={type_hash};'.encode('ascii')
 
 
-STRING = type_description('std_msgs/msg/String', [field('data', STRING)])
+STRING_MSG = type_description('std_msgs/msg/String', [field('data', STRING)])
 TIME = type_description('builtin_interfaces/msg/Time',
                         [field('sec', INT32), field('nanosec', UINT32)])
 GID = type_description('rmw_dds_common/msg/Gid', [field('data', UINT8 + ARRAY, 16)])
@@ -74,7 +74,12 @@ TRIGGER = type_description('std_srvs/srv/Trigger', [
     field('event_message', NESTED, nested='std_srvs/srv/Trigger_Event'),
 ])
 
-STRING_HASH = rihs01(STRING)
+STRING_HASH = rihs01(STRING_MSG)
 PARTICIPANT_ENTITIES_INFO_HASH = rihs01(PARTICIPANT_ENTITIES_INFO, [GID, NODE_ENTITIES_INFO])
+#: the service type's own hash (not what endpoints carry)
 TRIGGER_HASH = rihs01(TRIGGER, [TRIGGER_REQUEST, TRIGGER_RESPONSE, TRIGGER_EVENT,
                                 SERVICE_EVENT_INFO, TIME])
+#: what rmw_cyclonedds puts in the USER_DATA of a service's request reader / reply writer
+#: (seen on a Jazzy rclpy service: the request and response message hashes)
+TRIGGER_REQUEST_HASH = rihs01(TRIGGER_REQUEST)
+TRIGGER_RESPONSE_HASH = rihs01(TRIGGER_RESPONSE)
