@@ -9,6 +9,7 @@ Prints a table and writes JSON (``--json``): graph_over_inprocess_ratio, rtt_med
 import argparse
 import json
 import os
+import random
 import statistics
 import subprocess
 import sys
@@ -47,7 +48,7 @@ def graph(task: str, queries: int, params: Dict, workdir: str) -> Dict:
     env = dict(os.environ)
     env.setdefault('CYCLONEDDS_URI', 'file://' + os.path.join(ROOT, 'config',
                                                               'cyclonedds_loopback.xml'))
-    env.setdefault('ROS_DOMAIN_ID', str(200 + os.getpid() % 30))
+    env.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 232)))
     os.environ.update({k: env[k] for k in ('CYCLONEDDS_URI', 'ROS_DOMAIN_ID')})
     args = ['--transport', 'dds', '--ros-args', '-p', f'task:={task}']
     for k, v in params.items():

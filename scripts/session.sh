@@ -48,7 +48,7 @@ fi
 export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ROOT/config/cyclonedds_loopback.xml}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 # A private domain per session unless ROS_DOMAIN_ID is set (set it to watch with ros2 CLI).
-export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( $$ % 100 + 100 ))}"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( RANDOM % 213 + 20 ))}"
 DIR="${DIR:-$ROOT/sessions/$TASK-$(date +%Y%m%d-%H%M%S)-$$}"
 mkdir -p "$DIR"
 echo "session: task $TASK, budget $BUDGET queries, timeout ${TIMEOUT}s, $MODE" \

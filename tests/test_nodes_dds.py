@@ -3,6 +3,7 @@ refused, counted in /pf/status and changes nothing; no node dies of it; pf-say a
 restarted learner resumes its session from the store."""
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -35,7 +36,7 @@ def command(name):
 
 @pytest.fixture
 def env(monkeypatch, tmp_path):
-    domain = str(100 + (os.getpid() + 17) % 50)
+    domain = str(random.SystemRandom().randint(1, 232))  # apart from parallel runs
     uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
     monkeypatch.setenv('CYCLONEDDS_URI', uri)
     monkeypatch.setenv('ROS_DOMAIN_ID', domain)

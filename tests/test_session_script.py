@@ -2,6 +2,7 @@
 on the 13-posture humanoid lattice, failure exit on a spent budget, children always stopped."""
 import json
 import os
+import random
 import subprocess
 
 import pytest
@@ -12,7 +13,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def run_session(tmp_path, task, *args, timeout=600):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(60 + os.getpid() % 30), PF_TRANSPORT='dds')
+    domain = str(random.SystemRandom().randint(1, 232))  # apart from parallel runs
+    env = dict(os.environ, ROS_DOMAIN_ID=domain, PF_TRANSPORT='dds')
     env.pop('CYCLONEDDS_URI', None)  # session.sh sets the loopback config itself
     folder = tmp_path / task
     proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), task,
@@ -29,7 +31,8 @@ def run_session(tmp_path, task, *args, timeout=600):
 
 
 def test_session_timeout_fails_and_stops_children(tmp_path):
-    proc, summary = run_session(tmp_path, 'gridworld', '--budget', '30', '--timeout', '0.2')
+    # the lattice's executor needs a minute before its first demonstration: a sure timeout
+    proc, summary = run_session(tmp_path, 'nao_lattice13', '--budget', '30', '--timeout', '1')
     assert proc.returncode == 3, proc.stdout + proc.stderr
     assert summary['result'] == 'timeout' and 'summary: timeout' in proc.stdout
 
