@@ -135,24 +135,32 @@ def rtt(samples: int, workdir: str) -> List[float]:
 def main(argv: List[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--task', default='gridworld')
-    parser.add_argument('--queries', type=int, default=30)
+    parser.add_argument('--queries', type=int, default=100)
+    parser.add_argument('--repeat', type=int, default=3, help='median over interleaved runs')
     parser.add_argument('--rtt-samples', type=int, default=500)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--json', default='')
     opts = parser.parse_args(argv)
     params = {'seed': opts.seed}
+    locals_, graphs, same = [], [], True
     with tempfile.TemporaryDirectory(prefix='pf_bench_graph_') as workdir:
-        local = inprocess(opts.task, opts.queries, params)
-        dds = graph(opts.task, opts.queries, params, workdir)
+        for _ in range(opts.repeat):  # interleaved, so that machine load hits both alike
+            local = inprocess(opts.task, opts.queries, params)
+            dds = graph(opts.task, opts.queries, params, workdir)
+            locals_.append(local['wall_s'])
+            graphs.append(dds['wall_s'])
+            same = same and local['answers'] == dds['answers']
         trips = rtt(opts.rtt_samples, workdir)
     q = statistics.quantiles(trips, n=20)
+    t_local, t_graph = statistics.median(locals_), statistics.median(graphs)
     result = {
-        'task': opts.task, 'queries': opts.queries, 'seed': opts.seed,
-        'inprocess_wall_s': round(local['wall_s'], 4), 'graph_wall_s': round(dds['wall_s'], 4),
-        'graph_over_inprocess_ratio': round(dds['wall_s'] / local['wall_s'], 4),
-        'same_session': local['answers'] == dds['answers'],
-        'per_query_overhead_ms': round((dds['wall_s'] - local['wall_s']) / opts.queries * 1e3,
-                                       3),
+        'task': opts.task, 'queries': opts.queries, 'seed': opts.seed, 'repeat': opts.repeat,
+        'inprocess_wall_s': round(t_local, 4), 'graph_wall_s': round(t_graph, 4),
+        'graph_over_inprocess_ratio': round(statistics.median(
+            [g / x for g, x in zip(graphs, locals_)]), 4),  # median of the paired runs
+        'ratios': [round(g / x, 4) for g, x in zip(graphs, locals_)],
+        'same_session': same,
+        'per_query_overhead_ms': round((t_graph - t_local) / opts.queries * 1e3, 3),
         'rtt_median_ms': round(statistics.median(trips), 4), 'rtt_p95_ms': round(q[18], 4),
         'rtt_samples': len(trips),
         'inprocess': 'same node shells and cores over the local backend, one process',

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Node-graph overhead benchmark: the same scripted session over the dds node graph and in one
 # process (wall-time ratio, target <= 1.3), and message round-trip latency between nodes.
-#   scripts/bench_graph.sh [--task gridworld] [--queries 30] [--rtt-samples 500] [--json PATH]
+#   scripts/bench_graph.sh [--task gridworld] [--queries 100] [--repeat 3] [--rtt-samples 500]
+#                          [--json PATH]
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # shellcheck source=setup.sh
