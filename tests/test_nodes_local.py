@@ -193,3 +193,14 @@ def test_commands_reset_and_save(tmp_path):
     assert learner.loop.n_answers == 0
     assert bus.call('/learner/save')[0] is True  # Trigger service on the local bus
     assert any(s.node == 'learner' for s in statuses)
+    # a reset through the service alone (the executor is not told): policy ids start again,
+    # and the executor must run the new session's policy 0, not replay the old one
+    ran = nodes['executor'].core.n_demonstrations
+    assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
+    ok, text = bus.call('/learner/reset')
+    assert ok and 'new session' in text
+    assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
+    assert nodes['executor'].core.n_demonstrations >= ran + 2
+    first = learner.loop.archive.features[0]
+    demo, _ = nodes['executor'].core.done[(learner.session, 0)]
+    assert list(first) == demo.features

@@ -68,6 +68,7 @@ class Score:
     iteration: int = 0
     normalised: Optional[float] = None
     success: bool = False
+    session: str = ''
 
 
 @dataclass
@@ -125,6 +126,7 @@ class BestPolicy:
     params: List[float] = field(default_factory=list)
     parameterisation: str = ''
     w_mean: List[float] = field(default_factory=list)
+    session: str = ''
 
 
 @dataclass

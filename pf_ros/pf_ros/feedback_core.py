@@ -41,7 +41,7 @@ class FeedbackCore:
         self.config = config
         self.node_name = node_name
         self.user = ScriptedUser(config.competence, np.random.default_rng(config.seed))
-        self.utilities: Dict[int, float] = {}
+        self.utilities: Dict[Tuple[str, int], float] = {}  # (session, policy id)
         self.open_query: Optional[Query] = None
         self.asked_at = 0.0
         self.answered: Set[int] = set()
@@ -75,11 +75,9 @@ class FeedbackCore:
 
     # -- inputs --------------------------------------------------------------------------
     def on_query(self, msg: Query, now: float) -> Out:
-        if msg.session and msg.session != self.session:
-            if self.session:
-                self.answered.clear()
-                self.seen.clear()
-                self.utilities.clear()
+        if msg.session != self.session:  # a new (or reset) session: its ids start again
+            self.answered.clear()
+            self.seen.clear()
             self.session = msg.session
         if msg.query_id in self.answered or msg.query_id in self.seen:
             return []  # a re-delivered query (latched topic): already handled
@@ -91,17 +89,17 @@ class FeedbackCore:
     def on_score(self, msg: Score, now: float) -> Out:
         if msg.subject != 'demonstration':
             return []
-        self.utilities[msg.policy_id] = msg.true_utility
+        self.utilities[(msg.session, msg.policy_id)] = msg.true_utility
         return self._scripted_answer(now)
 
     def _scripted_answer(self, now: float) -> Out:
         q = self.open_query
         if self.config.mode != 'scripted' or q is None:
             return []
-        if q.new_policy_id not in self.utilities or q.best_policy_id not in self.utilities:
+        new_key, best_key = (q.session, q.new_policy_id), (q.session, q.best_policy_id)
+        if new_key not in self.utilities or best_key not in self.utilities:
             return []  # wait for both scores
-        new = self.user.prefers_new(self.utilities[q.new_policy_id],
-                                    self.utilities[q.best_policy_id])
+        new = self.user.prefers_new(self.utilities[new_key], self.utilities[best_key])
         return self._answer('new' if new else 'best', 'scripted', now)
 
     def on_text(self, text: str, now: float, topic: str = 'feedback') -> Out:
@@ -135,6 +133,5 @@ class FeedbackCore:
     def on_command(self, msg: Command) -> Out:
         if msg.command == 'reset' and msg.target in ('', self.node_name, 'feedback'):
             self.open_query = None
-            self.utilities.clear()
             return [('status', self.status())]
         return []

@@ -128,7 +128,8 @@ class LearnerCore:
         return BestPolicy(iteration=self.loop.n_answers, task=self.config.task,
                           best_policy_id=self.loop.best_policy_id, kind='tabular',
                           actions=[int(a) for a in np.asarray(policy).ravel()],
-                          w_mean=[float(v) for v in self.loop.posterior.mean()])
+                          w_mean=[float(v) for v in self.loop.posterior.mean()],
+                          session=self.session)
 
     def _progress(self, with_best: bool = False) -> Out:
         """What to publish for the current state (query or candidate) and the status; after

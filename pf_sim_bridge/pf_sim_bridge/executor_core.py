@@ -69,7 +69,7 @@ class ExecutorCore:
         self.node_name = node_name
         self.rejected: Dict[str, int] = {}
         self.last_rejection = ''
-        self.done: Dict[int, Tuple[Demonstration, Score]] = {}
+        self.done: Dict[Tuple[str, int], Tuple[Demonstration, Score]] = {}
         self.last_best: Optional[BestPolicy] = None
         self.n_demonstrations = 0
         self._low: Optional[float] = None
@@ -126,8 +126,9 @@ class ExecutorCore:
         bad = self._check_policy('candidate', msg.task, msg.kind, msg.actions)
         if bad is not None:
             return bad
-        if msg.policy_id in self.done:  # a re-delivered candidate: same demonstration again
-            demo, score = self.done[msg.policy_id]
+        key = (msg.session, msg.policy_id)
+        if key in self.done:  # a re-delivered candidate: the same demonstration again
+            demo, score = self.done[key]
             return [('demonstration', demo), ('score', score)]
         policy = np.asarray(msg.actions, dtype=int)
         t0 = time.perf_counter()
@@ -148,8 +149,8 @@ class ExecutorCore:
                              wall_time_s=time.perf_counter() - t0, errors=errors)
         score = Score(policy_id=msg.policy_id, task=msg.task,
                       true_utility=float(self.world.true_utility(y)),
-                      subject='demonstration', iteration=msg.iteration)
-        self.done[msg.policy_id] = (demo, score)
+                      subject='demonstration', iteration=msg.iteration, session=msg.session)
+        self.done[key] = (demo, score)
         self.n_demonstrations += 1
         return [('demonstration', demo), ('score', score), ('status', self.status())]
 
@@ -164,7 +165,8 @@ class ExecutorCore:
         return [('score', Score(policy_id=msg.best_policy_id or 0, task=msg.task,
                                 true_utility=value, subject='recommendation',
                                 iteration=msg.iteration, normalised=norm,
-                                success=norm >= 1.0 - self.config.success_tolerance))]
+                                success=norm >= 1.0 - self.config.success_tolerance,
+                                session=msg.session))]
 
     def replay_best(self) -> Tuple[bool, str]:
         """Run the current recommendation once more (GUI/rendering shows it when enabled)."""
