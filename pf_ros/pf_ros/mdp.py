@@ -11,13 +11,14 @@ import numpy as np
 
 
 def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
-                         prior_strength: float = 1.0) -> np.ndarray:
-    """Posterior-mean transition model P[a, s, s'] from (s, a, s') triplets.
+                         prior_strength: float = 0.0) -> np.ndarray:
+    """Transition model P[a, s, s'] from (s, a, s') triplets: maximum likelihood by default.
 
-    Each (s, a) row has a Dirichlet prior of `prior_strength` pseudo-counts spread like the
-    successors seen from s under any action (empirical Bayes): a pair seen a few times is
-    pulled toward what the state usually does, so chance runs of a few samples do not make
-    an action look safer than one with more evidence. A state never seen stays put.
+    A (state, action) pair never tried behaves like the state's other actions taken together
+    (its successors pooled); a state never seen stays put. `prior_strength` > 0 adds that many
+    pseudo-counts of the pooled successors to every pair (a Dirichlet prior, empirical Bayes),
+    which steadies pairs seen only a few times but biases every move toward the others: on the
+    gridworld with 1,000 triplets it costs more than it gains, hence the default of 0.
     """
     triplets = np.asarray(triplets)
     if triplets.ndim != 2 or triplets.shape[1] != 3:
@@ -37,7 +38,7 @@ def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
     never = pooled.sum(axis=1) == 0
     pooled[never] = np.eye(n_states)[never]
     pooled /= pooled.sum(axis=1, keepdims=True)
-    counts += max(float(prior_strength), 1e-9) * pooled[None]
+    counts += max(float(prior_strength), 1e-12) * pooled[None]
     return counts / counts.sum(axis=2, keepdims=True)
 
 
