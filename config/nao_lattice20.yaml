@@ -5,11 +5,12 @@ learner:
   ros__parameters:
     task: nao_lattice20    # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
-    n_samples: 1000        # weighted posterior samples of w
-    mcmc_steps: 12         # resample-move MCMC steps per rejuvenation
+    prior: heavy_tailed    # prior over w: heavy_tailed (this suite) | sphere (uniform, the paper)
+    n_samples: 2000        # weighted posterior samples of w
+    mcmc_steps: 20         # Metropolis moves per rejuvenation (when ESS < n_samples / 2)
     lapse: 0.01            # probability that an answer is a random slip
-    restarts: 10           # EUS_NL query-selection restarts (paper: 10)
-    max_steps: 10          # EUS_NL improvement steps per restart (paper: < 10)
+    restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
+    max_steps: 10          # steps per sequence; it also stops at its first step without gain
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
 executor:

@@ -26,26 +26,34 @@ from pf_ros.session_store import SessionStore
 Out = List[Tuple[str, Any]]
 
 
+_PF = PFConfig()
+
+
 @dataclass
 class LearnerConfig:
-    """Learner parameters; documented in config/*.yaml."""
+    """Learner parameters (the node's ROS parameters); documented in config/*.yaml.
+
+    The algorithm's defaults are PFConfig's; only the node's own parameters are new here.
+    """
 
     task: str = 'gridworld'
-    competence: float = 0.25        # M_A; <= 0 means: learn it over competence_grid
-    competence_grid: Tuple[float, ...] = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
-    n_samples: int = 1000
-    mcmc_steps: int = 12
-    lapse: float = 0.01
-    restarts: int = 10
-    max_steps: int = 10
+    competence: float = _PF.competence  # M_A; <= 0 means: learn it over competence_grid
+    competence_grid: Tuple[float, ...] = tuple(_PF.competence_grid)
+    prior: str = _PF.prior
+    n_samples: int = _PF.n_samples
+    mcmc_steps: int = _PF.mcmc_steps
+    lapse: float = _PF.lapse
+    restarts: int = _PF.restarts
+    max_steps: int = _PF.max_steps
     seed: int = 0
     session_dir: str = ''
 
     def pf_config(self) -> PFConfig:
+        """The algorithm's configuration."""
         return PFConfig(competence=self.competence if self.competence > 0 else None,
                         competence_grid=tuple(self.competence_grid), n_samples=self.n_samples,
                         mcmc_steps=self.mcmc_steps, lapse=self.lapse, restarts=self.restarts,
-                        max_steps=self.max_steps)
+                        max_steps=self.max_steps, prior=self.prior)
 
 
 class LearnerCore:

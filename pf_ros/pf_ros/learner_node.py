@@ -5,6 +5,7 @@ Subscribes /pf/transitions, /pf/demonstration, /pf/preference, /pf/command; publ
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/learner.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
+from dataclasses import fields
 import sys
 from typing import List, Optional
 
@@ -14,17 +15,8 @@ from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
 from pf_ros.session_store import SessionStore
 
-DEFAULTS = {
-    'task': 'gridworld',
-    'competence': 0.25,
-    'n_samples': 1000,
-    'mcmc_steps': 12,
-    'lapse': 0.01,
-    'restarts': 10,
-    'max_steps': 10,
-    'seed': 0,
-    'session_dir': '',
-}
+#: Declared parameters and their defaults: LearnerConfig's scalar fields.
+DEFAULTS = {f.name: f.default for f in fields(LearnerConfig) if f.name != 'competence_grid'}
 
 
 class LearnerNode(NodeShell):
