@@ -15,6 +15,7 @@ learner's recommendation, never seen by the learner) is built once per lattice a
 settings reuses the same physics.
 """
 import argparse
+from dataclasses import replace
 import hashlib
 from multiprocessing import get_context
 import os
@@ -25,7 +26,7 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 import pybullet as p
 
-from pf_ros.loop import PFConfig
+from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
 from pf_sim_bridge.benchmark import print_table, run_record, Setting, summarise, write_json
 from pf_sim_bridge.experiment import run_scripted_session
@@ -132,6 +133,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--user-competence', type=float, default=0.25, help='M_E')
     ap.add_argument('--learner-competence', type=float, default=None,
                     help='M_A (default: = M_E); <= 0: the learner estimates it')
+    ap.add_argument('--with-paper', action='store_true',
+                    help="also run the paper's set-up (uniform prior, 10 restarts)")
     ap.add_argument('--budget13', type=int, default=30)
     ap.add_argument('--budget20', type=int, default=50)
     ap.add_argument('--n-triplets', type=int, default=1000)
@@ -155,39 +158,48 @@ def main(argv: Optional[List[str]] = None) -> int:
         world.close()
         ref_wall = time.perf_counter() - t0
         budget = args.budget13 if size == 13 else args.budget20
-        setting = Setting(f'M_E={args.user_competence:g} M_A='
-                          f'{"learned" if m_a_cfg is None else f"{m_a_cfg:g}"}',
-                          args.user_competence, PFConfig(competence=m_a_cfg))
-        jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
-                     cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
-                     setting=setting)
-                for seed in range(args.seeds)]
-        t0 = time.perf_counter()
-        with get_context('spawn').Pool(args.workers) as pool:
-            results = []
-            for res in pool.imap_unordered(_session, jobs):
-                results.append(res)
-                print(f"  lattice{size} seed {res['seed']:2d}: queries to success "
-                      f"{res['queries_to_success']}, final {res['normalised'][-1]:.2f}, "
-                      f"{res['wall_s']:.1f} s", flush=True)
-        row = summarise(f'nao_lattice{size}', setting, sorted(results, key=lambda r: r['seed']),
-                        budget)
-        row.update({
-            'target': args.target,
-            'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
-            'triplets_cached': any(r['triplets_cached'] for r in results),
-            'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,
-            'rollout_ratio': tp['rollout_ratio'],
-            'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
-            'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
-        })
-        rows.append(row)
+        name = f'M_E={args.user_competence:g} M_A={"learned" if m_a_cfg is None else m_a_cfg}'
+        settings = [Setting(name, args.user_competence, PFConfig(competence=m_a_cfg))]
+        if args.with_paper:
+            settings.append(Setting(name + ' paper set-up', args.user_competence,
+                                    replace(PAPER_CONFIG, competence=m_a_cfg)))
+        for setting in settings:
+            rows.append(_row(args, size, setting, budget, reference, ref_wall, tp))
     print()
     print_table(rows, extra=('rollout_ratio', 'sim_seconds_per_wall_second'))
     if args.json:
         write_json(args.json, rows, throughput=tp, command='scripts/bench_humanoid.sh')
         print(f'wrote {args.json}')
     return 0
+
+
+def _row(args: argparse.Namespace, size: int, setting: Setting, budget: int,
+         reference: np.ndarray, ref_wall: float, tp: Dict[str, Any]) -> Dict[str, Any]:
+    """One benchmark row: every seed of one setting on one lattice."""
+    jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
+                 cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
+                 setting=setting)
+            for seed in range(args.seeds)]
+    t0 = time.perf_counter()
+    with get_context('spawn').Pool(args.workers) as pool:
+        results = []
+        for res in pool.imap_unordered(_session, jobs):
+            results.append(res)
+            print(f"  lattice{size} seed {res['seed']:2d}: queries to success "
+                  f"{res['queries_to_success']}, final {res['normalised'][-1]:.2f}, "
+                  f"{res['wall_s']:.1f} s", flush=True)
+    row = summarise(f'nao_lattice{size}', setting, sorted(results, key=lambda r: r['seed']),
+                    budget)
+    row.update({
+        'target': args.target,
+        'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
+        'triplets_cached': any(r['triplets_cached'] for r in results),
+        'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,
+        'rollout_ratio': tp['rollout_ratio'],
+        'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
+        'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
+    })
+    return row
 
 
 if __name__ == '__main__':
