@@ -18,6 +18,7 @@ import numpy as np
 
 from pf_msgs_py import Command, MessageError, parse_feedback, Preference, Query, Score, Status
 from pf_ros.noise import ScriptedUser
+from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
 MODES = ('scripted', 'topic', 'terminal')
@@ -32,7 +33,7 @@ class FeedbackConfig:
     seed: int = 0
 
 
-class FeedbackCore:
+class FeedbackCore(RejectionCounter):
     """Binds answers to queries; one answer per query."""
 
     def __init__(self, config: FeedbackConfig, node_name: str = 'feedback'):
@@ -47,23 +48,14 @@ class FeedbackCore:
         self.answered: Set[int] = set()
         self.seen: Set[int] = set()
         self.session = ''
-        self.rejected: Dict[str, int] = {}
-        self.last_rejection = ''
+        self.clear_rejections()
         self.n_answers = 0
-
-    def reject(self, topic: str, reason: str, detail: str = '') -> Out:
-        key = f'{topic}:{reason}'
-        self.rejected[key] = self.rejected.get(key, 0) + 1
-        self.last_rejection = f'{key}: {detail}' if detail else key
-        return [('status', self.status())]
 
     def status(self) -> Status:
         q = self.open_query
         return Status(node=self.node_name, state='waiting_answer' if q else 'idle',
                       n_answers=self.n_answers, open_query_id=q.query_id if q else None,
-                      session=self.session, rejected=dict(self.rejected),
-                      rejected_total=sum(self.rejected.values()),
-                      last_rejection=self.last_rejection)
+                      session=self.session, **self.rejection_fields())
 
     def prompt(self) -> str:
         """What a person is asked for the open query."""

@@ -11,7 +11,7 @@ demonstration and each answer is committed to the store before anything is publi
 """
 from dataclasses import dataclass
 import sqlite3
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, List, Optional, Tuple
 import uuid
 
 import numpy as np
@@ -21,6 +21,7 @@ from pf_msgs_py import (
 )
 from pf_ros.loop import AnswerRecord, Candidate as LoopCandidate, PFConfig, PFInputError, PFLoop
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
+from pf_ros.rejections import RejectionCounter
 from pf_ros.session_store import SessionStore
 
 Out = List[Tuple[str, Any]]
@@ -56,7 +57,7 @@ class LearnerConfig:
                         max_steps=self.max_steps, prior=self.prior)
 
 
-class LearnerCore:
+class LearnerCore(RejectionCounter):
     """PF learner state machine: waiting_world -> waiting_demonstration <-> waiting_answer."""
 
     def __init__(self, config: LearnerConfig, store: Optional[SessionStore] = None,
@@ -66,8 +67,7 @@ class LearnerCore:
         self.node_name = node_name
         self.loop: Optional[PFLoop] = None
         self.world: Optional[Transitions] = None
-        self.rejected: Dict[str, int] = {}
-        self.last_rejection = ''
+        self.clear_rejections()
         self.session = ''
         if store is not None:
             self.session = store.get_meta('session') or ''
@@ -86,19 +86,10 @@ class LearnerCore:
             return 'waiting_answer'
         return 'waiting_demonstration'
 
-    def reject(self, topic: str, reason: str, detail: str = '') -> Out:
-        """Count a refused input (``topic:reason``) and report it in the status."""
-        key = f'{topic}:{reason}'
-        self.rejected[key] = self.rejected.get(key, 0) + 1
-        self.last_rejection = f'{key}: {detail}' if detail else key
-        return [('status', self.status())]
-
     def status(self) -> Status:
         loop = self.loop
         st = Status(node=self.node_name, state=self.state, session=self.session,
-                    task=self.config.task, rejected=dict(self.rejected),
-                    rejected_total=sum(self.rejected.values()),
-                    last_rejection=self.last_rejection)
+                    task=self.config.task, **self.rejection_fields())
         if loop is None:
             return st
         post = loop.posterior
@@ -243,8 +234,7 @@ class LearnerCore:
             self.session = uuid.uuid4().hex[:12]
             if self.store is not None:
                 self.store.set_meta('session', self.session)
-            self.rejected = {}
-            self.last_rejection = ''
+            self.clear_rejections()
             world, self.loop = self.world, None
             if world is None:
                 return [('status', self.status())], (True, 'reset; waiting for the world')

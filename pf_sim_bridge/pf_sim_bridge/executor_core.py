@@ -14,6 +14,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from pf_msgs_py import BestPolicy, Candidate, Command, Demonstration, Score, Status, Transitions
+from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
 
@@ -57,7 +58,7 @@ class ExecutorConfig:
     success_tolerance: float = 0.05
 
 
-class ExecutorCore:
+class ExecutorCore(RejectionCounter):
     """Runs candidates in the world; one demonstration per policy id (re-sent if asked twice)."""
 
     def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor'):
@@ -67,25 +68,16 @@ class ExecutorCore:
         self.triplet_rng, self.demo_rng = (np.random.default_rng(s)
                                            for s in rng.bit_generator.seed_seq.spawn(2))
         self.node_name = node_name
-        self.rejected: Dict[str, int] = {}
-        self.last_rejection = ''
+        self.clear_rejections()
         self.done: Dict[Tuple[str, int], Tuple[Demonstration, Score]] = {}
         self.last_best: Optional[BestPolicy] = None
         self.n_demonstrations = 0
         self._low: Optional[float] = None
         self._high: Optional[float] = None
 
-    def reject(self, topic: str, reason: str, detail: str = '') -> Out:
-        key = f'{topic}:{reason}'
-        self.rejected[key] = self.rejected.get(key, 0) + 1
-        self.last_rejection = f'{key}: {detail}' if detail else key
-        return [('status', self.status())]
-
     def status(self) -> Status:
         return Status(node=self.node_name, state='ready', task=self.config.task,
-                      iteration=self.n_demonstrations, rejected=dict(self.rejected),
-                      rejected_total=sum(self.rejected.values()),
-                      last_rejection=self.last_rejection)
+                      iteration=self.n_demonstrations, **self.rejection_fields())
 
     def describe(self) -> Transitions:
         """The world for the learner: features, start, discount, horizon, random triplets."""
