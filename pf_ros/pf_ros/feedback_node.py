@@ -12,8 +12,8 @@ from typing import List, Optional
 
 from pf_msgs_py import Command, Query, Score
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
-from pf_ros.graph import declare, NodeShell, stop_requested
-from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
+from pf_ros.graph import declare, NodeShell, run_node, stop_requested
+from pf_ros.runtime import Runtime
 
 DEFAULTS = {
     'mode': 'scripted',
@@ -68,16 +68,7 @@ class FeedbackNode(NodeShell):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    rt, _ = make_runtime('feedback', sys.argv[1:] if args is None else args)
-    install_signal_handlers(rt)
-    FeedbackNode(rt)
-    try:
-        rt.spin()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        rt.shutdown()
-    return 0
+    return run_node('feedback', FeedbackNode, args)
 
 
 if __name__ == '__main__':

@@ -4,10 +4,12 @@ Everything travels as JSON in std_msgs/msg/String. State topics are transient lo
 joiner (or a restarted node) gets the latest sample; ``/pf/feedback`` and ``/pf/command`` are
 volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
 """
+import sys
 from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
 from pf_msgs_py import decode, encode, MessageError
-from pf_ros.runtime import DEFAULT_QOS, latched, LATCHED_QOS, QosProfile, Runtime
+from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
+from pf_ros.runtime import make_runtime, QosProfile, Runtime
 
 #: key -> (topic name, QoS)
 TOPICS: Dict[str, Tuple[str, QosProfile]] = {
@@ -85,6 +87,25 @@ class NodeShell:
             self.publish_all(handler(msg))
 
         self.rt.create_subscription(topic, callback, reader_qos(key))
+
+    def close(self) -> None:
+        """Release what the node holds (files, simulators) after spinning ends."""
+
+
+def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
+             args: Optional[List[str]] = None) -> int:
+    """The main() of every node: runtime from the command line, spin, clean shutdown."""
+    rt, _ = make_runtime(name, sys.argv[1:] if args is None else args)
+    install_signal_handlers(rt)
+    node = node_cls(rt)
+    try:
+        rt.spin()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        node.close()
+        rt.shutdown()
+    return 0
 
 
 def declare(rt: Runtime, defaults: Dict[str, Any]) -> Dict[str, Any]:

@@ -10,9 +10,9 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
-from pf_ros.graph import declare, NodeShell, stop_requested
+from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
-from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
+from pf_ros.runtime import Runtime
 from pf_ros.session_store import SessionStore
 
 #: Declared parameters and their defaults: LearnerConfig's scalar fields.
@@ -53,20 +53,13 @@ class LearnerNode(NodeShell):
         self.publish_all(out + [('status', self.core.status())])
         return result
 
+    def close(self) -> None:
+        if self.core.store is not None:
+            self.core.store.close()
+
 
 def main(args: Optional[List[str]] = None) -> int:
-    rt, _ = make_runtime('learner', sys.argv[1:] if args is None else args)
-    install_signal_handlers(rt)
-    node = LearnerNode(rt)
-    try:
-        rt.spin()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        if node.core.store is not None:
-            node.core.store.close()
-        rt.shutdown()
-    return 0
+    return run_node('learner', LearnerNode, args)
 
 
 if __name__ == '__main__':

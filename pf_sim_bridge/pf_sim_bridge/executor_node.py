@@ -9,8 +9,8 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import BestPolicy, Candidate, Command
-from pf_ros.graph import declare, NodeShell, stop_requested
-from pf_ros.runtime import install_signal_handlers, make_runtime, Runtime
+from pf_ros.graph import declare, NodeShell, run_node, stop_requested
+from pf_ros.runtime import Runtime
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 
 DEFAULTS = {
@@ -48,21 +48,14 @@ class ExecutorNode(NodeShell):
         self.rt.logger.info(text)
         return ok, text
 
-
-def main(args: Optional[List[str]] = None) -> int:
-    rt, _ = make_runtime('executor', sys.argv[1:] if args is None else args)
-    install_signal_handlers(rt)
-    node = ExecutorNode(rt)
-    try:
-        rt.spin()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        close = getattr(node.core.world, 'close', None)
+    def close(self) -> None:
+        close = getattr(self.core.world, 'close', None)
         if close is not None:
             close()
-        rt.shutdown()
-    return 0
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    return run_node('executor', ExecutorNode, args)
 
 
 if __name__ == '__main__':
