@@ -175,7 +175,11 @@ class PFLoop:
         return self.open_query
 
     def on_answer(self, query_id: int, answer: str) -> Candidate:
-        """Learn from the answer to the open query and return the next candidate."""
+        """Learn from the answer to the open query and return the next candidate.
+
+        'new' / 'best' condition the posterior on that demonstration winning; 'tie' and
+        'skip' are archived without moving the belief or the best so far.
+        """
         self._record_answer(query_id, answer)
         return self.propose()
 
