@@ -94,10 +94,23 @@ class NodeShell:
 
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
              args: Optional[List[str]] = None) -> int:
-    """The main() of every node: runtime from the command line, spin, clean shutdown."""
-    rt, _ = make_runtime(name, sys.argv[1:] if args is None else args)
+    """The main() of every node: runtime from the command line, spin, clean shutdown.
+
+    A bad command line, parameter or parameter file ends the node with its reason on stderr
+    and exit status 2, not a traceback.
+    """
+    try:
+        rt, _ = make_runtime(name, sys.argv[1:] if args is None else args)
+    except (ValueError, OSError) as exc:
+        print(f'{name}: {exc}', file=sys.stderr)
+        return 2
     install_signal_handlers(rt)
-    node = node_cls(rt)
+    try:
+        node = node_cls(rt)
+    except (ValueError, OSError) as exc:
+        print(f'{name}: {exc}', file=sys.stderr)
+        rt.shutdown()
+        return 2
     try:
         rt.spin()
     except KeyboardInterrupt:

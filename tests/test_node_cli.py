@@ -1,0 +1,24 @@
+"""A node given a bad command line stops with its reason and status 2, not a traceback."""
+import subprocess
+import sys
+
+import pytest
+
+CASES = [
+    ('pf_ros.learner_node', ['--ros-args', '-p', 'competence:=abc'], 'competence'),
+    ('pf_ros.feedback_node', ['--transport', 'bogus'], '--transport'),
+    ('pf_sim_bridge.executor_node', ['--ros-args', '--params-file', '/no/such.yaml'],
+     'no/such.yaml'),
+    ('pf_sim_bridge.executor_node', ['--transport', 'local', '--ros-args', '-p',
+                                     'task:=nosuch'], 'unknown task'),
+]
+
+
+@pytest.mark.parametrize('module,argv,reason', CASES)
+def test_bad_command_line_exits_2_with_the_reason(module, argv, reason):
+    code = f'import sys; from {module} import main; sys.exit(main({argv!r}))'
+    proc = subprocess.run([sys.executable, '-P', '-c', code], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert reason in proc.stderr
+    assert 'Traceback' not in proc.stderr
