@@ -8,6 +8,7 @@ recommended policy (``BestPolicy``) it publishes its exact normalised true value
 how a session knows it has succeeded.
 """
 from dataclasses import dataclass
+import os
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
@@ -56,6 +57,7 @@ class ExecutorConfig:
     seed: int = 0
     n_triplets: int = 1000
     success_tolerance: float = 0.05
+    render_dir: str = ''  # humanoid: write each demonstration as <render_dir>/policy_<id>.gif
 
 
 class ExecutorCore(RejectionCounter):
@@ -125,8 +127,12 @@ class ExecutorCore(RejectionCounter):
         policy = np.asarray(msg.actions, dtype=int)
         t0 = time.perf_counter()
         errors: List[str] = []
+        frames_path = ''
         try:
-            y = np.asarray(self.world.demonstrate(policy, self.demo_rng), dtype=float)
+            if self.config.render_dir and hasattr(self.world, 'run'):
+                y, frames_path = self._rendered_run(policy, msg.policy_id, errors)
+            else:
+                y = np.asarray(self.world.demonstrate(policy, self.demo_rng), dtype=float)
         except ValueError as exc:
             return self.reject('candidate', 'invalid_policy', str(exc))
         run = getattr(self.world, 'last_run', None)
@@ -138,13 +144,32 @@ class ExecutorCore(RejectionCounter):
         length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
         demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
                              features=[float(v) for v in y], length=length,
-                             wall_time_s=time.perf_counter() - t0, errors=errors)
+                             wall_time_s=time.perf_counter() - t0, errors=errors,
+                             frames_path=frames_path)
         score = Score(policy_id=msg.policy_id, task=msg.task,
                       true_utility=float(self.world.true_utility(y)),
                       subject='demonstration', iteration=msg.iteration, session=msg.session)
         self.done[key] = (demo, score)
         self.n_demonstrations += 1
         return [('demonstration', demo), ('score', score), ('status', self.status())]
+
+    def _rendered_run(self, policy: np.ndarray, policy_id: int,
+                      errors: List[str]) -> Tuple[np.ndarray, str]:
+        """Run a policy while recording frames offscreen; write them as a GIF.
+
+        The run (and its random draws) is the one demonstrate() would make; a failure to write
+        the GIF is reported in the demonstration's errors, never fatal.
+        """
+        from pf_sim_bridge.humanoid.render import FrameRecorder, save_gif
+        recorder = FrameRecorder()
+        y = np.asarray(self.world.run(policy, self.demo_rng, recorder=recorder).y, dtype=float)
+        path = os.path.join(self.config.render_dir, f'policy_{policy_id}.gif')
+        try:
+            os.makedirs(self.config.render_dir, exist_ok=True)
+            return y, save_gif(recorder.frames, path)
+        except (OSError, ValueError) as exc:
+            errors.append(f'rendering failed: {exc}')
+            return y, ''
 
     def on_best_policy(self, msg: BestPolicy) -> Out:
         """Score the recommendation exactly (true world), for the session's success test."""

@@ -5,6 +5,7 @@ Subscribes /pf/candidate, /pf/best_policy, /pf/command; publishes /pf/transition
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/executor.yaml`` or
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.
 """
+from dataclasses import fields
 import sys
 from typing import List, Optional
 
@@ -13,12 +14,8 @@ from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 
-DEFAULTS = {
-    'task': 'gridworld',
-    'seed': 0,
-    'n_triplets': 1000,
-    'success_tolerance': 0.05,
-}
+#: Declared parameters and their defaults: ExecutorConfig's fields.
+DEFAULTS = {f.name: f.default for f in fields(ExecutorConfig)}
 
 
 class ExecutorNode(NodeShell):
