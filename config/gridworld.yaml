@@ -19,6 +19,7 @@ executor:
     seed: 0                # world random seed (triplets and demonstrations)
     n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)
     success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success
+    render_dir: ""         # humanoid tasks only (the gridworld has no rendering)
 feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
