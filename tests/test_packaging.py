@@ -35,3 +35,14 @@ def test_console_scripts_resolve_to_callables():
     assert set(scripts) == wanted
     for ep in scripts.values():
         assert callable(ep.load()), ep
+
+
+def test_package_data_loads_from_the_repository_root():
+    """Run from a checkout, the package folders shadow the installs as namespace packages."""
+    import subprocess
+    import sys
+    code = ('from pf_sim_bridge.humanoid.facts import NAO_H25; '
+            'assert len(NAO_H25["joints"]) == 26')
+    proc = subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr

@@ -4,9 +4,11 @@ The suite's reference sheet, shipped as package data (pf_sim_bridge/data/nao_h25
 joints with limits, torques and velocities, link offsets, masses, centres of mass and
 inertias. Frames: x forward, y left, z up.
 """
-from importlib import resources
 import json
+import pathlib
 from typing import Any, Dict
 
-NAO_H25: Dict[str, Any] = json.loads(
-    resources.files('pf_sim_bridge').joinpath('data', 'nao_h25.json').read_text('utf-8'))
+#: Beside the package's modules (package data; the package is installed unzipped).
+FACTS_FILE = pathlib.Path(__file__).resolve().parent.parent / 'data' / 'nao_h25.json'
+
+NAO_H25: Dict[str, Any] = json.loads(FACTS_FILE.read_text('utf-8'))
