@@ -2,8 +2,9 @@
 
 Represented by weighted samples (importance sampling with resample-move MCMC rejuvenation):
 each answer reweights the samples by its likelihood under the noise model; when the effective
-sample size falls, samples are resampled and moved by random-walk Metropolis steps on the
-sphere that target the posterior of the whole archive. Memory is N samples plus the archive.
+sample size falls, samples are resampled and moved by random-walk Metropolis steps that target
+the posterior of the whole archive. A sample is a latent vector v drawn from the prior, and
+w = v / |v|; the steps move v. Memory is N samples plus the archive.
 
 The user's competence M_A is either fixed or learned jointly with w: each sample then carries
 an index into a grid of competences, refreshed by an exact Gibbs step, so the posterior over
@@ -45,7 +46,10 @@ def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.nda
 
 
 class Posterior:
-    """Weighted samples of (w, M_A) given the archive of answers "winner beats loser"."""
+    """Weighted samples of (w, M_A) given the archive of answers "winner beats loser".
+
+    The default prior here is the paper's (uniform on the sphere); PFConfig picks the suite's.
+    """
 
     def __init__(self, dim: int, rng: np.random.Generator, n_samples: int = 2000,
                  competence: Optional[float] = 0.25,
