@@ -22,3 +22,15 @@ def test_bad_command_line_exits_2_with_the_reason(module, argv, reason):
     assert proc.returncode == 2, proc.stderr
     assert reason in proc.stderr
     assert 'Traceback' not in proc.stderr
+
+
+def test_an_unreadable_session_file_stops_the_learner_and_is_left_untouched(tmp_path):
+    garbage = b'not a database, but somebody\'s file'
+    (tmp_path / 'session.sqlite').write_bytes(garbage)
+    argv = ['--transport', 'local', '--ros-args', '-p', f'session_dir:={tmp_path}']
+    code = f'import sys; from pf_ros.learner_node import main; sys.exit(main({argv!r}))'
+    proc = subprocess.run([sys.executable, '-P', '-c', code], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 2 and 'not a usable session database' in proc.stderr
+    assert 'Traceback' not in proc.stderr
+    assert (tmp_path / 'session.sqlite').read_bytes() == garbage

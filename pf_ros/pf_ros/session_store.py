@@ -35,9 +35,14 @@ class SessionStore:
         os.makedirs(folder, exist_ok=True)
         self.path = os.path.join(folder, self.FILE)
         self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
-        self._db.execute('PRAGMA journal_mode=WAL')
-        self._db.execute('PRAGMA synchronous=FULL')
-        self._db.executescript(SCHEMA)
+        try:
+            self._db.execute('PRAGMA journal_mode=WAL')
+            self._db.execute('PRAGMA synchronous=FULL')
+            self._db.executescript(SCHEMA)
+        except sqlite3.DatabaseError as exc:  # never write over a file we cannot read
+            self._db.close()
+            raise ValueError(f'{self.path} is not a usable session database ({exc}); '
+                             f'move it away or choose another session_dir') from None
 
     # meta -------------------------------------------------------------------------------
     def set_meta(self, key: str, value: Any) -> None:
