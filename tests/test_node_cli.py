@@ -11,11 +11,16 @@ CASES = [
      'no/such.yaml'),
     ('pf_sim_bridge.executor_node', ['--transport', 'local', '--ros-args', '-p',
                                      'task:=nosuch'], 'unknown task'),
+    ('pf_ros.learner_node', ['--transport', 'local', '--ros-args', '--params-file',
+                             '{bad_yaml}'], 'not valid YAML'),
 ]
 
 
 @pytest.mark.parametrize('module,argv,reason', CASES)
-def test_bad_command_line_exits_2_with_the_reason(module, argv, reason):
+def test_bad_command_line_exits_2_with_the_reason(module, argv, reason, tmp_path):
+    bad_yaml = tmp_path / 'bad.yaml'
+    bad_yaml.write_text('learner:\n  ros__parameters: [unclosed\n')
+    argv = [a.format(bad_yaml=bad_yaml) for a in argv]
     code = f'import sys; from {module} import main; sys.exit(main({argv!r}))'
     proc = subprocess.run([sys.executable, '-P', '-c', code], capture_output=True, text=True,
                           timeout=60)

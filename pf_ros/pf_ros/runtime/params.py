@@ -52,7 +52,10 @@ def _key_matches(key: str, node_name: str, namespace: str) -> bool:
 def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[str, Any]:
     """Parameters for ``node_name`` from a ROS 2 YAML file (wildcards first, then exact)."""
     with open(path, encoding='utf-8') as fh:
-        data = yaml.safe_load(fh) or {}
+        try:
+            data = yaml.safe_load(fh) or {}
+        except yaml.YAMLError as exc:
+            raise ValueError(f'{path}: not valid YAML: {exc}') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: a parameter file is a mapping of node names')
     generic: Dict[str, Any] = {}
