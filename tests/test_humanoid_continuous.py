@@ -11,14 +11,6 @@ from pf_sim_bridge.humanoid.continuous import N_PARAMS, true_utility
 from pf_sim_bridge.humanoid.lattice import InvalidPolicyError, PostureLattice
 from pf_sim_bridge.humanoid.render import FrameRecorder, render_lattice_pair, save_gif
 from pf_sim_bridge.humanoid.render import side_by_side
-from pf_sim_bridge.humanoid.robot import Humanoid
-
-
-@pytest.fixture(scope='module')
-def robot():
-    r = Humanoid()
-    yield r
-    r.close()
 
 
 @pytest.fixture(scope='module')

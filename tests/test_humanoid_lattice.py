@@ -7,14 +7,6 @@ from pf_ros.mdp import estimate_transitions
 from pf_sim_bridge.humanoid.lattice import BRANCHES, build_lattice, InvalidPolicyError
 from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice
 from pf_sim_bridge.humanoid.lattice import shortest_path_lengths
-from pf_sim_bridge.humanoid.robot import Humanoid
-
-
-@pytest.fixture(scope='module')
-def robot():
-    r = Humanoid()
-    yield r
-    r.close()
 
 
 @pytest.fixture(scope='module')

@@ -13,13 +13,6 @@ from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, move, posture, S
 from pf_sim_bridge.humanoid.urdf import build_urdf, default_urdf_path
 
 
-@pytest.fixture(scope='module')
-def robot():
-    r = Humanoid()
-    yield r
-    r.close()
-
-
 def test_shipped_urdf_is_up_to_date():
     with open(default_urdf_path(), encoding='utf-8') as fh:
         assert fh.read() == build_urdf()

@@ -129,39 +129,31 @@ def _merged(overrides: Dict[str, float]) -> Dict[str, float]:
     return out
 
 
-def shortest_path_lengths(successors: np.ndarray, start: int) -> np.ndarray:
-    """Breadth-first distances (in actions) from start over the intended successors."""
-    n = successors.shape[0]
-    dist = np.full(n, -1)
+def _breadth_first(neighbours, start: int) -> np.ndarray:
+    """Distances (in actions) from start; -1 where unreachable. neighbours[s]: successors."""
+    dist = np.full(len(neighbours), -1)
     dist[start] = 0
     frontier = [start]
     while frontier:
         nxt = []
         for s in frontier:
-            for s2 in successors[s]:
+            for s2 in neighbours[s]:
                 if dist[s2] < 0:
                     dist[s2] = dist[s] + 1
                     nxt.append(int(s2))
         frontier = nxt
     return dist
+
+
+def shortest_path_lengths(successors: np.ndarray, start: int) -> np.ndarray:
+    """Breadth-first distances (in actions) from start over the intended successors."""
+    return _breadth_first(successors, start)
 
 
 def model_shortest_path(transitions: np.ndarray, start: int, threshold: float = 0.0) -> np.ndarray:
     """Distances from start over a transition model P[a, s, s'] (edges where P > threshold)."""
-    n_states = transitions.shape[1]
     reach = (transitions > threshold).any(axis=0)
-    dist = np.full(n_states, -1)
-    dist[start] = 0
-    frontier = [start]
-    while frontier:
-        nxt = []
-        for s in frontier:
-            for s2 in np.nonzero(reach[s])[0]:
-                if dist[s2] < 0:
-                    dist[s2] = dist[s] + 1
-                    nxt.append(int(s2))
-        frontier = nxt
-    return dist
+    return _breadth_first([np.nonzero(row)[0] for row in reach], start)
 
 
 def check_tabular_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
