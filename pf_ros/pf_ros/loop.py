@@ -14,6 +14,7 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
+from pf_ros.prior import diffusion_bases
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -102,6 +103,7 @@ class PFConfig:
     restarts: int = 3
     max_steps: int = 10
     prior: str = 'heavy_tailed'
+    smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10)
@@ -127,9 +129,14 @@ class PFLoop:
         self.rng = rng if rng is not None else np.random.default_rng()
         self.dim = int(optimiser.dim)
         c = self.config
+        bases = None
+        graph = getattr(optimiser, 'feature_graph', None)
+        if c.smoothness and graph is not None:
+            bases = diffusion_bases(graph(), c.smoothness)
         self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
                                    competence=c.competence, competence_grid=c.competence_grid,
-                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps, prior=c.prior)
+                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps, prior=c.prior,
+                                   bases=bases)
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None
         self.pending: Optional[Candidate] = None

@@ -9,6 +9,8 @@ from typing import Optional, Tuple, Union
 
 import numpy as np
 
+from pf_ros.prior import feature_graph
+
 
 def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
                          prior_strength: float = 0.0) -> np.ndarray:
@@ -132,6 +134,10 @@ class TabularOptimiser:
         """E[Phi(x)] for one policy (S,) or a batch (K, S) under the model."""
         return expected_features(self.transitions, policy, self.start, self.features,
                                  self.gamma, self.horizon)
+
+    def feature_graph(self) -> np.ndarray:
+        """Adjacency between features from the model (for a prior smooth over the states)."""
+        return feature_graph(self.transitions, self.features)
 
     def optimise(self, w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Policies optimal for utility weights w (D,) or (K, D), with their expected features."""

@@ -4,37 +4,22 @@ Represented by weighted samples (importance sampling with resample-move MCMC rej
 each answer reweights the samples by its likelihood under the noise model; when the effective
 sample size falls, samples are resampled and moved by random-walk Metropolis steps that target
 the posterior of the whole archive. A sample is a latent vector v drawn from the prior, and
-w = v / |v|; the steps move v. Memory is N samples plus the archive.
+w = B v / |B v| (pf_ros.prior); the steps move v. Memory is N samples plus the archive.
 
 The user's competence M_A is either fixed or learned jointly with w: each sample then carries
 an index into a grid of competences, refreshed by an exact Gibbs step, so the posterior over
-M_A is the weighted histogram of those indices.
+M_A is the weighted histogram of those indices. The smoothness B is learned the same way, over
+a grid of bases (identity first) when the learner has a graph between features.
 """
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
 from pf_ros.noise import answer_likelihood
+from pf_ros.prior import direction, PRIORS
 
 #: Competences the learner considers when it learns M_A (uniform prior over them).
 DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
-
-
-def _direction(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-#: Priors over w = v / |v|, as (sampler of v, log density of v up to a constant). 'sphere' is
-#: uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy coordinates)
-#: favours utilities where a few features matter much more than the rest, such as reaching a
-#: target region: it explores far-away features as readily as near ones and is not misled by
-#: coin-flip answers between equally bad demonstrations (see README, "Beyond the paper").
-PRIORS = {
-    'sphere': (lambda rng, shape: rng.standard_normal(shape),
-               lambda v: -0.5 * np.sum(v * v, axis=-1)),
-    'heavy_tailed': (lambda rng, shape: rng.standard_cauchy(shape),
-                     lambda v: -np.sum(np.log1p(v * v), axis=-1)),
-}
 
 
 def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.ndarray:
@@ -55,7 +40,7 @@ class Posterior:
                  competence: Optional[float] = 0.25,
                  competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
                  lapse: float = 0.01, mcmc_steps: int = 20, ess_fraction: float = 0.5,
-                 prior: str = 'sphere'):
+                 prior: str = 'sphere', bases: Optional[np.ndarray] = None):
         if dim < 1 or n_samples < 2:
             raise ValueError('need dim >= 1 and n_samples >= 2')
         if not 0.0 < lapse < 1.0:
@@ -73,8 +58,16 @@ class Posterior:
         if prior not in PRIORS:
             raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {prior!r}')
         self.prior = prior
+        if bases is not None:
+            bases = np.asarray(bases, dtype=float)
+            if bases.ndim != 3 or bases.shape[1:] != (dim, dim) or len(bases) < 1:
+                raise ValueError(f'bases must have shape (K, {dim}, {dim})')
+        self.bases = bases
         self._latent = PRIORS[prior][0](rng, (n_samples, dim))
-        self.samples = _direction(self._latent)
+        self.b_index = np.zeros(n_samples, dtype=int)
+        if bases is not None:
+            self.b_index = rng.integers(len(bases), size=n_samples)
+        self.samples = self._directions(self._latent, self.b_index)
         self.m_index = rng.integers(len(grid), size=n_samples)
         self.log_weights = np.zeros(n_samples)
         self.diffs = np.zeros((0, dim))
@@ -115,6 +108,12 @@ class Posterior:
         probs = np.bincount(self.m_index, weights=self.weights,
                             minlength=len(self.competence_grid))
         return self.competence_grid.copy(), probs
+
+    def smoothness_posterior(self) -> np.ndarray:
+        """Posterior probability of each smoothness basis (empty without bases)."""
+        if self.bases is None:
+            return np.zeros(0)
+        return np.bincount(self.b_index, weights=self.weights, minlength=len(self.bases))
 
     def competence_mean(self) -> float:
         """Posterior mean of the user's competence M_A."""
@@ -178,19 +177,28 @@ class Posterior:
         self._latent = self._latent[idx]
         self.samples = self.samples[idx]
         self.m_index = self.m_index[idx]
+        self.b_index = self.b_index[idx]
         self.log_weights = np.zeros(self.n_samples)
         loglik = self.log_likelihood(self.samples, self.competences)
         for _ in range(self.mcmc_steps if steps is None else steps):
             loglik = self._move_w(loglik)
             if self.learn_competence:
                 loglik = self._gibbs_competence()
+            if self.bases is not None and len(self.bases) > 1:
+                loglik = self._gibbs_basis()
+
+    def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
+        """w = B v / |B v| for each sample's latent v and basis."""
+        if self.bases is None:
+            return direction(latent)
+        return direction(np.einsum('nij,nj->ni', self.bases[b_index], latent))
 
     def _move_w(self, loglik: np.ndarray) -> np.ndarray:
         """One random-walk Metropolis step on the latent v (a symmetric proposal)."""
         n = self.n_samples
         log_prior = PRIORS[self.prior][1]
         prop_v = self._latent + self.step_size * self.rng.standard_normal((n, self.dim))
-        prop = _direction(prop_v)
+        prop = self._directions(prop_v, self.b_index)
         prop_loglik = self.log_likelihood(prop, self.competences)
         log_ratio = prop_loglik - loglik + log_prior(prop_v) - log_prior(self._latent)
         accept = np.log(self.rng.random(n)) < log_ratio
@@ -214,3 +222,15 @@ class Posterior:
         self.m_index = np.minimum((self.rng.random((self.n_samples, 1)) > cum).sum(axis=1),
                                   len(grid) - 1)
         return ll[np.arange(self.n_samples), self.m_index]
+
+    def _gibbs_basis(self) -> np.ndarray:
+        """Draw each sample's smoothness basis exactly from its conditional given v and M_A."""
+        cand = direction(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
+        ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
+                       for k in range(len(self.bases))], axis=1)
+        p = np.exp(ll - ll.max(axis=1, keepdims=True))
+        cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
+        self.b_index = np.minimum((self.rng.random((self.n_samples, 1)) > cum).sum(axis=1),
+                                  len(self.bases) - 1)
+        self.samples = cand[np.arange(self.n_samples), self.b_index]
+        return ll[np.arange(self.n_samples), self.b_index]

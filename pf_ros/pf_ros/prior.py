@@ -1,0 +1,69 @@
+"""Priors over the user's utility weights w: the latent law, and smoothness over a graph.
+
+A prior sample is a latent vector v (Gaussian: uniform directions, as in the paper; Cauchy:
+a few features matter much more than the rest) mapped to the unit sphere by w = B v / |B v|.
+B is the identity (every feature on its own), or the square root of a diffusion kernel over a
+graph between features (Kondor & Lafferty 2002): for a tabular world, the states one move
+apart in the learner's own transition model. Under such a B a large v_i is a smooth bump of
+utility centred on state i and spreading to its neighbours, so a user who prefers the posture
+one move further along a path makes the learner expect the next posture to be better still.
+The posterior keeps a grid of such B (length scales, 0 = identity) and learns which fits.
+"""
+from typing import Callable, Dict, Sequence, Tuple
+
+import numpy as np
+
+#: Latent laws of v, as (sampler(rng, shape), log density of v up to a constant).
+#: 'sphere' is uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy
+#: coordinates) favours utilities where a few features matter much more than the rest, such
+#: as reaching a target region: it explores far-away features as readily as near ones and is
+#: not misled by coin-flip answers between equally bad demonstrations (README, "Beyond the
+#: paper").
+PRIORS: Dict[str, Tuple[Callable, Callable]] = {
+    'sphere': (lambda rng, shape: rng.standard_normal(shape),
+               lambda v: -0.5 * np.sum(v * v, axis=-1)),
+    'heavy_tailed': (lambda rng, shape: rng.standard_cauchy(shape),
+                     lambda v: -np.sum(np.log1p(v * v), axis=-1)),
+}
+
+
+def direction(v: np.ndarray) -> np.ndarray:
+    """Rows of v scaled to unit length."""
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+
+def feature_graph(transitions: np.ndarray, features: np.ndarray) -> np.ndarray:
+    """Symmetric weighted adjacency between features from a tabular model (A, S, S).
+
+    Two states are linked by the largest probability, over actions and both directions, of
+    moving between them; features (S, D) carry the links over to features (F^T G F).
+    """
+    t = np.asarray(transitions, dtype=float).max(axis=0)
+    g = np.maximum(t, t.T)
+    np.fill_diagonal(g, 0.0)
+    f = np.asarray(features, dtype=float)
+    out = f.T @ g @ f
+    np.fill_diagonal(out, 0.0)
+    return out
+
+
+def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarray:
+    """Square roots B of the unit-diagonal diffusion kernels exp(-s L), one per scale s.
+
+    L is the graph Laplacian of adjacency (D, D); scale 0 gives the identity. Returns (K, D, D).
+    """
+    a = np.asarray(adjacency, dtype=float)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    a = np.maximum(a, a.T)
+    lam, vec = np.linalg.eigh(np.diag(a.sum(axis=1)) - a)
+    bases = []
+    for s in scales:
+        if not s >= 0:
+            raise ValueError(f'smoothness scales must be non-negative, got {s!r}')
+        k = (vec * np.exp(-s * lam)) @ vec.T
+        d = np.sqrt(np.diag(k))
+        k = k / np.outer(d, d)
+        lk, vk = np.linalg.eigh(k)
+        bases.append((vk * np.sqrt(np.maximum(lk, 0.0))) @ vk.T)
+    return np.array(bases)
