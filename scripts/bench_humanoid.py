@@ -26,9 +26,13 @@ from typing import Any, Dict, List, Optional
 import numpy as np
 import pybullet as p
 
+from pf_ros.learner_core import LearnerConfig
 from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
-from pf_sim_bridge.benchmark import print_table, run_record, Setting, summarise, write_json
+from pf_ros.runtime.params import load_params_file
+from pf_ros.runtime.port import coerce
+from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
+from pf_sim_bridge.benchmark import write_json
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
@@ -53,6 +57,18 @@ def reference_model(world: PostureLattice, cache: Optional[str]) -> np.ndarray:
     if path:
         np.save(path, model)
     return model
+
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def task_config(path: str) -> PFConfig:
+    """The learner's configuration in a task's parameter file (what the node would run)."""
+    given = load_params_file(path, 'learner')
+    defaults = LearnerConfig()
+    values = {name: coerce(given[name], getattr(defaults, name), name)
+              for name in vars(defaults) if name in given}
+    return LearnerConfig(**values).pf_config()
 
 
 def _session(job: Dict[str, Any]) -> Dict[str, Any]:
@@ -135,6 +151,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help='M_A (default: = M_E); <= 0: the learner estimates it')
     ap.add_argument('--with-paper', action='store_true',
                     help="also run the paper's set-up (uniform prior, 10 restarts)")
+    ap.add_argument('--with-default', action='store_true',
+                    help="also run the suite-wide defaults (PFConfig) instead of the task's file")
+    ap.add_argument('--params-dir', default=os.path.join(ROOT, 'config'),
+                    help='folder of the task parameter files nao_lattice{13,20}.yaml, whose '
+                         'learner section configures the learner')
     ap.add_argument('--budget13', type=int, default=30)
     ap.add_argument('--budget20', type=int, default=50)
     ap.add_argument('--n-triplets', type=int, default=1000)
@@ -142,7 +163,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--cache', default='results/humanoid_cache',
                     help='cache of reference models and per-seed triplets ("" = none)')
     ap.add_argument('--throughput-seconds', type=float, default=5.0)
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='override a learner parameter (PFConfig field), e.g. restarts=5')
     args = ap.parse_args(argv)
+    try:
+        bases = {size: learner_config(args.set, task_config(
+            os.path.join(args.params_dir, f'nao_lattice{size}.yaml'))) for size in args.sizes}
+        default = learner_config(args.set)
+    except (OSError, ValueError) as exc:
+        ap.error(str(exc))
     m_a = args.user_competence if args.learner_competence is None else args.learner_competence
     m_a_cfg = None if m_a <= 0 else m_a
 
@@ -159,7 +188,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         ref_wall = time.perf_counter() - t0
         budget = args.budget13 if size == 13 else args.budget20
         name = f'M_E={args.user_competence:g} M_A={"learned" if m_a_cfg is None else m_a_cfg}'
-        settings = [Setting(name, args.user_competence, PFConfig(competence=m_a_cfg))]
+        settings = [Setting(name, args.user_competence,
+                            replace(bases[size], competence=m_a_cfg))]
+        if args.with_default:
+            settings.append(Setting(name + ' suite defaults', args.user_competence,
+                                    replace(default, competence=m_a_cfg)))
         if args.with_paper:
             settings.append(Setting(name + ' paper set-up', args.user_competence,
                                     replace(PAPER_CONFIG, competence=m_a_cfg)))
@@ -168,7 +201,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     print()
     print_table(rows, extra=('rollout_ratio', 'sim_seconds_per_wall_second'))
     if args.json:
-        write_json(args.json, rows, throughput=tp, command='scripts/bench_humanoid.sh')
+        write_json(args.json, rows, throughput=tp, command='scripts/bench_humanoid.sh',
+                   overrides=args.set)
         print(f'wrote {args.json}')
     return 0
 

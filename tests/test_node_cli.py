@@ -6,6 +6,8 @@ import pytest
 
 CASES = [
     ('pf_ros.learner_node', ['--ros-args', '-p', 'competence:=abc'], 'competence'),
+    ('pf_ros.learner_node', ['--transport', 'local', '--ros-args', '-p',
+                             'smoothness:=[0.0, -4.0]'], 'smoothness'),
     ('pf_ros.feedback_node', ['--transport', 'bogus'], '--transport'),
     ('pf_sim_bridge.executor_node', ['--ros-args', '--params-file', '/no/such.yaml'],
      'no/such.yaml'),

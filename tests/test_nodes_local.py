@@ -204,3 +204,11 @@ def test_commands_reset_and_save(tmp_path):
     first = learner.loop.archive.features[0]
     demo, _ = nodes['executor'].core.done[(learner.session, 0)]
     assert list(first) == demo.features
+
+
+@pytest.mark.parametrize('scales,n_bases', [([0.0, 2.0], 2), ([0.0], None)])
+def test_learner_smoothness_parameter_shapes_the_prior(scales, n_bases):
+    core = LearnerCore(LearnerConfig(smoothness=scales, **FAST))
+    core.on_transitions(ExecutorCore(ExecutorConfig()).describe())
+    bases = core.loop.posterior.bases
+    assert (bases is None) if n_bases is None else bases.shape == (n_bases, 25, 25)

@@ -9,7 +9,7 @@ Flow: the executor's ``Transitions`` (world description + random triplets) build
 optimiser; then candidate -> demonstration -> query -> preference -> candidate ... Each
 demonstration and each answer is committed to the store before anything is published.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import sqlite3
 from typing import Any, List, Optional, Tuple
 import uuid
@@ -41,6 +41,7 @@ class LearnerConfig:
     competence: float = _PF.competence  # M_A; <= 0 means: learn it over competence_grid
     competence_grid: Tuple[float, ...] = tuple(_PF.competence_grid)
     prior: str = _PF.prior
+    smoothness: List[float] = field(default_factory=lambda: list(_PF.smoothness))
     n_samples: int = _PF.n_samples
     mcmc_steps: int = _PF.mcmc_steps
     lapse: float = _PF.lapse
@@ -49,12 +50,16 @@ class LearnerConfig:
     seed: int = 0
     session_dir: str = ''
 
+    def __post_init__(self):
+        self.pf_config()  # a bad value stops the node at start-up, with its reason
+
     def pf_config(self) -> PFConfig:
         """The algorithm's configuration."""
         return PFConfig(competence=self.competence if self.competence > 0 else None,
                         competence_grid=tuple(self.competence_grid), n_samples=self.n_samples,
                         mcmc_steps=self.mcmc_steps, lapse=self.lapse, restarts=self.restarts,
-                        max_steps=self.max_steps, prior=self.prior)
+                        max_steps=self.max_steps, prior=self.prior,
+                        smoothness=tuple(self.smoothness))
 
 
 class LearnerCore(RejectionCounter):

@@ -15,8 +15,9 @@ from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.runtime import Runtime
 from pf_ros.session_store import SessionStore
 
-#: Declared parameters and their defaults: LearnerConfig's scalar fields.
-DEFAULTS = {f.name: f.default for f in fields(LearnerConfig) if f.name != 'competence_grid'}
+#: Declared parameters and their defaults: LearnerConfig's fields but the competence grid.
+DEFAULTS = {f.name: getattr(LearnerConfig(), f.name) for f in fields(LearnerConfig)
+            if f.name != 'competence_grid'}
 
 
 class LearnerNode(NodeShell):

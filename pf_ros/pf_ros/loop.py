@@ -105,8 +105,14 @@ class PFConfig:
     prior: str = 'heavy_tailed'
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
+    def __post_init__(self):
+        bad = [s for s in self.smoothness
+               if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0]
+        if bad:
+            raise ValueError(f'smoothness scales must be non-negative numbers, got {bad!r}')
 
-PAPER_CONFIG = PFConfig(prior='sphere', restarts=10)
+
+PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=())
 
 
 @dataclass
@@ -131,7 +137,7 @@ class PFLoop:
         c = self.config
         bases = None
         graph = getattr(optimiser, 'feature_graph', None)
-        if c.smoothness and graph is not None:
+        if any(c.smoothness) and graph is not None:
             bases = diffusion_bases(graph(), c.smoothness)
         self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
                                    competence=c.competence, competence_grid=c.competence_grid,

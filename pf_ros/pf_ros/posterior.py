@@ -30,6 +30,13 @@ def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.nda
     return np.minimum(idx, n - 1)
 
 
+def draw_categorical(rng: np.random.Generator, log_p: np.ndarray) -> np.ndarray:
+    """One index per row of unnormalised log-probabilities (N, K)."""
+    p = np.exp(log_p - log_p.max(axis=1, keepdims=True))
+    cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
+    return np.minimum((rng.random((len(log_p), 1)) > cum).sum(axis=1), log_p.shape[1] - 1)
+
+
 class Posterior:
     """Weighted samples of (w, M_A) given the archive of answers "winner beats loser".
 
@@ -217,10 +224,7 @@ class Posterior:
         z = self.samples @ self.diffs.T
         ll = np.stack([np.log(answer_likelihood(z, m, self.lapse)).sum(axis=1) for m in grid],
                       axis=1)
-        p = np.exp(ll - ll.max(axis=1, keepdims=True))
-        cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
-        self.m_index = np.minimum((self.rng.random((self.n_samples, 1)) > cum).sum(axis=1),
-                                  len(grid) - 1)
+        self.m_index = draw_categorical(self.rng, ll)
         return ll[np.arange(self.n_samples), self.m_index]
 
     def _gibbs_basis(self) -> np.ndarray:
@@ -228,9 +232,6 @@ class Posterior:
         cand = direction(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
                        for k in range(len(self.bases))], axis=1)
-        p = np.exp(ll - ll.max(axis=1, keepdims=True))
-        cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
-        self.b_index = np.minimum((self.rng.random((self.n_samples, 1)) > cum).sum(axis=1),
-                                  len(self.bases) - 1)
+        self.b_index = draw_categorical(self.rng, ll)
         self.samples = cand[np.arange(self.n_samples), self.b_index]
         return ll[np.arange(self.n_samples), self.b_index]

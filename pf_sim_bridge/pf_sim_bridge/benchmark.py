@@ -3,13 +3,14 @@
 A row is one (world, setting) over many seeds of run_scripted_session. Runs go to a process
 pool (one process per core); a world is built in each worker from a picklable factory.
 """
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 import json
 import multiprocessing as mp
 import os
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
+import yaml
 
 from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_sim_bridge.experiment import (run_scripted_session, SessionResult, SUCCESS_DEFINITION,
@@ -26,6 +27,25 @@ class Setting:
     name: str
     user_competence: float
     config: PFConfig
+
+
+def learner_config(assignments: Sequence[str], base: Optional[PFConfig] = None) -> PFConfig:
+    """PFConfig with KEY=VALUE overrides (VALUE in YAML, e.g. smoothness=[0, 4]) applied.
+
+    Raises ValueError naming the bad assignment.
+    """
+    config = base or PFConfig()
+    names = {f.name for f in fields(PFConfig)}
+    for item in assignments:
+        key, sep, text = item.partition('=')
+        if not sep or key not in names:
+            raise ValueError(f'{item!r}: expected KEY=VALUE with KEY one of {sorted(names)}')
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ValueError(f'{item!r}: value is not YAML ({exc})') from None
+        config = replace(config, **{key: tuple(value) if isinstance(value, list) else value})
+    return config
 
 
 def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
@@ -86,7 +106,8 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
         'world': world_name, 'setting': setting.name, 'seeds': len(runs),
         'user_competence': setting.user_competence,
         'learner_competence': setting.config.competence,
-        'prior': setting.config.prior, 'restarts': setting.config.restarts,
+        'prior': setting.config.prior, 'smoothness': list(setting.config.smoothness),
+        'restarts': setting.config.restarts,
         'budget': budget,
         'median_queries_to_success': float(np.median(qts)),
         'queries_to_success': [r['queries_to_success'] for r in runs],

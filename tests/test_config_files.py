@@ -1,0 +1,32 @@
+"""Every shipped parameter file documents each declared parameter of each node, and only those;
+the values it gives are ones the node accepts."""
+import glob
+import os
+
+import pytest
+
+from pf_ros.feedback_node import DEFAULTS as FEEDBACK
+from pf_ros.learner_core import LearnerConfig
+from pf_ros.learner_node import DEFAULTS as LEARNER
+from pf_ros.runtime.params import load_params_file
+from pf_ros.runtime.port import coerce
+from pf_sim_bridge.executor_node import DEFAULTS as EXECUTOR
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+FILES = sorted(glob.glob(os.path.join(ROOT, 'config', '*.yaml')))
+
+
+@pytest.mark.parametrize('path', FILES, ids=os.path.basename)
+@pytest.mark.parametrize('node,declared', [('learner', LEARNER), ('executor', EXECUTOR),
+                                           ('feedback', FEEDBACK)])
+def test_parameter_file_matches_the_declared_parameters(path, node, declared):
+    given = load_params_file(path, node)
+    assert set(given) == set(declared), os.path.basename(path)
+    values = {k: coerce(v, declared[k], k) for k, v in given.items()}
+    if node == 'learner':
+        LearnerConfig(**values)  # raises on a value the learner refuses
+
+
+def test_there_is_a_file_per_task():
+    assert {os.path.basename(p) for p in FILES} >= {'gridworld.yaml', 'nao_lattice13.yaml',
+                                                    'nao_lattice20.yaml'}
