@@ -2,7 +2,7 @@
 
 Subscribes /pf/transitions, /pf/demonstration, /pf/preference, /pf/command; publishes
 /pf/candidate, /pf/query, /pf/status, /pf/best_policy; Trigger services ~/reset and ~/save.
-Run: ``ros2 run pf_ros learner --ros-args --params-file config/learner.yaml`` or
+Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
 from dataclasses import fields

@@ -89,10 +89,11 @@ class AnswerRecord:
 
 @dataclass
 class PFConfig:
-    """Learner parameters (documented in config/learner.yaml).
+    """Learner parameters (documented in config/*.yaml and the README).
 
-    The defaults are this suite's: a heavy-tailed prior and 3 restarts. PAPER_CONFIG is the
-    paper's set-up (uniform prior on the sphere, 10 restarts), kept for reproduction.
+    The defaults are this suite's: a heavy-tailed prior made smooth over the state graph when
+    the optimiser has one (scales 0, 4, 16, learned), and 3 restarts. PAPER_CONFIG is the
+    paper's set-up (uniform prior on the sphere, no smoothing, 10 restarts).
     """
 
     competence: Optional[float] = 0.25

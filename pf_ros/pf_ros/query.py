@@ -19,7 +19,9 @@ class LinearOptimiser(Protocol):
     """What query selection needs from a world's policy optimiser (pycma-like: no evaluation).
 
     optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
-    with their expected features ybar (K, D).
+    with their expected features ybar (K, D). An optimiser that knows which features are
+    neighbours (a tabular model) may also offer feature_graph() -> (D, D) adjacency, which
+    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness).
     """
 
     dim: int
