@@ -1,4 +1,5 @@
 """ROS 2 command line and YAML parameter files, shared by every backend."""
+import array
 import os
 
 import pytest
@@ -90,4 +91,10 @@ def test_declare_parameter_override_and_coercion():
     assert rt.declare_parameter('other', 'x') == 'x'
     with pytest.raises(ValueError):
         coerce('abc', 3, 'seed')
+    # lists: any sequence (rclpy may hand back array.array), never a string
+    assert coerce(array.array('d', [1.0, 2.0]), [0.0], 'smoothness') == [1.0, 2.0]
+    assert coerce((3.0,), [0.0], 'smoothness') == [3.0]
+    for bad in ('0.0, 4.0', 4.0):
+        with pytest.raises(ValueError):
+            coerce(bad, [0.0], 'smoothness')
     rt.shutdown()

@@ -5,6 +5,7 @@ suite's JSON messages. Callbacks run on the thread that spins. An exception rais
 callback is logged and swallowed by the backend, so bad input never kills a node.
 """
 import abc
+from collections.abc import Sequence
 from dataclasses import dataclass
 import logging
 import sys
@@ -228,7 +229,7 @@ def coerce(value: Any, default: Any, name: str = '') -> Any:
     if isinstance(default, str):
         return str(value)
     if isinstance(default, list):
-        if not isinstance(value, list):
+        if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
             raise ValueError(f'parameter {name}: expected a list, got {value!r}')
-        return value
+        return list(value)
     return value
