@@ -17,6 +17,7 @@ learner:
 executor:
   ros__parameters:
     task: nao_lattice13    # gridworld | nao_lattice13 | nao_lattice20
+    target: right_hand_up  # right_hand_up | both_arms_up | crouch | any posture ("" = right_hand_up)
     seed: 0                # world random seed (triplets and demonstrations)
     n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)
     success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success

@@ -34,7 +34,7 @@ from pf_ros.runtime.port import coerce
 from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
 from pf_sim_bridge.benchmark import write_json
 from pf_sim_bridge.experiment import run_scripted_session
-from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.lattice import PostureLattice, ReplayLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
 
@@ -76,6 +76,8 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
     world = PostureLattice(job['n_states'], target=job['target'])
     world.set_reference_model(np.asarray(job['reference']))
     cache, seed = job['cache'], job['seed']
+    if job['replay']:
+        world, cache = ReplayLattice(world), ''  # moves from the reference model, no physics
     info: Dict[str, Any] = {'triplet_wall_s': 0.0, 'triplets_cached': False}
 
     def make_optimiser(w: PostureLattice, rng: np.random.Generator) -> TabularOptimiser:
@@ -143,6 +145,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Run the benchmark; print the table; write the JSON."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--seeds', type=int, default=21)
+    ap.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
+    ap.add_argument('--replay', action='store_true',
+                    help="draw triplets and demonstrations from each lattice's reference model "
+                         'instead of the physics (fast; not the benchmark of record)')
     ap.add_argument('--json', default='results/bench_humanoid.json')
     ap.add_argument('--sizes', type=int, nargs='+', default=[13, 20])
     ap.add_argument('--target', default='right_hand_up')
@@ -212,8 +218,8 @@ def _row(args: argparse.Namespace, size: int, setting: Setting, budget: int,
     """One benchmark row: every seed of one setting on one lattice."""
     jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
                  cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
-                 setting=setting)
-            for seed in range(args.seeds)]
+                 setting=setting, replay=args.replay)
+            for seed in range(args.first_seed, args.first_seed + args.seeds)]
     t0 = time.perf_counter()
     with get_context('spawn').Pool(args.workers) as pool:
         results = []
@@ -225,7 +231,7 @@ def _row(args: argparse.Namespace, size: int, setting: Setting, budget: int,
     row = summarise(f'nao_lattice{size}', setting, sorted(results, key=lambda r: r['seed']),
                     budget)
     row.update({
-        'target': args.target,
+        'target': args.target, 'replay': args.replay,
         'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
         'triplets_cached': any(r['triplets_cached'] for r in results),
         'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,

@@ -5,7 +5,7 @@ import pytest
 
 from pf_ros.mdp import estimate_transitions
 from pf_sim_bridge.humanoid.lattice import BRANCHES, build_lattice, InvalidPolicyError
-from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice
+from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice, ReplayLattice
 from pf_sim_bridge.humanoid.lattice import shortest_path_lengths
 
 
@@ -35,6 +35,25 @@ def test_unknown_size_or_target_is_rejected(robot):
         build_lattice(14)
     with pytest.raises(ValueError, match='target'):
         PostureLattice(13, target='moonwalk', robot=robot)
+
+
+@pytest.mark.parametrize('target', ['crouch', 'ready'])
+def test_any_posture_can_be_the_target(robot, target):
+    world = PostureLattice(13, target=target, robot=robot)
+    assert world.spec.names[world.target] == target
+    assert int(np.argmax(world.w_star)) == world.target  # the utility peaks there
+    assert world.true_utility(world.flawless_features()) == pytest.approx(1.0)
+    assert world.flawless_features()[world.target] > 0  # the intended policy gets there
+
+
+def test_executor_target_parameter(robot):
+    from pf_sim_bridge.executor_core import make_world
+    world = make_world('nao_lattice13', 'both_arms_up')
+    assert world.target_name == 'both_arms_up'
+    world.close()
+    assert make_world('nao_lattice13').target_name == 'right_hand_up'
+    with pytest.raises(ValueError, match='gridworld'):
+        make_world('gridworld', 'crouch')
 
 
 def test_simulated_model_keeps_the_shortest_path(world13):
@@ -141,3 +160,16 @@ def test_a_fall_sends_the_robot_back_to_the_start(world13):
     run = world13.run(world13.intended_policy(), np.random.default_rng(2), perturb=shove)
     assert run.ok and run.falls >= 1
     assert run.states[3] == world13.start
+
+
+def test_replay_lattice_draws_moves_from_the_reference_model(world13):
+    replay = ReplayLattice(world13)
+    rng = np.random.default_rng(2)
+    triplets = replay.random_triplets(30_000, rng)
+    model = estimate_transitions(triplets, 13, 3)
+    np.testing.assert_allclose(model, world13.reference_model(), atol=0.05)
+    y = replay.demonstrate(world13.intended_policy(), rng)
+    assert y.shape == (13,) and y.sum() == pytest.approx(1.0)
+    assert replay.true_utility(y) == world13.true_utility(y)
+    with pytest.raises(InvalidPolicyError):
+        replay.demonstrate([0] * 12, rng)

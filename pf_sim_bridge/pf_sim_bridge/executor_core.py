@@ -20,33 +20,35 @@ from pf_ros.rejections import RejectionCounter
 Out = List[Tuple[str, Any]]
 
 
-def _gridworld() -> Any:
+def _gridworld(target: str = '') -> Any:
     from pf_sim_bridge.gridworld import GridWorld
+    if target:
+        raise ValueError('the gridworld has one target (the far corner); leave target empty')
     return GridWorld()
 
 
-def _lattice(n_states: int) -> Callable[[], Any]:
-    def make() -> Any:
+def _lattice(n_states: int) -> Callable[[str], Any]:
+    def make(target: str = '') -> Any:
         from pf_sim_bridge.humanoid.lattice import PostureLattice
-        return PostureLattice(n_states=n_states)
+        return PostureLattice(n_states=n_states, target=target or 'right_hand_up')
     return make
 
 
-#: task name -> world factory (the discrete-world protocol of GridWorld)
-TASKS: Dict[str, Callable[[], Any]] = {
+#: task name -> world factory(target; '' = the task's default target)
+TASKS: Dict[str, Callable[[str], Any]] = {
     'gridworld': _gridworld,
     'nao_lattice13': _lattice(13),
     'nao_lattice20': _lattice(20),
 }
 
 
-def make_world(task: str) -> Any:
-    """The world of a task name; ValueError names the known tasks."""
+def make_world(task: str, target: str = '') -> Any:
+    """The world of a task name and target; ValueError names the known tasks or targets."""
     try:
         factory = TASKS[task]
     except KeyError:
         raise ValueError(f'unknown task {task!r}; known: {sorted(TASKS)}') from None
-    return factory()
+    return factory(target)
 
 
 @dataclass
@@ -54,6 +56,7 @@ class ExecutorConfig:
     """Executor parameters; documented in config/*.yaml."""
 
     task: str = 'gridworld'
+    target: str = ''  # lattices: the target posture ('' = right_hand_up)
     seed: int = 0
     n_triplets: int = 1000
     success_tolerance: float = 0.05
@@ -65,7 +68,7 @@ class ExecutorCore(RejectionCounter):
 
     def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor'):
         self.config = config
-        self.world = world if world is not None else make_world(config.task)
+        self.world = world if world is not None else make_world(config.task, config.target)
         rng = np.random.default_rng(config.seed)
         self.triplet_rng, self.demo_rng = (np.random.default_rng(s)
                                            for s in rng.bit_generator.seed_seq.spawn(2))

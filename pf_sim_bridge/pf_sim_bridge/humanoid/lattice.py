@@ -219,16 +219,21 @@ class PostureLattice:
                  sim: SimConfig = SimConfig(), reference_triplets_per_pair: int = 30,
                  reference_seed: int = 12345, utility_sharpness: float = 4.0,
                  robot: Optional[Humanoid] = None):
-        """Build the lattice and the robot (DIRECT); the reference model is built lazily."""
-        if target not in TARGETS:
-            raise ValueError(f'target must be one of {sorted(TARGETS)}, got {target!r}')
+        """Build the lattice and the robot (DIRECT); the reference model is built lazily.
+
+        target: a branch end of TARGETS (the paper's kind of task), or any other posture of
+        the lattice (e.g. 'ready'), where the hidden utility then peaks.
+        """
         if demo_actions < 1:
             raise ValueError('demo_actions must be at least 1')
         self.spec = build_lattice(n_states)
+        if target not in self.spec.names:
+            raise ValueError(f'target must be one of {sorted(TARGETS)} or another posture of '
+                             f'the lattice {list(self.spec.names)}, got {target!r}')
         self.n_states = self.spec.n_states
         self.start = self.spec.start
         self.target_name = target
-        self.target = self.spec.targets[target]
+        self.target = self.spec.names.index(target)
         self.gamma = float(gamma)
         self.demo_actions = int(demo_actions)
         self.horizon = self.demo_actions + 1  # states s_0 .. s_10 of a 10-action run
@@ -418,6 +423,45 @@ class PostureLattice:
     def close(self) -> None:
         """Release the simulator."""
         self.robot.close()
+
+
+class ReplayLattice:
+    """A lattice whose moves are drawn from its reference model instead of the physics.
+
+    Fast (no simulation), for many seeds or any target: the same hidden utility and evaluator
+    as the wrapped PostureLattice, with a Markov model in place of the robot. The physics is
+    not exactly Markov in the lattice state, so results differ a little from the real world.
+    """
+
+    def __init__(self, world: PostureLattice):
+        self.world = world
+        self.model = world.reference_model()
+        for name in ('n_states', 'n_actions', 'start', 'gamma', 'horizon', 'features',
+                     'true_utility', 'policy_value', 'random_policy_value', 'optimal_value'):
+            setattr(self, name, getattr(world, name))
+
+    def _next(self, s: np.ndarray, a: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        cum = np.cumsum(self.model[a, s], axis=-1)
+        return np.minimum((rng.random((len(s), 1)) > cum).sum(axis=-1), self.n_states - 1)
+
+    def random_triplets(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n (s, a, s') triplets from uniformly random states and actions."""
+        s = rng.integers(self.n_states, size=n)
+        a = rng.integers(self.n_actions, size=n)
+        return np.stack([s, a, self._next(s, a, rng)], axis=1)
+
+    def demonstrate(self, policy, rng: np.random.Generator) -> np.ndarray:
+        """Features of one run of the policy from the start, moves drawn from the model."""
+        policy = check_tabular_policy(policy, self.n_states, self.n_actions)
+        states = [self.start]
+        for _ in range(self.world.demo_actions):
+            s = np.array([states[-1]])
+            states.append(int(self._next(s, policy[s], rng)[0]))
+        return discounted_features(np.array(states), self.features, self.gamma)
+
+    def close(self) -> None:
+        """Release the wrapped world's simulator."""
+        self.world.close()
 
 
 def _distances_to(successors: np.ndarray, goal: int) -> np.ndarray:
