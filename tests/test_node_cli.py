@@ -13,6 +13,9 @@ CASES = [
      'no/such.yaml'),
     ('pf_sim_bridge.executor_node', ['--transport', 'local', '--ros-args', '-p',
                                      'task:=nosuch'], 'unknown task'),
+    ('pf_sim_bridge.executor_node', ['--transport', 'local', '--ros-args', '-p',
+                                     'task:=nao_lattice13', '-p', 'target:=moonwalk'],
+     'target must be one of'),
     ('pf_ros.learner_node', ['--transport', 'local', '--ros-args', '--params-file',
                              '{bad_yaml}'], 'not valid YAML'),
 ]
