@@ -29,8 +29,6 @@ import pybullet as p
 from pf_ros.learner_core import LearnerConfig
 from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
-from pf_ros.runtime.params import load_params_file
-from pf_ros.runtime.port import coerce
 from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
 from pf_sim_bridge.benchmark import write_json
 from pf_sim_bridge.experiment import run_scripted_session
@@ -64,11 +62,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def task_config(path: str) -> PFConfig:
     """The learner's configuration in a task's parameter file (what the node would run)."""
-    given = load_params_file(path, 'learner')
-    defaults = LearnerConfig()
-    values = {name: coerce(given[name], getattr(defaults, name), name)
-              for name in vars(defaults) if name in given}
-    return LearnerConfig(**values).pf_config()
+    return LearnerConfig.from_params_file(path).pf_config()
 
 
 def _session(job: Dict[str, Any]) -> Dict[str, Any]:

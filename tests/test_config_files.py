@@ -22,9 +22,10 @@ FILES = sorted(glob.glob(os.path.join(ROOT, 'config', '*.yaml')))
 def test_parameter_file_matches_the_declared_parameters(path, node, declared):
     given = load_params_file(path, node)
     assert set(given) == set(declared), os.path.basename(path)
-    values = {k: coerce(v, declared[k], k) for k, v in given.items()}
+    for k, v in given.items():
+        coerce(v, declared[k], k)  # raises on a value of the wrong type
     if node == 'learner':
-        LearnerConfig(**values)  # raises on a value the learner refuses
+        LearnerConfig.from_params_file(path)  # raises on a value the learner refuses
 
 
 def test_there_is_a_file_per_task():

@@ -22,6 +22,8 @@ from pf_msgs_py import (
 from pf_ros.loop import AnswerRecord, Candidate as LoopCandidate, PFConfig, PFInputError, PFLoop
 from pf_ros.mdp import estimate_transitions, TabularOptimiser
 from pf_ros.rejections import RejectionCounter
+from pf_ros.runtime.params import load_params_file
+from pf_ros.runtime.port import coerce
 from pf_ros.session_store import SessionStore
 
 Out = List[Tuple[str, Any]]
@@ -52,6 +54,14 @@ class LearnerConfig:
 
     def __post_init__(self):
         self.pf_config()  # a bad value stops the node at start-up, with its reason
+
+    @classmethod
+    def from_params_file(cls, path: str) -> 'LearnerConfig':
+        """The learner section of a ROS 2 parameter file, typed as the node would read it."""
+        given = load_params_file(path, 'learner')
+        defaults = cls()
+        return cls(**{name: coerce(given[name], getattr(defaults, name), name)
+                      for name in vars(defaults) if name in given})
 
     def pf_config(self) -> PFConfig:
         """The algorithm's configuration."""

@@ -14,7 +14,7 @@ from typing import Any, Dict, List, Optional, Sequence
 import numpy as np
 
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
-from pf_ros.prior import diffusion_bases
+from pf_ros.prior import check_scales, diffusion_bases
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -107,10 +107,7 @@ class PFConfig:
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
     def __post_init__(self):
-        bad = [s for s in self.smoothness
-               if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0]
-        if bad:
-            raise ValueError(f'smoothness scales must be non-negative numbers, got {bad!r}')
+        check_scales(self.smoothness)
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=())

@@ -71,9 +71,8 @@ class Posterior:
                 raise ValueError(f'bases must have shape (K, {dim}, {dim})')
         self.bases = bases
         self._latent = PRIORS[prior][0](rng, (n_samples, dim))
-        self.b_index = np.zeros(n_samples, dtype=int)
-        if bases is not None:
-            self.b_index = rng.integers(len(bases), size=n_samples)
+        self.b_index = (np.zeros(n_samples, dtype=int) if bases is None
+                        else rng.integers(len(bases), size=n_samples))
         self.samples = self._directions(self._latent, self.b_index)
         self.m_index = rng.integers(len(grid), size=n_samples)
         self.log_weights = np.zeros(n_samples)

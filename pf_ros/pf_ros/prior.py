@@ -47,6 +47,14 @@ def feature_graph(transitions: np.ndarray, features: np.ndarray) -> np.ndarray:
     return out
 
 
+def check_scales(scales: Sequence[float]) -> None:
+    """Raise ValueError unless every smoothness scale is a non-negative number."""
+    bad = [s for s in scales
+           if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0]
+    if bad:
+        raise ValueError(f'smoothness scales must be non-negative numbers, got {bad!r}')
+
+
 def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarray:
     """Square roots B of the unit-diagonal diffusion kernels exp(-s L), one per scale s.
 
@@ -55,12 +63,11 @@ def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarra
     a = np.asarray(adjacency, dtype=float)
     if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
         raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    check_scales(scales)
     a = np.maximum(a, a.T)
     lam, vec = np.linalg.eigh(np.diag(a.sum(axis=1)) - a)
     bases = []
     for s in scales:
-        if not s >= 0:
-            raise ValueError(f'smoothness scales must be non-negative, got {s!r}')
         k = (vec * np.exp(-s * lam)) @ vec.T
         d = np.sqrt(np.diag(k))
         k = k / np.outer(d, d)
