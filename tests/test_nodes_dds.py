@@ -72,8 +72,8 @@ class Graph:
 class Probe:
     """A test-side node: latest status per node and the queries seen."""
 
-    def __init__(self):
-        self.rt = DdsRuntime('probe')
+    def __init__(self, namespace='/'):
+        self.rt = DdsRuntime('probe', namespace)
         self.status = {}
         self.queries = []
         self.rt.create_subscription(TOPICS['status'][0], self._on_status, reader_qos('status'))
@@ -238,3 +238,35 @@ def test_terminal_mode_prompts_and_takes_typed_answers(env, tmp_path):
     finally:
         graph.close()
         probe.rt.shutdown()
+
+
+def test_two_sessions_in_two_namespaces_do_not_cross_talk(env, tmp_path):
+    """Two whole scripted sessions on one domain, under -r __ns:=/s1 and /s2."""
+    graph = Graph(env, tmp_path)
+    probes = {}
+    try:
+        for ns in ('/s1', '/s2'):
+            remap = ['-r', f'__ns:={ns}']
+            graph.start(f'executor{ns[1:]}', 'pf-executor', *remap, '-p', 'n_triplets:=300')
+            graph.start(f'learner{ns[1:]}', 'pf-learner', *remap, *FAST)
+            graph.start(f'feedback{ns[1:]}', 'pf-feedback', *remap, '-p', 'mode:=scripted')
+            probes[ns] = Probe(namespace=ns)
+
+        def answered(p, n):
+            return p.status.get('learner') is not None and p.status['learner'].n_answers >= n
+
+        for p in probes.values():
+            assert p.wait(lambda: answered(p, 3), 60), (graph.alive(), p.status)
+        sessions = {ns: p.status['learner'].session for ns, p in probes.items()}
+        assert sessions['/s1'] != sessions['/s2']
+        for ns, p in probes.items():
+            p.rt.spin(timeout_s=0.3)
+            for node in ('learner', 'executor', 'feedback'):
+                assert p.status[node].rejected_total == 0, (ns, node, p.status[node].rejected)
+            assert p.status['feedback'].session == sessions[ns]
+            assert {q.session for q in p.queries} == {sessions[ns]}
+        assert all(graph.alive().values()), graph.alive()
+    finally:
+        graph.close()
+        for p in probes.values():
+            p.rt.shutdown()

@@ -3,7 +3,6 @@ import pytest
 
 from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
-from pf_ros.runtime.port import resolve_topic
 
 
 def test_delivery_is_asynchronous_and_latched_replays():
@@ -54,10 +53,10 @@ def test_timers_services_and_names():
     ticks = []
     rt.create_timer(0.01, lambda: ticks.append(1))
     assert spin_all([rt], lambda: len(ticks) >= 3, timeout_s=5)
-    assert rt.create_service('/n/reset', lambda: (True, 'done'))
-    assert bus.call('/n/reset') == (True, 'done') and bus.call('/nope') is None
-    assert resolve_topic('pf/x', '/robot') == '/robot/pf/x'
-    assert resolve_topic('/pf/x', '/robot') == '/pf/x'
+    assert rt.create_service('~/reset', lambda: (True, 'done'))
+    assert bus.call('/robot/n/reset') == (True, 'done') and bus.call('/nope') is None
+    assert rt.resolve_topic_name('pf/x') == '/robot/pf/x'
+    assert rt.resolve_topic_name('/pf/x') == '/pf/x'
     rt.request_shutdown()
     assert not rt.ok() and rt.spin(until=lambda: False) is False
 

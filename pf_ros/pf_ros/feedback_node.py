@@ -1,7 +1,7 @@
-"""The ``feedback`` node: answers from a script, from /pf/feedback text, or from a terminal.
+"""The ``feedback`` node: answers from a script, from pf/feedback text, or from a terminal.
 
-Subscribes /pf/query, /pf/score (scripted mode), /pf/feedback, /pf/command; publishes
-/pf/preference and /pf/status.
+Subscribes pf/query, pf/score (scripted mode), pf/feedback, pf/command; publishes
+pf/preference and pf/status.
 Run: ``ros2 run pf_ros feedback --ros-args -p mode:=topic`` or
 ``pf-feedback [--transport dds] --ros-args -p mode:=scripted -p competence:=0.25``.
 """

@@ -1,7 +1,10 @@
 """The suite's node graph: topic names, their QoS, and the shell base class of every node.
 
+Names are relative, as in ROS: ``pf/status`` is ``/pf/status`` at the root and
+``/robot2/pf/status`` under ``-r __ns:=/robot2``; services are private (``~/save`` is
+``/learner/save``); the runtime resolves and remaps them (``-r from:=to``) as rcl does.
 Everything travels as JSON in std_msgs/msg/String. State topics are transient local so a late
-joiner (or a restarted node) gets the latest sample; ``/pf/feedback`` and ``/pf/command`` are
+joiner (or a restarted node) gets the latest sample; ``pf/feedback`` and ``pf/command`` are
 volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
 """
 import sys
@@ -13,16 +16,16 @@ from pf_ros.runtime import make_runtime, QosProfile, Runtime
 
 #: key -> (topic name, QoS)
 TOPICS: Dict[str, Tuple[str, QosProfile]] = {
-    'candidate': ('/pf/candidate', LATCHED_QOS),
-    'demonstration': ('/pf/demonstration', LATCHED_QOS),
-    'transitions': ('/pf/transitions', LATCHED_QOS),
-    'score': ('/pf/score', latched(500)),
-    'query': ('/pf/query', LATCHED_QOS),
-    'feedback': ('/pf/feedback', DEFAULT_QOS),
-    'preference': ('/pf/preference', LATCHED_QOS),
-    'status': ('/pf/status', latched(1)),
-    'best_policy': ('/pf/best_policy', LATCHED_QOS),
-    'command': ('/pf/command', DEFAULT_QOS),
+    'candidate': ('pf/candidate', LATCHED_QOS),
+    'demonstration': ('pf/demonstration', LATCHED_QOS),
+    'transitions': ('pf/transitions', LATCHED_QOS),
+    'score': ('pf/score', latched(500)),
+    'query': ('pf/query', LATCHED_QOS),
+    'feedback': ('pf/feedback', DEFAULT_QOS),
+    'preference': ('pf/preference', LATCHED_QOS),
+    'status': ('pf/status', latched(1)),
+    'best_policy': ('pf/best_policy', LATCHED_QOS),
+    'command': ('pf/command', DEFAULT_QOS),
 }
 #: readers keep at least 10 samples so that a burst is not lost between two takes
 READER_DEPTH = {'status': 20, 'score': 500}

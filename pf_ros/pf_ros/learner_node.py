@@ -1,7 +1,7 @@
 """The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
 
-Subscribes /pf/transitions, /pf/demonstration, /pf/preference, /pf/command; publishes
-/pf/candidate, /pf/query, /pf/status, /pf/best_policy; Trigger services ~/reset and ~/save.
+Subscribes pf/transitions, pf/demonstration, pf/preference, pf/command; publishes
+pf/candidate, pf/query, pf/status, pf/best_policy; Trigger services ~/reset and ~/save.
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
@@ -10,7 +10,7 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
-from pf_ros.graph import declare, NodeShell, run_node, stop_requested
+from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.runtime import Runtime
 from pf_ros.session_store import SessionStore
@@ -35,9 +35,8 @@ class LearnerNode(NodeShell):
                        self.core.reject)
         self.subscribe('preference', Preference, self.core.on_preference, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
-        for name, command in (('~/reset', 'reset'), ('~/save', 'save')):
-            rt.create_service(name.replace('~', '/' + rt.node_name),
-                              lambda c=command: self._trigger(c))
+        for name, command in SERVICES['learner']:
+            rt.create_service(name, lambda c=command: self._trigger(c))
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')

@@ -1,7 +1,7 @@
 """The ``executor`` node: demonstrates candidate policies in the task's world.
 
-Subscribes /pf/candidate, /pf/best_policy, /pf/command; publishes /pf/transitions,
-/pf/demonstration, /pf/score, /pf/status; Trigger service ~/replay_best.
+Subscribes pf/candidate, pf/best_policy, pf/command; publishes pf/transitions,
+pf/demonstration, pf/score, pf/status; Trigger service ~/replay_best.
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/executor.yaml`` or
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.
 """
@@ -29,7 +29,7 @@ class ExecutorNode(NodeShell):
         self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
-        rt.create_service('/' + rt.node_name + '/replay_best', self._replay)
+        rt.create_service('~/replay_best', self._replay)
         self.publish_all(self.core.start())
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
 

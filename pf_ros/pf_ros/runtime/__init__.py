@@ -3,6 +3,7 @@ import os
 import signal
 from typing import Optional, Sequence, Tuple
 
+from pf_ros.runtime import names
 from pf_ros.runtime.params import parse_args, resolve_parameters, RosArgs
 from pf_ros.runtime.port import (
     DEFAULT_QOS, latched, LATCHED_QOS, Publisher, QosProfile, Runtime,
@@ -36,18 +37,19 @@ def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
     transport = ros.transport
     if transport == 'auto':
         transport = 'rclpy' if rclpy_available() else 'dds'
-    name = ros.node_name or node_name
-    namespace = ros.namespace or os.environ.get('PF_NAMESPACE', '/') or '/'
     if transport == 'rclpy':
         from pf_ros.runtime.rclpy_backend import RclpyRuntime
-        return RclpyRuntime(node_name, ros_args=ros.ros_args), ros
+        return RclpyRuntime(node_name, ros_args=ros.ros_args, params_files=ros.params_files), ros
+    name = names.node_name(ros.remaps, node_name)
+    namespace = names.node_namespace(ros.remaps, name,
+                                     os.environ.get('PF_NAMESPACE', '/') or '/')
     params = resolve_parameters(ros, name, namespace)
     if transport == 'dds':
         from pf_ros.runtime.dds import DdsRuntime
-        rt: Runtime = DdsRuntime(name, namespace, params)
+        rt: Runtime = DdsRuntime(name, namespace, params, remaps=ros.remaps)
     else:
         from pf_ros.runtime.local import LocalRuntime
-        rt = LocalRuntime(name, bus, namespace, params)
+        rt = LocalRuntime(name, bus, namespace, params, remaps=ros.remaps)
     return rt, ros
 
 

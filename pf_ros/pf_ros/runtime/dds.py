@@ -13,7 +13,7 @@ Note: no ``from __future__ import annotations`` here (cyclonedds-python issue 30
 from dataclasses import dataclass
 import os
 import time
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
     GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
@@ -26,8 +26,9 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, TriggerCallback,
 )
 from pf_ros.runtime.typehash import (
     PARTICIPANT_ENTITIES_INFO_HASH, STRING_HASH, TRIGGER_REQUEST_HASH, TRIGGER_RESPONSE_HASH,
@@ -136,8 +137,8 @@ class DdsRuntime(Runtime):
     backend = 'dds'
 
     def __init__(self, node_name: str, namespace: str = '/', parameters: Optional[Dict] = None,
-                 domain_id: Optional[int] = None):
-        super().__init__(node_name, namespace, parameters)
+                 domain_id: Optional[int] = None, remaps: Sequence[RemapRule] = ()):
+        super().__init__(node_name, namespace, parameters, remaps)
         self.domain_id = domain_id_from_env() if domain_id is None else domain_id
         self.participant = DomainParticipant(self.domain_id,
                                              qos=Qos(Policy.Userdata(b'enclave=/;')))
@@ -177,7 +178,7 @@ class DdsRuntime(Runtime):
 
     # endpoints ------------------------------------------------------------------------
     def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        name = resolve_topic(topic, self.namespace)
+        name = self.resolve_topic_name(topic)
         writer = DataWriter(self.participant, self._topic('rt' + name, String),
                             qos=ros_qos(qos, STRING_HASH, writer=True))
         self._writer_gids.append(writer.guid.bytes)
@@ -186,7 +187,7 @@ class DdsRuntime(Runtime):
 
     def create_subscription(self, topic: str, callback: Callable[[str], None],
                             qos: QosProfile = DEFAULT_QOS) -> DataReader:
-        name = resolve_topic(topic, self.namespace)
+        name = self.resolve_topic_name(topic)
         reader = DataReader(self.participant, self._topic('rt' + name, String),
                             qos=ros_qos(qos, STRING_HASH, writer=False))
         self._attach(reader, lambda s: callback(s.data), String)
@@ -202,7 +203,7 @@ class DdsRuntime(Runtime):
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         """A std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
         with Cyclone) can call."""
-        svc = resolve_topic(name, self.namespace)
+        svc = self.resolve_service_name(name)
         req_qos = ros_qos(QosProfile(), TRIGGER_REQUEST_HASH, writer=False)
         rep_qos = ros_qos(QosProfile(), TRIGGER_RESPONSE_HASH, writer=True)
         reader = DataReader(self.participant,

@@ -8,8 +8,9 @@ import collections
 import time
 from typing import Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
+from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, TriggerCallback,
 )
 
 
@@ -58,14 +59,14 @@ class LocalRuntime(Runtime):
     backend = 'local'
 
     def __init__(self, node_name: str, bus: Optional[LocalBus] = None, namespace: str = '/',
-                 parameters: Optional[Dict] = None):
-        super().__init__(node_name, namespace, parameters)
+                 parameters: Optional[Dict] = None, remaps: Sequence[RemapRule] = ()):
+        super().__init__(node_name, namespace, parameters, remaps)
         self.bus = bus if bus is not None else LocalBus()
         self._inbox: Deque[Tuple[_LocalSub, str]] = collections.deque()
         self._mine: List[object] = []
 
     def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        name = resolve_topic(topic, self.namespace)
+        name = self.resolve_topic_name(topic)
         pub = _LocalPub(self.bus, name, qos)
         self.bus.pubs[name].append(pub)
         self._mine.append(pub)
@@ -73,7 +74,7 @@ class LocalRuntime(Runtime):
 
     def create_subscription(self, topic: str, callback: Callable[[str], None],
                             qos: QosProfile = DEFAULT_QOS) -> _LocalSub:
-        name = resolve_topic(topic, self.namespace)
+        name = self.resolve_topic_name(topic)
         sub = _LocalSub(self, name, callback, qos)
         self.bus.subs[name].append(sub)
         self._mine.append(sub)
@@ -85,7 +86,7 @@ class LocalRuntime(Runtime):
         return sub
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
-        self.bus.services[resolve_topic(name, self.namespace)] = callback
+        self.bus.services[self.resolve_service_name(name)] = callback
         return True
 
     def pending(self) -> int:

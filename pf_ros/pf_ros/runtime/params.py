@@ -1,8 +1,9 @@
 """ROS 2 command line and YAML parameter files, parsed the same way for every backend.
 
 Understood: ``--ros-args`` followed by ``-p name:=value`` / ``--param name:=value``,
-``--params-file FILE``, ``-r __node:=NAME``, ``-r __ns:=/NS``, ``--log-level ...`` (ignored),
-closed by ``--``; outside ``--ros-args``: ``--transport auto|rclpy|dds|local`` (also the env
+``--params-file FILE``, ``-r``/``--remap`` rules (``from:=to``, ``node:from:=to``,
+``__node:=NAME``, ``__ns:=/NS``; see ``names.py``), ``--log-level ...`` (ignored), closed by
+``--``; outside ``--ros-args``: ``--transport auto|rclpy|dds|local`` (also the env
 var ``PF_TRANSPORT``). Values after ``:=`` are YAML, as in ROS (``3`` is an int, ``true`` a
 bool, ``[1, 2]`` a list). Parameter files are ``node: {ros__parameters: {...}}`` with
 ``/**`` wildcards and fully qualified ``/ns/node`` keys; nested maps flatten to ``a.b``.
@@ -14,7 +15,11 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import yaml
 
+from pf_ros.runtime.names import parse_remap, RemapRule
+
 TRANSPORTS = ('auto', 'rclpy', 'dds', 'local')
+#: ROS arguments with a value that only rcl's logging or security use: kept, not applied here
+WITH_VALUE = ('--log-level', '--enclave', '-e', '--log-config-file', '--log-file-name')
 
 
 @dataclass
@@ -28,6 +33,7 @@ class RosArgs:
     transport: str = 'auto'
     rest: List[str] = field(default_factory=list)
     ros_args: List[str] = field(default_factory=list)
+    remaps: List[RemapRule] = field(default_factory=list)
 
 
 def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any]) -> None:
@@ -105,18 +111,23 @@ def parse_args(argv: Optional[Sequence[str]]) -> RosArgs:
             out.ros_args += [a, args[i + 1]]
             i += 1
         elif in_ros and a in ('-r', '--remap') and i + 1 < len(args):
-            name, sep, value = args[i + 1].partition(':=')
-            if name == '__node' or name.endswith(':__node'):
-                out.node_name = value
-            elif name == '__ns' or name.endswith(':__ns'):
-                out.namespace = value if value.startswith('/') else '/' + value
+            rule = parse_remap(args[i + 1])
+            out.remaps.append(rule)
+            if rule.kind == 'node' and rule.node is None and out.node_name is None:
+                out.node_name = rule.replacement
+            elif rule.kind == 'namespace' and rule.node is None and out.namespace is None:
+                out.namespace = rule.replacement
             out.ros_args += [a, args[i + 1]]
             i += 1
-        elif in_ros and a in ('--log-level', '--enclave', '-e') and i + 1 < len(args):
+        elif in_ros and a in WITH_VALUE and i + 1 < len(args):
             out.ros_args += [a, args[i + 1]]
             i += 1
+        elif in_ros and a in ('-p', '--param', '--params-file', '-r', '--remap'):
+            raise ValueError(f'{a} expects an argument')
+        elif in_ros and a.startswith('-'):
+            out.ros_args.append(a)  # flags such as --disable-stdout-logs: nothing to do here
         elif in_ros:
-            out.ros_args.append(a)
+            raise ValueError(f'unknown ROS argument {a!r} (a remap needs -r before it)')
         elif a == '--transport' and i + 1 < len(args):
             out.transport = args[i + 1]
             i += 1

@@ -11,7 +11,9 @@ import logging
 import sys
 import time
 import traceback
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence as Seq, Tuple
+
+from pf_ros.runtime import names
 
 TriggerCallback = Callable[[], Tuple[bool, str]]
 
@@ -34,16 +36,6 @@ LATCHED_QOS = QosProfile(transient_local=True, depth=1)
 def latched(depth: int) -> QosProfile:
     """Transient-local profile keeping ``depth`` samples for late joiners."""
     return QosProfile(transient_local=True, depth=depth)
-
-
-def resolve_topic(name: str, namespace: str = '/') -> str:
-    """Fully qualified ROS name of ``name`` in ``namespace`` (absolute names stay)."""
-    if name.startswith('/'):
-        return name
-    ns = namespace if namespace.endswith('/') else namespace + '/'
-    if not ns.startswith('/'):
-        ns = '/' + ns
-    return ns + name
 
 
 class Logger:
@@ -104,9 +96,11 @@ class Runtime(abc.ABC):
     backend = 'abstract'
 
     def __init__(self, node_name: str, namespace: str = '/',
-                 parameters: Optional[Dict[str, Any]] = None):
-        self.node_name = node_name
-        self.namespace = namespace or '/'
+                 parameters: Optional[Dict[str, Any]] = None,
+                 remaps: Seq[names.RemapRule] = ()):
+        self.node_name = names.validate_node_name(node_name)
+        self.namespace = names.validate_namespace(namespace or '/')
+        self.remaps = list(remaps)
         self._overrides: Dict[str, Any] = dict(parameters or {})
         self._params: Dict[str, Any] = {}
         self._timers: List[Timer] = []
@@ -129,6 +123,15 @@ class Runtime(abc.ABC):
     def parameters(self) -> Dict[str, Any]:
         """All declared parameters and their values."""
         return dict(self._params)
+
+    # names --------------------------------------------------------------------------
+    def resolve_topic_name(self, name: str) -> str:
+        """The fully qualified topic name after expansion and remapping (as rcl does)."""
+        return names.resolve(name, self.remaps, self.node_name, self.namespace)
+
+    def resolve_service_name(self, name: str) -> str:
+        """The fully qualified service name after expansion and remapping (as rcl does)."""
+        return names.resolve(name, self.remaps, self.node_name, self.namespace, service=True)
 
     # endpoints ------------------------------------------------------------------------
     @abc.abstractmethod
