@@ -5,6 +5,7 @@ import os
 import pytest
 
 from pf_ros.runtime import make_runtime
+from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.runtime.params import load_params_file, parse_args, resolve_parameters
 from pf_ros.runtime.port import coerce
 
@@ -80,15 +81,48 @@ def test_shipped_config_files_cover_declared_parameters():
         assert load_params_file(path, 'learner')['task'] == task
 
 
-def test_declare_parameter_override_and_coercion():
+def test_declare_parameter_strict_types_as_rclpy():
     rt, _ = make_runtime('learner', ['--transport', 'local', '--ros-args', '-p', 'seed:=4',
-                                     '-p', 'competence:=1', '-p', 'flag:=false'])
+                                     '-p', 'competence:=1', '-p', 'flag:=false',
+                                     '-p', 'xs:=[0]', '-p', 'm:=1.5'])
     assert rt.backend == 'local'
     assert rt.declare_parameter('seed', 0) == 4
-    assert rt.declare_parameter('competence', 0.25) == 1.0
-    assert isinstance(rt.get_parameter('competence'), float)
+    with pytest.raises(ValueError, match='expected a double, got integer 1'):
+        rt.declare_parameter('competence', 0.25)  # rclpy: InvalidParameterTypeException
+    with pytest.raises(ValueError, match='expected a double array, got integer array'):
+        rt.declare_parameter('xs', [0.0, 4.0])
     assert rt.declare_parameter('flag', True) is False
     assert rt.declare_parameter('other', 'x') == 'x'
+    with pytest.raises(ValueError, match='outside'):
+        rt.declare_parameter('m', 0.5, ParamSpec(0.5, low=0.0, high=1.0))
+    with pytest.raises(ValueError, match='not one of'):
+        rt.declare_parameter('prior', 'z', ParamSpec('z', choices=('a', 'b')))
+    assert rt.declare_parameter('arr', [1.0], ParamSpec([1.0])) == [1.0]
+    rt.shutdown()
+
+
+def test_live_parameter_set_rules():
+    rt, _ = make_runtime('n', ['--transport', 'local'])
+    rt.declare_parameter('fixed', 3, ParamSpec(3, 'a start-up value'))
+    rt.declare_parameter('live', 0.5, ParamSpec(0.5, 'a live value', read_only=False, low=0.0,
+                                                high=1.0))
+    seen = []
+    rt.add_on_set_parameter(lambda n, v: 'no odd tenths' if v == 0.3 else seen.append(v))
+    assert rt.set_parameter('fixed', 4) == (False, 'parameter fixed is read-only: it is used '
+                                                   'at start-up only')
+    assert rt.set_parameter('nope', 1)[0] is False
+    ok, why = rt.set_parameter('live', 1)
+    assert not ok and 'expected a double' in why
+    ok, why = rt.set_parameter('live', 2.0)
+    assert not ok and 'outside' in why
+    assert rt.set_parameter('live', 0.3) == (False, 'no odd tenths')
+    assert rt.get_parameter('live') == 0.5
+    assert rt.set_parameter('live', 0.75) == (True, '') and rt.get_parameter('live') == 0.75
+    assert seen == [0.75]
+    rt.shutdown()
+
+
+def test_lenient_coerce_for_benchmarks():
     with pytest.raises(ValueError):
         coerce('abc', 3, 'seed')
     # lists: any sequence (rclpy may hand back array.array), never a string
@@ -97,4 +131,3 @@ def test_declare_parameter_override_and_coercion():
     for bad in ('0.0, 4.0', 4.0):
         with pytest.raises(ValueError):
             coerce(bad, [0.0], 'smoothness')
-    rt.shutdown()

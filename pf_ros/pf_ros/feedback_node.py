@@ -11,15 +11,20 @@ import threading
 from typing import List, Optional
 
 from pf_msgs_py import Command, Query, Score
-from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
+from pf_ros.feedback_core import FeedbackConfig, FeedbackCore, MODES
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
+from pf_ros.runtime.parameters import ParamSpec
 
-DEFAULTS = {
-    'mode': 'scripted',
-    'competence': 0.25,
-    'seed': 0,
+#: Declared parameters and their descriptors.
+PARAMS = {
+    'mode': ParamSpec('scripted', 'where answers come from: scripted (pf/score), topic '
+                      '(pf/feedback text) or terminal (stdin)', choices=MODES),
+    'competence': ParamSpec(0.25, 'M_E of the scripted user; live', read_only=False,
+                            low=1e-6, high=100.0),
+    'seed': ParamSpec(0, 'scripted user random seed', low=0, high=2 ** 31 - 1),
 }
+DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class FeedbackNode(NodeShell):
@@ -27,7 +32,7 @@ class FeedbackNode(NodeShell):
 
     def __init__(self, rt: Runtime):
         super().__init__(rt)
-        p = declare(rt, DEFAULTS)
+        p = declare(rt, PARAMS)
         self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name)
         self.advertise('preference', 'status')
         self.subscribe('query', Query, self._on_query, self.core.reject)
@@ -39,6 +44,7 @@ class FeedbackNode(NodeShell):
         if p['mode'] == 'terminal':
             threading.Thread(target=self._read_stdin, daemon=True).start()
             rt.create_timer(0.05, self._on_lines)
+        rt.add_on_set_parameter(self._on_parameter)
         self.publish('status', self.core.status())
         rt.logger.info(f'feedback ready: mode={p["mode"]} backend={rt.backend}')
 
@@ -49,6 +55,13 @@ class FeedbackNode(NodeShell):
         elif self.core.config.mode == 'topic' and self.core.open_query is not None:
             self.rt.logger.info(self.core.prompt() + '(answer: pf-say new|best|tie|skip)')
         return out
+
+    def _on_parameter(self, name: str, value) -> Optional[str]:
+        """Apply a live parameter change (the scripted user's competence)."""
+        if name == 'competence':
+            self.core.config.competence = value
+            self.core.user.competence = float(value)
+        return None
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):

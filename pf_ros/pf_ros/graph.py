@@ -13,6 +13,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 from pf_msgs_py import decode, encode, MessageError
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
 from pf_ros.runtime import make_runtime, QosProfile, Runtime
+from pf_ros.runtime.parameters import ParamSpec
 
 #: key -> (topic name, QoS)
 TOPICS: Dict[str, Tuple[str, QosProfile]] = {
@@ -124,9 +125,9 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
     return 0
 
 
-def declare(rt: Runtime, defaults: Dict[str, Any]) -> Dict[str, Any]:
-    """Declare every parameter with its default; return the values."""
-    return {name: rt.declare_parameter(name, value) for name, value in defaults.items()}
+def declare(rt: Runtime, specs: Dict[str, ParamSpec]) -> Dict[str, Any]:
+    """Declare every parameter with its default and descriptor; return the values."""
+    return {name: rt.declare_parameter(name, spec.default, spec) for name, spec in specs.items()}
 
 
 def stop_requested(rt: Runtime, msg: Any) -> bool:

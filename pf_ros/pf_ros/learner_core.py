@@ -158,6 +158,19 @@ class LearnerCore(RejectionCounter):
         out.append(('status', self.status()))
         return out
 
+    def set_competence(self, m: float) -> None:
+        """Assume user competence ``m`` (> 0) from the next answer on (a live parameter).
+
+        Learning M_A online is chosen at start-up (competence <= 0); ValueError otherwise.
+        """
+        if not m > 0:
+            raise ValueError('competence: learning M_A online (<= 0) is chosen at start-up only')
+        if self.config.competence <= 0:
+            raise ValueError('competence: this session learns M_A online; restart to fix it')
+        if self.loop is not None:
+            self.loop.posterior.competence_grid = np.array([float(m)])
+        self.config.competence = float(m)
+
     # -- handlers ------------------------------------------------------------------------
     def on_transitions(self, msg: Transitions) -> Out:
         """Build the optimiser from the world description; resume a stored session."""

@@ -12,12 +12,37 @@ from typing import List, Optional
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
 from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
+from pf_ros.prior import PRIORS
 from pf_ros.runtime import Runtime
+from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.session_store import SessionStore
 
-#: Declared parameters and their defaults: LearnerConfig's fields but the competence grid.
-DEFAULTS = {f.name: getattr(LearnerConfig(), f.name) for f in fields(LearnerConfig)
-            if f.name != 'competence_grid'}
+_D = LearnerConfig()
+#: Declared parameters (LearnerConfig's fields but the competence grid) and their descriptors.
+PARAMS = {
+    'task': ParamSpec(_D.task, "the world the session learns in; must match the executor's"),
+    'competence': ParamSpec(
+        float(_D.competence), 'M_A, the user competence the learner assumes; live: applies '
+        'from the next answer. 0 = learn it online (chosen at start-up only)',
+        read_only=False, low=0.0, high=100.0),
+    'prior': ParamSpec(_D.prior, 'latent law of w', choices=tuple(sorted(PRIORS))),
+    'smoothness': ParamSpec([float(v) for v in _D.smoothness],
+                            'diffusion-kernel scales over the state graph, learned from the '
+                            'answers', constraints='each >= 0; [0.0] turns smoothing off'),
+    'n_samples': ParamSpec(_D.n_samples, 'weighted posterior samples of w', low=10,
+                           high=10_000_000),
+    'mcmc_steps': ParamSpec(_D.mcmc_steps, 'Metropolis moves per rejuvenation', low=0,
+                            high=100_000),
+    'lapse': ParamSpec(float(_D.lapse), 'probability that an answer is a random slip',
+                       low=0.0, high=0.5),
+    'restarts': ParamSpec(_D.restarts, 'EUS_NL query-sequence restarts', low=1, high=10_000),
+    'max_steps': ParamSpec(_D.max_steps, 'steps per query sequence', low=1, high=10_000),
+    'seed': ParamSpec(_D.seed, 'learner random seed', low=0, high=2 ** 31 - 1),
+    'session_dir': ParamSpec(_D.session_dir, 'folder of the durable session (SQLite); empty: '
+                             'in memory'),
+}
+assert set(PARAMS) == {f.name for f in fields(LearnerConfig)} - {'competence_grid'}
+DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class LearnerNode(NodeShell):
@@ -25,7 +50,7 @@ class LearnerNode(NodeShell):
 
     def __init__(self, rt: Runtime):
         super().__init__(rt)
-        p = declare(rt, DEFAULTS)
+        p = declare(rt, PARAMS)
         config = LearnerConfig(**p)
         store = SessionStore(p['session_dir']) if p['session_dir'] else None
         self.core = LearnerCore(config, store, node_name=rt.node_name)
@@ -37,6 +62,7 @@ class LearnerNode(NodeShell):
         self.subscribe('command', Command, self._on_command, self.core.reject)
         for name, command in SERVICES['learner']:
             rt.create_service(name, lambda c=command: self._trigger(c))
+        rt.add_on_set_parameter(self._on_parameter)
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
@@ -47,6 +73,16 @@ class LearnerNode(NodeShell):
         out, (ok, text) = self.core.on_command(msg)
         self.rt.logger.info(f'command {msg.command}: {text}')
         return out + [('status', self.core.status())]
+
+    def _on_parameter(self, name: str, value) -> Optional[str]:
+        """Apply a live parameter change (competence); return why it is refused, if it is."""
+        if name == 'competence':
+            try:
+                self.core.set_competence(value)
+            except ValueError as exc:
+                return str(exc)
+            self.publish('status', self.core.status())
+        return None
 
     def _trigger(self, command: str):
         out, result = self.core.on_command(Command(command=command))

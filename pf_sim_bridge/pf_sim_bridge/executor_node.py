@@ -12,10 +12,27 @@ from typing import List, Optional
 from pf_msgs_py import BestPolicy, Candidate, Command
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
-from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
+from pf_ros.runtime.parameters import ParamSpec
+from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, TASKS
 
-#: Declared parameters and their defaults: ExecutorConfig's fields.
-DEFAULTS = {f.name: f.default for f in fields(ExecutorConfig)}
+_D = ExecutorConfig()
+#: Declared parameters (ExecutorConfig's fields) and their descriptors.
+PARAMS = {
+    'task': ParamSpec(_D.task, 'the world the executor runs', choices=tuple(sorted(TASKS))),
+    'target': ParamSpec(_D.target, 'lattices: the target posture (empty: right_hand_up); the '
+                        'gridworld has one target (empty)'),
+    'seed': ParamSpec(_D.seed, 'world random seed (triplets and demonstrations)', low=0,
+                      high=2 ** 31 - 1),
+    'n_triplets': ParamSpec(_D.n_triplets, 'random (s, a, s\') triplets sent to the learner',
+                            low=1, high=10_000_000),
+    'success_tolerance': ParamSpec(float(_D.success_tolerance), 'a recommendation within this '
+                                   'of the optimum (0..1 scale) is a success', low=0.0,
+                                   high=1.0),
+    'render_dir': ParamSpec(_D.render_dir, 'humanoid tasks: write each demonstration as '
+                            'render_dir/policy_<id>.gif (empty: off); live', read_only=False),
+}
+assert set(PARAMS) == {f.name for f in fields(ExecutorConfig)}
+DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class ExecutorNode(NodeShell):
@@ -23,15 +40,22 @@ class ExecutorNode(NodeShell):
 
     def __init__(self, rt: Runtime):
         super().__init__(rt)
-        p = declare(rt, DEFAULTS)
+        p = declare(rt, PARAMS)
         self.core = ExecutorCore(ExecutorConfig(**p), node_name=rt.node_name)
         self.advertise('transitions', 'demonstration', 'score', 'status')
         self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
         rt.create_service('~/replay_best', self._replay)
+        rt.add_on_set_parameter(self._on_parameter)
         self.publish_all(self.core.start())
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
+
+    def _on_parameter(self, name: str, value) -> Optional[str]:
+        """Apply a live parameter change (render_dir: from the next demonstration on)."""
+        if name == 'render_dir':
+            self.core.config.render_dir = value
+        return None
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):

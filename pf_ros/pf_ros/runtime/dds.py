@@ -5,8 +5,9 @@ Follows ROS 2 Jazzy's wire conventions (see shared/reference/ros2_dds_mapping.md
 endian), QoS as rclpy's (RELIABLE, VOLATILE, KEEP_LAST 10; latched = TRANSIENT_LOCAL), the
 RIHS01 type hash in endpoint USER_DATA, ``ROS_DOMAIN_ID`` as the domain, participant USER_DATA
 ``enclave=/;`` and a ``ros_discovery_info`` publication so that ``ros2 node list`` shows the
-node. Trigger services follow rmw_cyclonedds' request/reply layout (``rq/<name>Request``,
-``rr/<name>Reply``, a ``{uint64 guid; int64 seq}`` header in the payload).
+node. Services follow rmw_cyclonedds' request/reply layout (``rq/<name>Request``,
+``rr/<name>Reply``, a ``{uint64 guid; int64 seq}`` header in the payload): std_srvs/Trigger
+and the parameter services of ``dds_parameters.py``.
 
 Note: no ``from __future__ import annotations`` here (cyclonedds-python issue 305).
 """
@@ -137,7 +138,8 @@ class DdsRuntime(Runtime):
     backend = 'dds'
 
     def __init__(self, node_name: str, namespace: str = '/', parameters: Optional[Dict] = None,
-                 domain_id: Optional[int] = None, remaps: Sequence[RemapRule] = ()):
+                 domain_id: Optional[int] = None, remaps: Sequence[RemapRule] = (),
+                 parameter_services: bool = True):
         super().__init__(node_name, namespace, parameters, remaps)
         self.domain_id = domain_id_from_env() if domain_id is None else domain_id
         self.participant = DomainParticipant(self.domain_id,
@@ -156,6 +158,9 @@ class DdsRuntime(Runtime):
             Topic(self.participant, 'ros_discovery_info', ParticipantEntitiesInfo),
             qos=info_qos)
         self._announce()
+        if parameter_services:
+            from pf_ros.runtime.dds_parameters import ParameterServices
+            ParameterServices(self)
 
     # graph ----------------------------------------------------------------------------
     def _announce(self) -> None:
@@ -203,23 +208,32 @@ class DdsRuntime(Runtime):
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         """A std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
         with Cyclone) can call."""
+        def handle(req: TriggerRequest) -> Dict:
+            ok, message = callback()
+            return {'success': bool(ok), 'message': str(message)}
+
+        self.serve(name, TriggerRequest, TriggerResponse, TRIGGER_REQUEST_HASH,
+                   TRIGGER_RESPONSE_HASH, handle)
+        return True
+
+    def serve(self, name: str, req_cls: type, rep_cls: type, req_hash: str, rep_hash: str,
+              handler: Callable[[object], Dict]) -> None:
+        """Serve ``name`` in rmw_cyclonedds' layout: ``handler(request)`` gives the reply's
+        body fields; the ``{guid, seq}`` header is echoed. A handler that fails is logged and
+        counted (no reply, as a crashed ROS service would not answer either)."""
         svc = self.resolve_service_name(name)
-        req_qos = ros_qos(QosProfile(), TRIGGER_REQUEST_HASH, writer=False)
-        rep_qos = ros_qos(QosProfile(), TRIGGER_RESPONSE_HASH, writer=True)
-        reader = DataReader(self.participant,
-                            self._topic('rq' + svc + 'Request', TriggerRequest), qos=req_qos)
-        writer = DataWriter(self.participant,
-                            self._topic('rr' + svc + 'Reply', TriggerResponse), qos=rep_qos)
+        reader = DataReader(self.participant, self._topic('rq' + svc + 'Request', req_cls),
+                            qos=ros_qos(QosProfile(), req_hash, writer=False))
+        writer = DataWriter(self.participant, self._topic('rr' + svc + 'Reply', rep_cls),
+                            qos=ros_qos(QosProfile(), rep_hash, writer=True))
         self._writer_gids.append(writer.guid.bytes)
 
-        def on_request(req: TriggerRequest) -> None:
-            ok, message = callback()
-            writer.write(TriggerResponse(client_guid=req.client_guid & U64,
-                                         sequence=req.sequence, success=bool(ok),
-                                         message=str(message)))
+        def on_request(req: object) -> None:
+            body = handler(req)
+            writer.write(rep_cls(client_guid=req.client_guid & U64, sequence=req.sequence,
+                                 **body))
 
-        self._attach(reader, on_request, TriggerRequest)
-        return True
+        self._attach(reader, on_request, req_cls)
 
     # execution ------------------------------------------------------------------------
     def request_shutdown(self) -> None:

@@ -13,7 +13,8 @@ import time
 import traceback
 from typing import Any, Callable, Dict, List, Optional, Sequence as Seq, Tuple
 
-from pf_ros.runtime import names
+from pf_ros.runtime import names, parameters
+from pf_ros.runtime.parameters import ParamSpec
 
 TriggerCallback = Callable[[], Tuple[bool, str]]
 
@@ -103,17 +104,23 @@ class Runtime(abc.ABC):
         self.remaps = list(remaps)
         self._overrides: Dict[str, Any] = dict(parameters or {})
         self._params: Dict[str, Any] = {}
+        self._specs: Dict[str, ParamSpec] = {}
+        self._on_set: List[Callable[[str, Any], Optional[str]]] = []
         self._timers: List[Timer] = []
         self._stopped = False
         self.logger = Logger(node_name)
         self.callback_errors = 0
 
     # parameters -----------------------------------------------------------------------
-    def declare_parameter(self, name: str, default: Any) -> Any:
-        """Declare a parameter with a default; return its value (override wins)."""
-        value = self._overrides.get(name, default)
-        if default is not None and value is not None:
-            value = coerce(value, default, name)
+    def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
+        """Declare a parameter with its default and descriptor; return its value.
+
+        An override (``-p``, parameter file) wins; a value of the wrong type, out of range or
+        not among the choices raises ValueError with the reason, as rclpy refuses it.
+        """
+        spec = spec if spec is not None else ParamSpec(default)
+        value = parameters.check(name, self._overrides.get(name, default), spec)
+        self._specs[name] = spec
         self._params[name] = value
         return value
 
@@ -123,6 +130,33 @@ class Runtime(abc.ABC):
     def parameters(self) -> Dict[str, Any]:
         """All declared parameters and their values."""
         return dict(self._params)
+
+    def describe_parameter(self, name: str) -> ParamSpec:
+        """The descriptor a parameter was declared with (KeyError when undeclared)."""
+        return self._specs[name]
+
+    def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
+        """``callback(name, value)`` applies a live change, or returns why it refuses it."""
+        self._on_set.append(callback)
+
+    def set_parameter(self, name: str, value: Any) -> Tuple[bool, str]:
+        """Change a parameter while the node runs (``ros2 param set``): (success, reason)."""
+        spec = self._specs.get(name)
+        if spec is None:
+            return False, f'parameter {name} is not declared'
+        if spec.read_only:
+            return False, f'parameter {name} is read-only: it is used at start-up only'
+        try:
+            value = parameters.check(name, value, spec)
+        except ValueError as exc:
+            return False, str(exc)
+        for callback in self._on_set:
+            reason = callback(name, value)
+            if reason:
+                return False, reason
+        self._params[name] = value
+        self.logger.info(f'parameter {name} set to {value!r}')
+        return True, ''
 
     # names --------------------------------------------------------------------------
     def resolve_topic_name(self, name: str) -> str:

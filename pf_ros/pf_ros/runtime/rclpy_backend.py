@@ -1,23 +1,50 @@
 """The rclpy backend: the real ROS 2 client library (Jazzy API), kept thin.
 
 rclpy parses ``--ros-args`` itself (``-p``, ``--params-file``, remaps) in ``rclpy.init``;
-parameters are declared on the node with their defaults. Every call here is one of rclpy's
-documented Jazzy calls: ``rclpy.init``, ``Node(...)``, ``create_publisher``,
-``create_subscription``, ``create_service``, ``create_timer``, ``declare_parameter``,
+parameters are declared on the node with their defaults and ``ParameterDescriptor``s, and
+``ros2 param set`` reaches the node's live-change callbacks through
+``add_on_set_parameters_callback``. Before rclpy sees an override, the same checks as on the
+dds backend run on it (our own reading of the same command line and files), so a bad
+parameter ends start-up with the same reason and exit status 2; rclpy's own refusals
+(``ParameterException``, ``NameValidationException``, ``RCLError``) become ValueErrors too.
+Every call here is one of rclpy's documented Jazzy calls: ``rclpy.init``, ``Node(...)``,
+``create_publisher``, ``create_subscription``, ``create_service``, ``create_timer``,
+``declare_parameter``, ``add_on_set_parameters_callback``, ``set_parameters``,
 ``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``.
 """
 from typing import Any, Callable, Dict, List, Optional
 
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult,
+)
 import rclpy
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from pf_ros.runtime import parameters
+from pf_ros.runtime.parameters import DOUBLE, INTEGER, ParamSpec
 from pf_ros.runtime.port import (
-    coerce, DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
 )
+
+
+def descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
+    """The rcl_interfaces ParameterDescriptor of a spec."""
+    d = ParameterDescriptor(name=name, type=spec.type, description=spec.description,
+                            additional_constraints=spec.additional_constraints(),
+                            read_only=spec.read_only)
+    if spec.type == DOUBLE and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    if spec.type == INTEGER and spec.low is not None and spec.high is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
+    return d
 
 
 def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
@@ -62,20 +89,47 @@ class RclpyRuntime(Runtime):
 
     def __init__(self, node_name: str, ros_args: Optional[List[str]] = None,
                  parameters: Optional[Dict] = None):
-        if not rclpy.ok():
-            rclpy.init(args=['pf'] + list(ros_args or []))
-        self.node = Node(node_name)
+        """``parameters``: the overrides as we read them from the same command line."""
+        try:
+            if not rclpy.ok():
+                rclpy.init(args=['pf'] + list(ros_args or []))
+            self.node = Node(node_name)
+        except (NameValidationException, RuntimeError) as exc:  # RCLError is a RuntimeError
+            raise ValueError(f'rclpy refused the command line: {exc}') from None
         super().__init__(self.node.get_name(), self.node.get_namespace(), parameters)
         self.logger = self.node.get_logger()
+        self._callback_added = False
 
-    def declare_parameter(self, name: str, default: Any) -> Any:
-        value = self.node.declare_parameter(name, default).value
-        if name in self._overrides:  # only the non-ROS overrides given to the constructor
-            value = self._overrides[name]
-        if default is not None and value is not None:
-            value = coerce(value, default, name)
+    def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
+        spec = spec if spec is not None else ParamSpec(default)
+        if name in self._overrides:  # the same refusal, in the same words, as on dds
+            parameters.check(name, self._overrides[name], spec)
+        try:
+            value = self.node.declare_parameter(name, default, descriptor(name, spec)).value
+        except ParameterException as exc:
+            raise ValueError(str(exc)) from None
+        value = parameters.check(name, value, spec)
+        self._specs[name] = spec
         self._params[name] = value
         return value
+
+    def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
+        super().add_on_set_parameter(callback)
+        if not self._callback_added:
+            self.node.add_on_set_parameters_callback(self._on_set_parameters)
+            self._callback_added = True
+
+    def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
+        """rclpy's on-set callback: our checks and the node's live changes."""
+        for p in params:
+            ok, reason = Runtime.set_parameter(self, p.name, p.value)
+            if not ok:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True, reason='')
+
+    def set_parameter(self, name: str, value: Any) -> tuple:
+        result = self.node.set_parameters([Parameter(name, value=value)])[0]
+        return bool(result.successful), result.reason
 
     def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
         return _RclpyPub(self.node.create_publisher(String, topic, to_rclpy_qos(qos)), topic)

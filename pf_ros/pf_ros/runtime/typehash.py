@@ -83,3 +83,81 @@ TRIGGER_HASH = rihs01(TRIGGER, [TRIGGER_REQUEST, TRIGGER_RESPONSE, TRIGGER_EVENT
 #: (seen on a Jazzy rclpy service: the request and response message hashes)
 TRIGGER_REQUEST_HASH = rihs01(TRIGGER_REQUEST)
 TRIGGER_RESPONSE_HASH = rihs01(TRIGGER_RESPONSE)
+
+# -- rcl_interfaces: the parameter services that `ros2 param` calls -------------------------
+INT8, UINT64, DOUBLE, BYTE = 2, 9, 11, 16
+PARAMETER_VALUE = type_description('rcl_interfaces/msg/ParameterValue', [
+    field('type', UINT8), field('bool_value', BOOL), field('integer_value', INT64),
+    field('double_value', DOUBLE), field('string_value', STRING),
+    field('byte_array_value', BYTE + UNBOUNDED_SEQUENCE),
+    field('bool_array_value', BOOL + UNBOUNDED_SEQUENCE),
+    field('integer_array_value', INT64 + UNBOUNDED_SEQUENCE),
+    field('double_array_value', DOUBLE + UNBOUNDED_SEQUENCE),
+    field('string_array_value', STRING + UNBOUNDED_SEQUENCE),
+])
+PARAMETER = type_description('rcl_interfaces/msg/Parameter', [
+    field('name', STRING),
+    field('value', NESTED, nested='rcl_interfaces/msg/ParameterValue'),
+])
+FLOATING_POINT_RANGE = type_description('rcl_interfaces/msg/FloatingPointRange', [
+    field('from_value', DOUBLE), field('to_value', DOUBLE), field('step', DOUBLE)])
+INTEGER_RANGE = type_description('rcl_interfaces/msg/IntegerRange', [
+    field('from_value', INT64), field('to_value', INT64), field('step', UINT64)])
+PARAMETER_DESCRIPTOR = type_description('rcl_interfaces/msg/ParameterDescriptor', [
+    field('name', STRING), field('type', UINT8), field('description', STRING),
+    field('additional_constraints', STRING), field('read_only', BOOL),
+    field('dynamic_typing', BOOL),
+    field('floating_point_range', NESTED + BOUNDED_SEQUENCE, 1,
+          nested='rcl_interfaces/msg/FloatingPointRange'),
+    field('integer_range', NESTED + BOUNDED_SEQUENCE, 1,
+          nested='rcl_interfaces/msg/IntegerRange'),
+])
+SET_PARAMETERS_RESULT = type_description('rcl_interfaces/msg/SetParametersResult', [
+    field('successful', BOOL), field('reason', STRING)])
+LIST_PARAMETERS_RESULT = type_description('rcl_interfaces/msg/ListParametersResult', [
+    field('names', STRING + UNBOUNDED_SEQUENCE), field('prefixes', STRING + UNBOUNDED_SEQUENCE)])
+
+
+def _srv(name: str, fields: List[Dict]) -> Dict:
+    return type_description('rcl_interfaces/srv/' + name, fields)
+
+
+def _names(service: str) -> Dict:
+    return _srv(service + '_Request', [field('names', STRING + UNBOUNDED_SEQUENCE)])
+
+
+def _nested_seq(name: str, type_name: str) -> Dict:
+    return field(name, NESTED + UNBOUNDED_SEQUENCE, nested=type_name)
+
+
+#: service -> ((request description, referenced), (response description, referenced))
+PARAMETER_SERVICES = {
+    'ListParameters': (
+        (_srv('ListParameters_Request', [field('prefixes', STRING + UNBOUNDED_SEQUENCE),
+                                         field('depth', UINT64)]), []),
+        (_srv('ListParameters_Response', [
+            field('result', NESTED, nested='rcl_interfaces/msg/ListParametersResult')]),
+         [LIST_PARAMETERS_RESULT])),
+    'GetParameters': (
+        (_names('GetParameters'), []),
+        (_srv('GetParameters_Response',
+              [_nested_seq('values', 'rcl_interfaces/msg/ParameterValue')]), [PARAMETER_VALUE])),
+    'SetParameters': (
+        (_srv('SetParameters_Request',
+              [_nested_seq('parameters', 'rcl_interfaces/msg/Parameter')]),
+         [PARAMETER, PARAMETER_VALUE]),
+        (_srv('SetParameters_Response',
+              [_nested_seq('results', 'rcl_interfaces/msg/SetParametersResult')]),
+         [SET_PARAMETERS_RESULT])),
+    'DescribeParameters': (
+        (_names('DescribeParameters'), []),
+        (_srv('DescribeParameters_Response',
+              [_nested_seq('descriptors', 'rcl_interfaces/msg/ParameterDescriptor')]),
+         [PARAMETER_DESCRIPTOR, FLOATING_POINT_RANGE, INTEGER_RANGE])),
+    'GetParameterTypes': (
+        (_names('GetParameterTypes'), []),
+        (_srv('GetParameterTypes_Response', [field('types', UINT8 + UNBOUNDED_SEQUENCE)]), [])),
+}
+#: service -> (request hash, response hash): what its endpoints carry in USER_DATA
+PARAMETER_SERVICE_HASHES = {
+    name: (rihs01(*req), rihs01(*rep)) for name, (req, rep) in PARAMETER_SERVICES.items()}
