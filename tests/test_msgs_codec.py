@@ -1,12 +1,15 @@
 """pf_msgs_py: round trips, strict validation with reasons, lenient feedback text."""
 import json
+import pathlib
 
 import pytest
 
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, decode, decode_any, Demonstration, encode, Feedback,
-    MessageError, parse_feedback, Preference, Query, Score, Status, Transitions,
+    MessageError, parse_feedback, Preference, Query, SCHEMA_VERSION, SCHEMAS, Score, Status,
+    Transitions, VERSIONS,
 )
+from pf_msgs_py import schemas
 
 SAMPLES = [
     Candidate(policy_id=3, task='gridworld', actions=[0, 1, 4], iteration=2, session='s'),
@@ -30,7 +33,8 @@ SAMPLES = [
 def test_round_trip(msg):
     text = encode(msg)
     data = json.loads(text)
-    assert data['schema'] == 'pf_msgs/' + type(msg).__name__ and data['version'] == 1
+    assert data['schema'] == 'pf_msgs/' + type(msg).__name__
+    assert data['version'] == VERSIONS[data['schema']]
     assert decode(text, type(msg)) == msg
     assert decode_any(text) == msg
 
@@ -47,7 +51,7 @@ def _wire(**fields):
     ('[1, 2]', 'not_object'),
     (_wire(schema='pf_msgs/Query'), 'wrong_schema'),
     (_wire(schema=...), 'wrong_schema'),
-    (_wire(version=2), 'wrong_version'),
+    (_wire(version=3), 'wrong_version'),
     (_wire(version=True), 'wrong_version'),
     (_wire(features=...), 'missing_field'),
     (_wire(colour='red'), 'unknown_field'),
@@ -113,3 +117,66 @@ def test_lenient_feedback_refuses_garbage(text):
     with pytest.raises(MessageError) as err:
         parse_feedback(text)
     assert err.value.reason == 'bad_feedback'
+
+
+# -- versions: every recorded version of every schema still decodes ------------------------
+DATA = pathlib.Path(__file__).parent / 'data' / 'msgs'
+
+
+def recorded():
+    return sorted(DATA.glob('*_v*.json'))
+
+
+def test_a_recorded_sample_of_every_version_of_every_schema():
+    have = {p.stem for p in recorded()}
+    want = {f'{name.split("/")[1]}_v{v}' for name in SCHEMAS
+            for v in range(SCHEMA_VERSION, VERSIONS[name] + 1)}
+    assert want <= have, sorted(want - have)
+    for (name, v) in schemas.UPGRADES:
+        assert v < VERSIONS[name]
+    for name in SCHEMAS:  # one upgrade per bump
+        assert all((name, v) in schemas.UPGRADES for v in range(1, VERSIONS[name]))
+
+
+@pytest.mark.parametrize('path', recorded(), ids=lambda p: p.stem)
+def test_recorded_sample_decodes_to_the_current_dataclass(path):
+    text = path.read_text()
+    data = json.loads(text)
+    cls = SCHEMAS[data['schema']]
+    msg = decode(text, cls)
+    assert isinstance(msg, cls) and decode_any(text) == msg
+    again = json.loads(encode(msg))
+    assert again['version'] == VERSIONS[data['schema']]
+    for key, value in data.items():  # nothing recorded is lost
+        if key != 'version':
+            assert again[key] == value, key
+
+
+def test_version_1_gets_the_defaults_of_the_new_fields():
+    cand = decode((DATA / 'Candidate_v1.json').read_text(), Candidate)
+    assert cand.steps == 0
+    demo = decode((DATA / 'Demonstration_v1.json').read_text(), Demonstration)
+    assert demo.transitions == [] and demo.executor == ''
+    assert decode((DATA / 'Status_v1.json').read_text(), Status).progress is None
+    assert decode((DATA / 'Candidate_v2.json').read_text(), Candidate).steps == 2
+
+
+@pytest.mark.parametrize('text, reason', [
+    # a field that version 1 did not have, in a version-1 message
+    ('{"schema": "pf_msgs/Candidate", "version": 1, "policy_id": 1, "task": "g", '
+     '"actions": [0], "steps": 1}', 'unknown_field'),
+    ('{"schema": "pf_msgs/Candidate", "version": 3, "policy_id": 1, "task": "g", '
+     '"actions": [0]}', 'wrong_version'),
+    ('{"schema": "pf_msgs/Candidate", "version": 0, "policy_id": 1, "task": "g", '
+     '"actions": [0]}', 'wrong_version'),
+    ('{"schema": "pf_msgs/Candidate", "version": 2, "policy_id": 1, "task": "g", '
+     '"actions": [0, 1, 2], "steps": 2}', 'wrong_dimension'),
+    ('{"schema": "pf_msgs/Demonstration", "version": 2, "policy_id": 1, "task": "g", '
+     '"features": [1.0], "transitions": [[0, 1]]}', 'bad_value'),
+    ('{"schema": "pf_msgs/Status", "version": 2, "node": "x", "state": "collecting", '
+     '"progress": 1.5}', 'out_of_range'),
+])
+def test_version_errors(text, reason):
+    with pytest.raises(MessageError) as err:
+        decode_any(text)
+    assert err.value.reason == reason

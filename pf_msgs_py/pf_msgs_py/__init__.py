@@ -3,11 +3,11 @@ from pf_msgs_py.codec import decode, decode_any, encode, from_dict, MessageError
 from pf_msgs_py.feedback_text import parse_feedback
 from pf_msgs_py.schemas import (
     BestPolicy, Candidate, Command, Demonstration, Feedback, Preference, Query, SCHEMA_VERSION,
-    SCHEMAS, Score, Status, Transitions,
+    SCHEMAS, Score, Status, Transitions, VERSIONS,
 )
 
 __all__ = [
     'BestPolicy', 'Candidate', 'Command', 'decode', 'decode_any', 'Demonstration', 'encode',
     'Feedback', 'from_dict', 'MessageError', 'parse_feedback', 'Preference', 'Query',
-    'SCHEMA_VERSION', 'SCHEMAS', 'Score', 'Status', 'to_dict', 'Transitions',
+    'SCHEMA_VERSION', 'SCHEMAS', 'Score', 'Status', 'to_dict', 'Transitions', 'VERSIONS',
 ]

@@ -1,9 +1,11 @@
 """Versioned JSON codec of the suite's messages over ``std_msgs/msg/String``.
 
-``encode(msg)`` gives the String's ``data``; ``decode(text, Type)`` validates strictly and raises
-:class:`MessageError` with a human-readable reason for anything that is not a well-formed
-message of that schema and version: not JSON, wrong schema or version, missing or unknown
-fields, wrong types, NaN or infinite numbers, out-of-range values.
+``encode(msg)`` gives the String's ``data`` (the schema's current version);
+``decode(text, Type)`` reads the current or any earlier version of the schema (upgraded
+step by step, see ``schemas.UPGRADES``), validates strictly and raises :class:`MessageError`
+with a human-readable reason for anything that is not a well-formed message: not JSON, wrong
+schema, unknown or newer version, missing or unknown fields, wrong types, NaN or infinite
+numbers, out-of-range values.
 """
 import dataclasses
 import json
@@ -12,7 +14,7 @@ import typing
 from typing import Any, Dict, Type, TypeVar
 
 from pf_msgs_py import schemas
-from pf_msgs_py.schemas import SCHEMA_NAMES, SCHEMA_VERSION, SCHEMAS
+from pf_msgs_py.schemas import SCHEMA_NAMES, SCHEMA_VERSION, SCHEMAS, UPGRADES, VERSIONS
 
 T = TypeVar('T')
 MAX_TEXT = 4 * 1024 * 1024
@@ -36,7 +38,8 @@ def schema_name(msg_or_type: Any) -> str:
 def to_dict(msg: Any) -> Dict[str, Any]:
     """The message as a JSON-ready dict with its ``schema`` and ``version``."""
     body = dataclasses.asdict(msg)
-    out: Dict[str, Any] = {'schema': schema_name(msg), 'version': SCHEMA_VERSION}
+    name = schema_name(msg)
+    out: Dict[str, Any] = {'schema': name, 'version': VERSIONS[name]}
     out.update(body)
     return out
 
@@ -116,6 +119,18 @@ def _semantic(msg: Any) -> None:
             raise MessageError('wrong_dimension', 'state_features rows differ in length')
     if isinstance(msg, schemas.Demonstration) and not msg.features:
         raise MessageError('bad_value', 'features must not be empty')
+    if isinstance(msg, schemas.Demonstration):
+        for i, t in enumerate(msg.transitions):
+            if len(t) != 3 or min(t) < 0:
+                raise MessageError('bad_value', f'transitions[{i}] must be [s, a, s_next] >= 0')
+    if isinstance(msg, schemas.Candidate):
+        nonneg('steps')
+        if msg.steps and len(msg.actions) % msg.steps:
+            raise MessageError('wrong_dimension', f'{len(msg.actions)} actions do not make '
+                                                  f'{msg.steps} rows')
+    if isinstance(msg, schemas.Status) and msg.progress is not None \
+            and not 0.0 <= msg.progress <= 1.0:
+        raise MessageError('out_of_range', f'progress must be in [0, 1], got {msg.progress}')
     if isinstance(msg, schemas.Transitions):
         for i, t in enumerate(msg.triplets):
             if len(t) != 3:
@@ -193,11 +208,26 @@ def decode(text: Any, cls: Type[T]) -> T:
     name = data.get('schema')
     if name != expected:
         raise MessageError('wrong_schema', f'expected {expected}, got {name!r}')
+    return from_dict(upgrade(data, expected), cls)
+
+
+def upgrade(data: Dict[str, Any], name: str) -> Dict[str, Any]:
+    """A decoded body of any supported version of schema ``name``, as its current version."""
     version = data.get('version')
-    if version != SCHEMA_VERSION or isinstance(version, bool):
-        raise MessageError('wrong_version',
-                           f'{expected} version {version!r}, supported {SCHEMA_VERSION}')
-    return from_dict(data, cls)
+    current = VERSIONS[name]
+    if isinstance(version, bool) or not isinstance(version, int) \
+            or not SCHEMA_VERSION <= version <= current:
+        raise MessageError('wrong_version', f'{name} version {version!r}, supported '
+                                            f'{SCHEMA_VERSION}..{current}')
+    while version < current:
+        step = UPGRADES[(name, version)]  # schemas.py has one per bump (tested)
+        try:
+            data = step(data)
+        except KeyError as exc:
+            raise MessageError('unknown_field', f'{exc.args[0]} (new in version '
+                                                f'{version + 1} of {name})') from None
+        version += 1
+    return dict(data, version=current)
 
 
 def decode_any(text: Any) -> Any:

@@ -1,12 +1,16 @@
 """The suite's message schemas as plain dataclasses (no middleware import).
 
 Every message travels as JSON inside ``std_msgs/msg/String``; ``codec.py`` adds the ``schema``
-name and ``version`` fields and validates on decode. Field types are restricted to what the
-validator understands: ``int``, ``float`` (finite), ``str``, ``bool``, ``List[...]`` of those,
-``List[List[int]]``, ``Dict[str, int]`` and ``Optional[...]`` of those.
+name and ``version`` fields and validates on decode. Each schema has its own version
+(:data:`VERSIONS`); a change bumps it and adds an upgrade from the previous version
+(:data:`UPGRADES`), so every earlier version still decodes (recorded bags stay readable).
+
+Field types are restricted to what the validator understands: ``int``, ``float`` (finite),
+``str``, ``bool``, ``List[...]`` of those, ``List[List[int]]``, ``Dict[str, int]`` and
+``Optional[...]`` of those.
 """
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 WINNERS = ('new', 'best', 'tie', 'skip')
 SOURCES = ('human', 'scripted')
@@ -27,6 +31,9 @@ class Candidate:
     parameterisation: str = ''
     iteration: int = 0
     session: str = ''
+    #: version 2: decision steps of a time-dependent tabular policy; ``actions`` then holds
+    #: ``steps`` rows of ``n_states`` actions, row t used at step t (0: stationary, one row)
+    steps: int = 0
 
 
 @dataclass
@@ -40,6 +47,10 @@ class Demonstration:
     wall_time_s: float = 0.0
     errors: List[str] = field(default_factory=list)
     frames_path: str = ''
+    #: version 2: the observed (s, a, s') triplets of the run (may be empty)
+    transitions: List[List[int]] = field(default_factory=list)
+    #: version 2: which executor ran it (its node name)
+    executor: str = ''
 
 
 @dataclass
@@ -111,6 +122,8 @@ class Status:
     rejected_total: int = 0
     last_rejection: str = ''
     session: str = ''
+    #: version 2: how far a long start-up task (the executor's triplets) is, 0..1; None: n/a
+    progress: Optional[float] = None
 
 
 @dataclass
@@ -159,4 +172,28 @@ SCHEMAS = {
     'pf_msgs/Feedback': Feedback,
 }
 SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
+#: the first version of every schema
 SCHEMA_VERSION = 1
+#: the current version of each schema (what ``encode`` writes)
+VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
+VERSIONS.update({'pf_msgs/Candidate': 2, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2})
+
+Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
+
+
+def added(**defaults: Any) -> Upgrade:
+    """An upgrade that adds fields with their defaults (present in the old version: refused)."""
+    def upgrade(data: Dict[str, Any]) -> Dict[str, Any]:
+        for name in defaults:
+            if name in data:
+                raise KeyError(name)
+        return {**data, **defaults}
+    return upgrade
+
+
+#: (schema, version v) -> the upgrade of a version-v body to version v + 1
+UPGRADES: Dict[Tuple[str, int], Upgrade] = {
+    ('pf_msgs/Candidate', 1): added(steps=0),
+    ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
+    ('pf_msgs/Status', 1): added(progress=None),
+}
