@@ -10,10 +10,12 @@ volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never
 import sys
 from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
-from pf_msgs_py import decode, encode, MessageError
+from pf_msgs_py import decode, encode, MessageError, Status
+from pf_ros import standard_msgs
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
 from pf_ros.runtime import make_runtime, QosProfile, Runtime
 from pf_ros.runtime.parameters import ParamSpec
+from pf_ros.runtime.port import STRING
 
 #: key -> (topic name, QoS)
 TOPICS: Dict[str, Tuple[str, QosProfile]] = {
@@ -27,7 +29,20 @@ TOPICS: Dict[str, Tuple[str, QosProfile]] = {
     'status': ('pf/status', latched(1)),
     'best_policy': ('pf/best_policy', LATCHED_QOS),
     'command': ('pf/command', DEFAULT_QOS),
+    # standard interfaces, for ROS tools (RViz, rqt, PlotJuggler, Foxglove)
+    'diagnostics': ('/diagnostics', DEFAULT_QOS),
+    'utility': ('pf/utility', LATCHED_QOS),
+    'robot_description': ('robot_description', LATCHED_QOS),
+    'joint_states': ('joint_states', DEFAULT_QOS),
 }
+#: message type of the topics that do not carry the JSON protocol (std_msgs/String)
+TYPES = {
+    'diagnostics': standard_msgs.DIAGNOSTIC_ARRAY,
+    'utility': standard_msgs.FLOAT64_MULTI_ARRAY,
+    'joint_states': standard_msgs.JOINT_STATE,
+}
+#: seconds between two DiagnosticArrays of a node (and one at every status change)
+DIAGNOSTICS_PERIOD_S = 1.0
 #: readers keep at least 10 samples so that a burst is not lost between two takes
 READER_DEPTH = {'status': 20, 'score': 500}
 MIN_READER_DEPTH = 10
@@ -50,21 +65,42 @@ class NodeShell:
     """Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
 
     A payload that fails to decode is logged with its reason and handed to ``on_reject``;
-    the handler is never called with it.
+    the handler is never called with it. Advertising ``status`` also advertises
+    ``/diagnostics`` (published with every status and every DIAGNOSTICS_PERIOD_S); a node that
+    advertises ``utility`` publishes the posterior's mean and spread with every status.
     """
 
     def __init__(self, rt: Runtime):
         self.rt = rt
         self._pubs: Dict[str, Any] = {}
         self.received = 0
+        self.last_status: Optional[Status] = None
 
     def advertise(self, *keys: str) -> None:
-        for key in keys:
+        for key in keys + (('diagnostics',) if 'status' in keys else ()):
             topic, qos = TOPICS[key]
-            self._pubs[key] = self.rt.create_publisher(topic, qos)
+            self._pubs[key] = self.rt.create_publisher(topic, qos, TYPES.get(key, STRING))
+        if 'status' in keys:
+            self.rt.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
 
     def publish(self, key: str, msg: Any) -> None:
+        if key in TYPES:
+            self._pubs[key].publish(msg)
+            return
         self._pubs[key].publish(msg if isinstance(msg, str) else encode(msg))
+        if key == 'status' and isinstance(msg, Status):
+            self.last_status = msg
+            self._publish_diagnostics()
+            if 'utility' in self._pubs:
+                estimate = standard_msgs.utility_estimate(msg.w_mean, msg.w_spread)
+                if estimate is not None:
+                    self._pubs['utility'].publish(estimate)
+
+    def _publish_diagnostics(self) -> None:
+        if self.last_status is not None:
+            fqn = self.rt.resolve_topic_name('~')
+            self._pubs['diagnostics'].publish(
+                standard_msgs.diagnostics(self.last_status, fqn, self.rt.now()))
 
     def publish_all(self, out: Optional[Out]) -> None:
         for key, msg in out or []:

@@ -1,7 +1,8 @@
 """The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
 
 Subscribes pf/transitions, pf/demonstration, pf/preference, pf/command; publishes
-pf/candidate, pf/query, pf/status, pf/best_policy; Trigger services ~/reset and ~/save.
+pf/candidate, pf/query, pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiArray),
+/diagnostics; Trigger services ~/reset and ~/save.
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
@@ -54,7 +55,7 @@ class LearnerNode(NodeShell):
         config = LearnerConfig(**p)
         store = SessionStore(p['session_dir']) if p['session_dir'] else None
         self.core = LearnerCore(config, store, node_name=rt.node_name)
-        self.advertise('candidate', 'query', 'status', 'best_policy')
+        self.advertise('candidate', 'query', 'status', 'best_policy', 'utility')
         self.subscribe('transitions', Transitions, self.core.on_transitions, self.core.reject)
         self.subscribe('demonstration', Demonstration, self.core.on_demonstration,
                        self.core.reject)

@@ -79,6 +79,8 @@ class ExecutorCore(RejectionCounter):
         self.n_demonstrations = 0
         self._low: Optional[float] = None
         self._high: Optional[float] = None
+        #: the shell's hook called with the robot at every control tick of a humanoid run
+        self.recorder: Optional[Callable[[Any], None]] = None
 
     def status(self) -> Status:
         return Status(node=self.node_name, state='ready', task=self.config.task,
@@ -134,6 +136,9 @@ class ExecutorCore(RejectionCounter):
         try:
             if self.config.render_dir and hasattr(self.world, 'run'):
                 y, frames_path = self._rendered_run(policy, msg.policy_id, errors)
+            elif self.recorder is not None and hasattr(self.world, 'run'):
+                y = np.asarray(self.world.run(policy, self.demo_rng, recorder=self.recorder).y,
+                               dtype=float)
             else:
                 y = np.asarray(self.world.demonstrate(policy, self.demo_rng), dtype=float)
         except ValueError as exc:
@@ -165,7 +170,13 @@ class ExecutorCore(RejectionCounter):
         """
         from pf_sim_bridge.humanoid.render import FrameRecorder, save_gif
         recorder = FrameRecorder()
-        y = np.asarray(self.world.run(policy, self.demo_rng, recorder=recorder).y, dtype=float)
+
+        def both(robot: Any) -> None:
+            recorder(robot)
+            if self.recorder is not None:
+                self.recorder(robot)
+
+        y = np.asarray(self.world.run(policy, self.demo_rng, recorder=both).y, dtype=float)
         path = os.path.join(self.config.render_dir, f'policy_{policy_id}.gif')
         try:
             os.makedirs(self.config.render_dir, exist_ok=True)

@@ -1,20 +1,24 @@
 """The ``executor`` node: demonstrates candidate policies in the task's world.
 
 Subscribes pf/candidate, pf/best_policy, pf/command; publishes pf/transitions,
-pf/demonstration, pf/score, pf/status; Trigger service ~/replay_best.
-Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/executor.yaml`` or
+pf/demonstration, pf/score, pf/status, /diagnostics and, on the humanoid, robot_description
+(the URDF, latched) and joint_states during demonstrations; Trigger service ~/replay_best.
+Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/gridworld.yaml`` or
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.
 """
 from dataclasses import fields
 import sys
-from typing import List, Optional
+import time
+from typing import Any, Callable, List, Optional
 
 from pf_msgs_py import BestPolicy, Candidate, Command
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
+from pf_ros.standard_msgs import joint_state
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, TASKS
 
+JOINT_STATE_RATE_HZ = 30.0
 _D = ExecutorConfig()
 #: Declared parameters (ExecutorConfig's fields) and their descriptors.
 PARAMS = {
@@ -35,6 +39,27 @@ assert set(PARAMS) == {f.name for f in fields(ExecutorConfig)}
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
+class JointStateStream:
+    """The recorder hook of a humanoid run: its joints as sensor_msgs/JointState, at most
+    ``rate_hz`` per wall-clock second (the simulation runs faster than real time)."""
+
+    def __init__(self, publish: Callable[[dict], None], rate_hz: float = JOINT_STATE_RATE_HZ,
+                 clock: Callable[[], float] = time.time):
+        from pf_sim_bridge.humanoid.robot import JOINT_NAMES
+        self.names = JOINT_NAMES
+        self.publish, self.period, self.clock = publish, 1.0 / rate_hz, clock
+        self.last = -float('inf')
+        self.sent = 0
+
+    def __call__(self, robot: Any) -> None:
+        now = self.clock()
+        if now - self.last >= self.period:
+            self.last = now
+            self.sent += 1
+            self.publish(joint_state(self.names, robot.joint_positions(),
+                                     robot.joint_velocities(), now))
+
+
 class ExecutorNode(NodeShell):
     """Shell around :class:`ExecutorCore`."""
 
@@ -43,6 +68,13 @@ class ExecutorNode(NodeShell):
         p = declare(rt, PARAMS)
         self.core = ExecutorCore(ExecutorConfig(**p), node_name=rt.node_name)
         self.advertise('transitions', 'demonstration', 'score', 'status')
+        if getattr(self.core.world, 'robot', None) is not None:  # a humanoid: show it to RViz
+            from pf_sim_bridge.humanoid.urdf import urdf_path
+            self.advertise('robot_description', 'joint_states')
+            with open(urdf_path(), encoding='utf-8') as fh:
+                self.publish('robot_description', fh.read())
+            self.core.recorder = JointStateStream(lambda m: self.publish('joint_states', m),
+                                                  clock=rt.now)
         self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)

@@ -14,7 +14,7 @@ Note: no ``from __future__ import annotations`` here (cyclonedds-python issue 30
 from dataclasses import dataclass
 import os
 import time
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
     GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
@@ -27,9 +27,10 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from pf_ros.runtime import dds_types
 from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, Runtime, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, STRING, TriggerCallback,
 )
 from pf_ros.runtime.typehash import (
     PARTICIPANT_ENTITIES_INFO_HASH, STRING_HASH, TRIGGER_REQUEST_HASH, TRIGGER_RESPONSE_HASH,
@@ -83,6 +84,16 @@ class TriggerResponse(idl.IdlStruct, typename='std_srvs::srv::dds_::Trigger_Resp
     message: str
 
 
+def message_type(msg_type: str) -> Tuple[type, str]:
+    """The IdlStruct class and type hash of a ROS message type name."""
+    if msg_type == STRING:
+        return String, STRING_HASH
+    try:
+        return dds_types.TYPES[msg_type]
+    except KeyError:
+        raise ValueError(f'unknown message type {msg_type!r}') from None
+
+
 def string_payload(data: str) -> bytes:
     """The serialized sample (encapsulation header + XCDR1 body) we put on the wire."""
     return String(data=data).serialize()
@@ -119,14 +130,18 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
 
 
 class _DdsPub(Publisher):
-    def __init__(self, writer: DataWriter, topic: str):
+    def __init__(self, writer: DataWriter, topic: str, cls: type = String):
         self.writer = writer
         self.topic = topic
+        self.cls = cls
 
-    def publish(self, data: str) -> None:
-        if not isinstance(data, str):
-            raise TypeError('std_msgs/String data must be str')
-        self.writer.write(String(data=data))
+    def publish(self, data: Any) -> None:
+        if self.cls is String:
+            if not isinstance(data, str):
+                raise TypeError('std_msgs/String data must be str')
+            self.writer.write(String(data=data))
+        else:
+            self.writer.write(dds_types.to_struct(self.cls, data))
 
     def matched(self) -> int:
         return len(self.writer.get_matched_subscriptions())
@@ -182,20 +197,26 @@ class DdsRuntime(Runtime):
         return self._topics[key]
 
     # endpoints ------------------------------------------------------------------------
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
         name = self.resolve_topic_name(topic)
-        writer = DataWriter(self.participant, self._topic('rt' + name, String),
-                            qos=ros_qos(qos, STRING_HASH, writer=True))
+        cls, type_hash = message_type(msg_type)
+        writer = DataWriter(self.participant, self._topic('rt' + name, cls),
+                            qos=ros_qos(qos, type_hash, writer=True))
         self._writer_gids.append(writer.guid.bytes)
         self._announce()
-        return _DdsPub(writer, name)
+        return _DdsPub(writer, name, cls)
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> DataReader:
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> DataReader:
         name = self.resolve_topic_name(topic)
-        reader = DataReader(self.participant, self._topic('rt' + name, String),
-                            qos=ros_qos(qos, STRING_HASH, writer=False))
-        self._attach(reader, lambda s: callback(s.data), String)
+        cls, type_hash = message_type(msg_type)
+        reader = DataReader(self.participant, self._topic('rt' + name, cls),
+                            qos=ros_qos(qos, type_hash, writer=False))
+        if cls is String:
+            self._attach(reader, lambda s: callback(s.data), String)
+        else:
+            self._attach(reader, lambda s: callback(dds_types.to_dict(s)), cls)
         return reader
 
     def _attach(self, reader: DataReader, on_sample: Callable, cls: type) -> None:

@@ -6,11 +6,11 @@ samples to late subscriptions. Trigger services are plain calls through the bus.
 """
 import collections
 import time
-from typing import Callable, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
 from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, Runtime, TriggerCallback,
+    DEFAULT_QOS, MESSAGE_TYPES, Publisher, QosProfile, Runtime, STRING, TriggerCallback,
 )
 
 
@@ -36,13 +36,17 @@ class _LocalSub:
 
 
 class _LocalPub(Publisher):
-    def __init__(self, bus: LocalBus, topic: str, qos: QosProfile):
-        self.bus, self.topic, self.qos = bus, topic, qos
+    def __init__(self, bus: LocalBus, topic: str, qos: QosProfile, msg_type: str = STRING):
+        if msg_type not in MESSAGE_TYPES:
+            raise ValueError(f'unknown message type {msg_type!r}')
+        self.bus, self.topic, self.qos, self.msg_type = bus, topic, qos, msg_type
         self.history: Deque[str] = collections.deque(maxlen=max(1, qos.depth))
 
-    def publish(self, data: str) -> None:
-        if not isinstance(data, str):
+    def publish(self, data: Any) -> None:
+        if self.msg_type == STRING and not isinstance(data, str):
             raise TypeError('std_msgs/String data must be str')
+        if self.msg_type != STRING and not isinstance(data, dict):
+            raise TypeError(f'{self.msg_type} data must be a dict')
         if self.qos.transient_local:
             self.history.append(data)
         for sub in list(self.bus.subs[self.topic]):
@@ -65,15 +69,16 @@ class LocalRuntime(Runtime):
         self._inbox: Deque[Tuple[_LocalSub, str]] = collections.deque()
         self._mine: List[object] = []
 
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
         name = self.resolve_topic_name(topic)
-        pub = _LocalPub(self.bus, name, qos)
+        pub = _LocalPub(self.bus, name, qos, msg_type)
         self.bus.pubs[name].append(pub)
         self._mine.append(pub)
         return pub
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> _LocalSub:
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> _LocalSub:
         name = self.resolve_topic_name(topic)
         sub = _LocalSub(self, name, callback, qos)
         self.bus.subs[name].append(sub)

@@ -1,8 +1,10 @@
 """The runtime port: what a node shell needs from a middleware, whatever the backend.
 
-Payloads are the ``data`` of ``std_msgs/msg/String`` (text); the shells encode and decode the
-suite's JSON messages. Callbacks run on the thread that spins. An exception raised by a
-callback is logged and swallowed by the backend, so bad input never kills a node.
+Payloads are the ``data`` of ``std_msgs/msg/String`` (text) by default, in which the shells
+encode and decode the suite's JSON messages; other common_interfaces types (``msg_type``,
+e.g. ``sensor_msgs/msg/JointState``) travel as dicts shaped like the ROS message. Callbacks
+run on the thread that spins. An exception raised by a callback is logged and swallowed by
+the backend, so bad input never kills a node.
 """
 import abc
 from collections.abc import Sequence
@@ -17,6 +19,11 @@ from pf_ros.runtime import names, parameters
 from pf_ros.runtime.parameters import ParamSpec
 
 TriggerCallback = Callable[[], Tuple[bool, str]]
+#: the default message type: the JSON protocol's carrier
+STRING = 'std_msgs/msg/String'
+#: the other types a node may publish (each backend knows them)
+MESSAGE_TYPES = (STRING, 'std_msgs/msg/Float64MultiArray', 'sensor_msgs/msg/JointState',
+                 'diagnostic_msgs/msg/DiagnosticArray')
 
 
 @dataclass(frozen=True)
@@ -70,8 +77,8 @@ class Publisher(abc.ABC):
     topic: str
 
     @abc.abstractmethod
-    def publish(self, data: str) -> None:
-        """Send ``data`` as a std_msgs/String."""
+    def publish(self, data: Any) -> None:
+        """Send ``data``: text for std_msgs/String, a message dict for the other types."""
 
     def matched(self) -> int:
         """Number of matched subscriptions (-1 when the backend cannot tell)."""
@@ -169,13 +176,14 @@ class Runtime(abc.ABC):
 
     # endpoints ------------------------------------------------------------------------
     @abc.abstractmethod
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        """A publisher of std_msgs/String on ``topic``."""
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        """A publisher of ``msg_type`` (one of MESSAGE_TYPES) on ``topic``."""
 
     @abc.abstractmethod
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> Any:
-        """Call ``callback(data)`` for every std_msgs/String on ``topic``."""
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> Any:
+        """Call ``callback(data)`` for every message on ``topic`` (text, or a dict)."""
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         """Offer a std_srvs/Trigger service; False when the backend has none."""

@@ -10,7 +10,9 @@ parameter ends start-up with the same reason and exit status 2; rclpy's own refu
 Every call here is one of rclpy's documented Jazzy calls: ``rclpy.init``, ``Node(...)``,
 ``create_publisher``, ``create_subscription``, ``create_service``, ``create_timer``,
 ``declare_parameter``, ``add_on_set_parameters_callback``, ``set_parameters``,
-``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``.
+``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``; messages other than String
+through ``rosidl_runtime_py`` (``get_message``, ``set_message_fields``,
+``message_to_ordereddict``).
 """
 from typing import Any, Callable, Dict, List, Optional
 
@@ -23,13 +25,16 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosidl_runtime_py.convert import message_to_ordereddict
+from rosidl_runtime_py.set_message import set_message_fields
+from rosidl_runtime_py.utilities import get_message
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from pf_ros.runtime import parameters
 from pf_ros.runtime.parameters import DOUBLE, INTEGER, ParamSpec
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, STRING, Timer, TriggerCallback,
 )
 
 
@@ -57,15 +62,19 @@ def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
 
 
 class _RclpyPub(Publisher):
-    def __init__(self, pub: Any, topic: str):
+    def __init__(self, pub: Any, topic: str, cls: type = String):
         self._pub = pub
         self.topic = topic
+        self.cls = cls
 
-    def publish(self, data: str) -> None:
+    def publish(self, data: Any) -> None:
         if not rclpy.ok():  # shutting down (SIGINT/SIGTERM): a late callback's output is moot
             return
-        msg = String()
-        msg.data = data
+        msg = self.cls()
+        if self.cls is String:
+            msg.data = data
+        else:
+            set_message_fields(msg, data)
         self._pub.publish(msg)
 
     def matched(self) -> int:
@@ -131,13 +140,21 @@ class RclpyRuntime(Runtime):
         result = self.node.set_parameters([Parameter(name, value=value)])[0]
         return bool(result.successful), result.reason
 
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        return _RclpyPub(self.node.create_publisher(String, topic, to_rclpy_qos(qos)), topic)
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        cls = get_message(msg_type)
+        return _RclpyPub(self.node.create_publisher(cls, topic, to_rclpy_qos(qos)), topic, cls)
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> Any:
-        return self.node.create_subscription(
-            String, topic, lambda msg: self._guarded(callback, msg.data), to_rclpy_qos(qos))
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> Any:
+        cls = get_message(msg_type)
+        if cls is String:
+            def on_msg(msg: Any) -> None:
+                self._guarded(callback, msg.data)
+        else:
+            def on_msg(msg: Any) -> None:
+                self._guarded(callback, message_to_ordereddict(msg))
+        return self.node.create_subscription(cls, topic, on_msg, to_rclpy_qos(qos))
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         def handle(request: Any, response: Any) -> Any:

@@ -161,3 +161,41 @@ PARAMETER_SERVICES = {
 #: service -> (request hash, response hash): what its endpoints carry in USER_DATA
 PARAMETER_SERVICE_HASHES = {
     name: (rihs01(*req), rihs01(*rep)) for name, (req, rep) in PARAMETER_SERVICES.items()}
+
+# -- common_interfaces types the nodes publish beside the JSON protocol -------------------
+FLOAT64 = DOUBLE
+HEADER = type_description('std_msgs/msg/Header', [
+    field('stamp', NESTED, nested='builtin_interfaces/msg/Time'), field('frame_id', STRING)])
+MULTI_ARRAY_DIMENSION = type_description('std_msgs/msg/MultiArrayDimension', [
+    field('label', STRING), field('size', UINT32), field('stride', UINT32)])
+MULTI_ARRAY_LAYOUT = type_description('std_msgs/msg/MultiArrayLayout', [
+    field('dim', NESTED + UNBOUNDED_SEQUENCE, nested='std_msgs/msg/MultiArrayDimension'),
+    field('data_offset', UINT32)])
+FLOAT64_MULTI_ARRAY = type_description('std_msgs/msg/Float64MultiArray', [
+    field('layout', NESTED, nested='std_msgs/msg/MultiArrayLayout'),
+    field('data', FLOAT64 + UNBOUNDED_SEQUENCE)])
+JOINT_STATE = type_description('sensor_msgs/msg/JointState', [
+    field('header', NESTED, nested='std_msgs/msg/Header'),
+    field('name', STRING + UNBOUNDED_SEQUENCE), field('position', FLOAT64 + UNBOUNDED_SEQUENCE),
+    field('velocity', FLOAT64 + UNBOUNDED_SEQUENCE),
+    field('effort', FLOAT64 + UNBOUNDED_SEQUENCE)])
+KEY_VALUE = type_description('diagnostic_msgs/msg/KeyValue', [
+    field('key', STRING), field('value', STRING)])
+DIAGNOSTIC_STATUS = type_description('diagnostic_msgs/msg/DiagnosticStatus', [
+    field('level', BYTE), field('name', STRING), field('message', STRING),
+    field('hardware_id', STRING),
+    field('values', NESTED + UNBOUNDED_SEQUENCE, nested='diagnostic_msgs/msg/KeyValue')])
+DIAGNOSTIC_ARRAY = type_description('diagnostic_msgs/msg/DiagnosticArray', [
+    field('header', NESTED, nested='std_msgs/msg/Header'),
+    field('status', NESTED + UNBOUNDED_SEQUENCE,
+          nested='diagnostic_msgs/msg/DiagnosticStatus')])
+
+#: ROS type name -> the RIHS01 hash its endpoints carry
+MESSAGE_HASHES = {
+    'std_msgs/msg/String': STRING_HASH,
+    'std_msgs/msg/Float64MultiArray': rihs01(FLOAT64_MULTI_ARRAY,
+                                             [MULTI_ARRAY_LAYOUT, MULTI_ARRAY_DIMENSION]),
+    'sensor_msgs/msg/JointState': rihs01(JOINT_STATE, [HEADER, TIME]),
+    'diagnostic_msgs/msg/DiagnosticArray': rihs01(DIAGNOSTIC_ARRAY, [
+        HEADER, TIME, DIAGNOSTIC_STATUS, KEY_VALUE]),
+}
