@@ -1,11 +1,13 @@
 """The executor node's core: runs candidate policies in a world and reports their features.
 
-Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). On
-start the core describes the world to the learner (``Transitions``: state features, start,
-discount, horizon and random triplets). For every candidate it publishes the demonstration's
+Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). After
+start-up the core collects random triplets in chunks (``collect``, called by the shell's timer,
+so the node answers status and commands meanwhile; ``Status.state`` is ``collecting`` with its
+``progress``), then describes the world to the learner (``Transitions``: state features, start,
+discount, horizon and the triplets). For every candidate it publishes the demonstration's
 features and, for scripted feedback only, the hidden true utility (``Score``). For every
-recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is
-how a session knows it has succeeded.
+recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is how
+a session knows it has succeeded.
 """
 from dataclasses import dataclass
 import os
@@ -18,6 +20,8 @@ from pf_msgs_py import BestPolicy, Candidate, Command, Demonstration, Score, Sta
 from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
+#: seconds of triplet collection per call of ``collect`` (between two, the node answers)
+COLLECT_BUDGET_S = 0.2
 
 
 def _gridworld(target: str = '') -> Any:
@@ -81,15 +85,24 @@ class ExecutorCore(RejectionCounter):
         self._high: Optional[float] = None
         #: the shell's hook called with the robot at every control tick of a humanoid run
         self.recorder: Optional[Callable[[Any], None]] = None
+        self.collecting = False
+        self._n_collected = 0
+        self._chunks: List[np.ndarray] = []
 
     def status(self) -> Status:
-        return Status(node=self.node_name, state='ready', task=self.config.task,
-                      iteration=self.n_demonstrations, **self.rejection_fields())
+        n = self.config.n_triplets
+        return Status(node=self.node_name, state='collecting' if self.collecting else 'ready',
+                      task=self.config.task, iteration=self.n_demonstrations,
+                      progress=min(1.0, self._n_collected / n) if n else 1.0,
+                      **self.rejection_fields())
 
     def describe(self) -> Transitions:
         """The world for the learner: features, start, discount, horizon, random triplets."""
+        trip = self.world.random_triplets(self.config.n_triplets, self.triplet_rng)
+        return self._transitions(np.asarray(trip, dtype=int))
+
+    def _transitions(self, trip: np.ndarray) -> Transitions:
         w = self.world
-        trip = np.asarray(w.random_triplets(self.config.n_triplets, self.triplet_rng), dtype=int)
         return Transitions(task=self.config.task, n_states=int(w.n_states),
                            n_actions=int(w.n_actions), triplets=trip.tolist(),
                            state_features=np.asarray(w.features, dtype=float).tolist(),
@@ -97,7 +110,36 @@ class ExecutorCore(RejectionCounter):
                            horizon=int(w.horizon or 0))
 
     def start(self) -> Out:
-        return [('transitions', self.describe()), ('status', self.status())]
+        """Begin collecting the triplets (see :meth:`collect`)."""
+        self._chunks = []
+        self.collecting = True
+        return [('status', self.status())]
+
+    def collect(self, budget_s: float = COLLECT_BUDGET_S) -> Out:
+        """Collect triplets for about ``budget_s``; the Transitions once all are in.
+
+        A simulated robot (about 50 ms a triplet) collects one triplet at a time until the
+        budget is spent; a cheap world draws them all at once (the same draw as
+        :meth:`describe`).
+        """
+        if not self.collecting:
+            return []
+        n = self.config.n_triplets
+        slow = getattr(self.world, 'robot', None) is not None
+        t0 = time.perf_counter()
+        while self._n_collected < n:
+            k = 1 if slow else n - self._n_collected
+            chunk = np.asarray(self.world.random_triplets(k, self.triplet_rng), dtype=int)
+            self._chunks.append(chunk.reshape(-1, 3))
+            self._n_collected += len(self._chunks[-1])
+            if time.perf_counter() - t0 >= budget_s:
+                break
+        if self._n_collected < n:
+            return [('status', self.status())]
+        self.collecting = False
+        trip = np.concatenate(self._chunks) if self._chunks else np.zeros((0, 3), dtype=int)
+        self._chunks = []
+        return [('transitions', self._transitions(trip)), ('status', self.status())]
 
     def _check_policy(self, topic: str, task: str, kind: str,
                       actions: List[int]) -> Optional[Out]:

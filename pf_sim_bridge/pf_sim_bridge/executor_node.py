@@ -81,7 +81,15 @@ class ExecutorNode(NodeShell):
         rt.create_service('~/replay_best', self._replay)
         rt.add_on_set_parameter(self._on_parameter)
         self.publish_all(self.core.start())
+        self._collector = rt.create_timer(0.01, self._collect)
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
+
+    def _collect(self) -> None:
+        """Timer: one chunk of triplet collection; stops itself when the world is sent."""
+        self.publish_all(self.core.collect())
+        if not self.core.collecting:
+            self._collector.cancel()
+            self.rt.logger.info(f'world described: {self.core.config.n_triplets} triplets')
 
     def _on_parameter(self, name: str, value) -> Optional[str]:
         """Apply a live parameter change (render_dir: from the next demonstration on)."""
