@@ -7,9 +7,9 @@
   <maintainer email="maintainers@pf-ros.org">PF ROS maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <exec_depend>std_msgs</exec_depend>
-
+  <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools', 'numpy'],
     zip_safe=True,
+    extras_require={'test': ['pytest']},
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',
     description='Message schemas of the Programming-by-Feedback suite and their JSON codec.',

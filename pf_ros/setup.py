@@ -12,6 +12,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'pf_msgs_py'],
     zip_safe=True,
@@ -19,7 +20,7 @@ setup(
     maintainer_email='maintainers@pf-ros.org',
     description='Programming by Feedback: the learner and feedback nodes and the PF algorithm.',
     license='Apache-2.0',
-    extras_require={'dds': ['cyclonedds==11.0.1']},
+    extras_require={'dds': ['cyclonedds==11.0.1'], 'test': ['pytest']},
     entry_points={
         'console_scripts': [
             'learner = pf_ros.learner_node:main',

@@ -15,6 +15,7 @@ setup(
         'setuptools', 'numpy', 'pybullet', 'pillow', 'matplotlib', 'cma', 'pf_msgs_py', 'pf_ros',
     ],
     zip_safe=False,
+    extras_require={'test': ['pytest']},
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',
     description='The executor node: the gridworld and a PyBullet Nao-like humanoid.',

@@ -90,14 +90,14 @@ def graph(task: str, queries: int, params: Dict, workdir: str) -> Dict:
     return {'wall_s': marks['end'] - marks['start'], 'answers': answers[:queries]}
 
 
-ECHO = '''
+ECHO = """
 from pf_ros.runtime.dds import DdsRuntime
 rt = DdsRuntime('bench_echo')
 pub = rt.create_publisher('/pf/bench_pong')
 rt.create_subscription('/pf/bench_ping', pub.publish)
 print('ready', flush=True)
 rt.spin(timeout_s=600)
-'''
+"""
 
 
 def rtt(samples: int, workdir: str) -> List[float]:

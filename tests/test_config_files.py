@@ -1,5 +1,8 @@
-"""Every shipped parameter file documents each declared parameter of each node, and only those;
-the values it gives are ones the node accepts."""
+"""The shipped parameter files.
+
+Every shipped parameter file documents each declared parameter of each node, and only those; the
+values it gives are ones the node accepts.
+"""
 import glob
 import os
 

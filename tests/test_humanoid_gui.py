@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-SCRIPT = '''
+SCRIPT = """
 import pybullet as p
 from pf_sim_bridge.humanoid.robot import Humanoid
 h = Humanoid(gui=True)
@@ -13,7 +13,7 @@ info = p.getConnectionInfo(h.client)
 h.step(240)
 print('RESULT', info['connectionMethod'] == p.GUI, h.torso_tilt_deg())
 h.close()
-'''
+"""
 
 
 @pytest.mark.skipif(shutil.which('xvfb-run') is None,

@@ -57,7 +57,7 @@ def test_bad_transport_exits_2():
 
 
 def test_an_unreadable_session_file_stops_the_learner_and_is_left_untouched(tmp_path):
-    garbage = b'not a database, but somebody\'s file'
+    garbage = b"not a database, but somebody's file"
     (tmp_path / 'session.sqlite').write_bytes(garbage)
     argv = ['--transport', 'local', '--ros-args', '-p', f'session_dir:={tmp_path}']
     code = f'import sys; from pf_ros.learner_node import main; sys.exit(main({argv!r}))'

@@ -1,6 +1,8 @@
-"""The three nodes as real processes over the dds backend: malformed input on every topic is
-refused, counted in /pf/status and changes nothing; no node dies of it; pf-say answers; a
-restarted learner resumes its session from the store."""
+"""The three nodes as real processes over the dds backend.
+
+Malformed input on every topic is refused, counted in /pf/status and changes nothing; no node dies
+of it; pf-say answers; a restarted learner resumes its session from the store.
+"""
 import json
 import os
 import random
@@ -44,6 +46,8 @@ def env(monkeypatch, tmp_path):
 
 
 class Graph:
+    """The nodes' processes of one test."""
+
     def __init__(self, env, cwd):
         self.env, self.cwd, self.procs = env, str(cwd), {}
 

@@ -1,5 +1,8 @@
-"""Node cores and shells wired over the local backend: a whole scripted session, and every
-kind of malformed input refused with a reason, counted, changing nothing."""
+"""Node cores and shells wired over the local backend.
+
+A whole scripted session, and every kind of malformed input refused with a reason, counted,
+changing nothing.
+"""
 import json
 
 import numpy as np

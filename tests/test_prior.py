@@ -50,8 +50,11 @@ def test_feature_graph_links_states_one_move_apart():
 
 
 def test_posterior_over_w_and_smoothness_matches_brute_force():
-    """Mixture prior over (v, basis): the sample posterior agrees with importance sampling
-    of a million prior draws, for the mean of w and the probability of each basis."""
+    """Check the mixture prior over (v, basis) against importance sampling.
+
+    Mixture prior over (v, basis): the sample posterior agrees with importance sampling of a
+    million prior draws, for the mean of w and the probability of each basis.
+    """
     dim, rng = 3, np.random.default_rng(4)
     bases = diffusion_bases(_path(dim), [0.0, 3.0])
     w_true = direction(np.array([0.2, 0.5, 1.0]))

@@ -33,7 +33,7 @@ def _private_domain(monkeypatch):
 
 
 def cdr_string(body: bytes, offset: int) -> bytes:
-    """A CDR string at body offset ``offset``: aligned uint32 length (incl. NUL), bytes, NUL."""
+    """Return a CDR string at body offset ``offset``: aligned uint32 length (with NUL), bytes."""
     pad = (-offset) % 4
     return b'\0' * pad + struct.pack('<I', len(body) + 1) + body + b'\0'
 
@@ -48,7 +48,7 @@ def test_string_payload_is_ros2_xcdr1(text):
 
 
 def test_trigger_response_alignment_is_xcdr1():
-    """guid u64 @0, seq i64 @8, bool @16, 3 pad bytes, string length @20 (CDR alignment)."""
+    """Check the layout guid u64 @0, seq i64 @8, bool @16, pad, string length @20."""
     msg = TriggerResponse(client_guid=0x0102030405060708, sequence=-2, success=True,
                           message='ok')
     expected = (b'\x00\x01\x00\x00' + struct.pack('<Qq?', msg.client_guid, -2, True)
@@ -90,8 +90,11 @@ def test_qos_matches_rclpy_defaults():
 
 
 def test_graph_announcement_and_enclave():
-    """Participant USER_DATA enclave=/; and ros_discovery_info naming the node and its
-    endpoints (what `ros2 node list` reads)."""
+    """Announce the node where `ros2 node list` reads it.
+
+    Participant USER_DATA enclave=/; and ros_discovery_info naming the node and its endpoints
+    (what `ros2 node list` reads).
+    """
     from cyclonedds.core import Policy, Qos
     from cyclonedds.domain import DomainParticipant
     from cyclonedds.sub import DataReader
@@ -138,7 +141,7 @@ def test_in_process_pub_sub_and_latched_late_joiner():
     b.shutdown()
 
 
-CHILD = textwrap.dedent('''
+CHILD = textwrap.dedent("""
     import sys
     from pf_ros.runtime.dds import DdsRuntime
     rt = DdsRuntime('echo')
@@ -146,7 +149,7 @@ CHILD = textwrap.dedent('''
     rt.create_subscription('/pf/test_ping', lambda d: pub.publish('pong:' + d))
     print('ready', flush=True)
     rt.spin(timeout_s=30)
-''')
+""")
 
 
 def test_two_processes_round_trip(tmp_path):
@@ -177,8 +180,11 @@ def test_two_processes_round_trip(tmp_path):
 
 
 def test_trigger_service_cyclone_style_request_reply():
-    """A Trigger server answers an rmw_cyclonedds-style client: request on
-    rq/<name>Request, reply on rr/<name>Reply, {guid, seq} echoed."""
+    """Answer an rmw_cyclonedds-style Trigger client.
+
+    A Trigger server answers an rmw_cyclonedds-style client: request on rq/<name>Request, reply
+    on rr/<name>Reply, {guid, seq} echoed.
+    """
     from cyclonedds.domain import DomainParticipant
     from cyclonedds.pub import DataWriter
     from cyclonedds.sub import DataReader

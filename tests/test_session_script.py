@@ -1,5 +1,8 @@
-"""scripts/session.sh: three real processes over the dds backend; success within the budget
-on the 13-posture humanoid lattice, failure exit on a spent budget, children always stopped."""
+"""The session script, scripts/session.sh.
+
+scripts/session.sh: three real processes over the dds backend; success within the budget on the
+13-posture humanoid lattice, failure exit on a spent budget, children always stopped.
+"""
 import json
 import os
 import random

@@ -1,5 +1,8 @@
-"""The learner's durable session store: WAL SQLite, answers on disk before acknowledgement,
-a restarted learner resumes (same archive, same open query or pending candidate)."""
+"""The learner's durable session store.
+
+WAL SQLite, answers on disk before acknowledgement, a restarted learner resumes (same archive, same
+open query or pending candidate).
+"""
 import sqlite3
 
 import pytest
@@ -9,7 +12,7 @@ from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.session_store import SessionStore
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 
-FAST = dict(n_samples=200, restarts=2, max_steps=3)
+FAST = {'n_samples': 200, 'restarts': 2, 'max_steps': 3}
 
 
 def test_store_is_wal_and_durable(tmp_path):

@@ -1,6 +1,9 @@
-"""Standard interfaces beside the JSON protocol: /diagnostics from every node, the learner's
-utility estimate (Float64MultiArray), robot_description and JointState from the humanoid
-executor; their DDS wire format and type hashes (the published Jazzy ones)."""
+"""Standard interfaces beside the JSON protocol.
+
+/diagnostics from every node, the learner's utility estimate (Float64MultiArray), robot_description
+and JointState from the humanoid executor; their DDS wire format and type hashes (the published
+Jazzy ones).
+"""
 import struct
 
 import pytest

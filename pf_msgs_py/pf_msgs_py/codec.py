@@ -30,13 +30,13 @@ class MessageError(ValueError):
 
 
 def schema_name(msg_or_type: Any) -> str:
-    """The schema name (e.g. ``pf_msgs/Query``) of a message or message type."""
+    """Return the schema name (e.g. ``pf_msgs/Query``) of a message or message type."""
     cls = msg_or_type if isinstance(msg_or_type, type) else type(msg_or_type)
     return SCHEMA_NAMES[cls]
 
 
 def to_dict(msg: Any) -> Dict[str, Any]:
-    """The message as a JSON-ready dict with its ``schema`` and ``version``."""
+    """Return the message as a JSON-ready dict with its ``schema`` and ``version``."""
     body = dataclasses.asdict(msg)
     name = schema_name(msg)
     out: Dict[str, Any] = {'schema': name, 'version': VERSIONS[name]}
@@ -151,8 +151,11 @@ def _semantic(msg: Any) -> None:
 
 
 def from_dict(data: Dict[str, Any], cls: Type[T]) -> T:
-    """Build and validate a message of type ``cls`` from a decoded dict (schema fields optional
-    here; use :func:`decode` for wire text)."""
+    """Build and validate a message of type ``cls`` from a decoded dict.
+
+    Build and validate a message of type ``cls`` from a decoded dict (schema fields optional
+    here; use :func:`decode` for wire text).
+    """
     hints = typing.get_type_hints(cls)
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - set(fields) - {'schema', 'version'})
@@ -212,7 +215,7 @@ def decode(text: Any, cls: Type[T]) -> T:
 
 
 def upgrade(data: Dict[str, Any], name: str) -> Dict[str, Any]:
-    """A decoded body of any supported version of schema ``name``, as its current version."""
+    """Return a decoded body of any supported version of schema ``name`` as its current one."""
     version = data.get('version')
     current = VERSIONS[name]
     if isinstance(version, bool) or not isinstance(version, int) \

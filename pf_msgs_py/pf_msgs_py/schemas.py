@@ -55,8 +55,11 @@ class Demonstration:
 
 @dataclass
 class Transitions:
-    """Executor -> learner: a discrete world's description (state features, start, discount,
-    horizon) and random (s, a, s') triplets for the learner's transition model."""
+    """Executor -> learner: a discrete world's description and random triplets.
+
+    Executor -> learner: a discrete world's description (state features, start, discount,
+    horizon) and random (s, a, s') triplets for the learner's transition model.
+    """
 
     task: str
     n_states: int
@@ -84,7 +87,7 @@ class Score:
 
 @dataclass
 class Query:
-    """Learner -> feedback: is the new demonstration better than the best so far?"""
+    """Learner -> feedback: ask whether the new demonstration beats the best so far."""
 
     query_id: int
     new_policy_id: int
@@ -128,8 +131,11 @@ class Status:
 
 @dataclass
 class BestPolicy:
-    """Learner (transient local): the policy to deploy now, optimal for the posterior-mean
-    utility (the paper's output), with the best demonstrated policy id for reference."""
+    """Learner (transient local): the policy to deploy now.
+
+    Learner (transient local): the policy to deploy now, optimal for the posterior-mean utility
+    (the paper's output), with the best demonstrated policy id for reference.
+    """
 
     iteration: int
     task: str
@@ -182,7 +188,7 @@ Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
 
 def added(**defaults: Any) -> Upgrade:
-    """An upgrade that adds fields with their defaults (present in the old version: refused)."""
+    """Return an upgrade adding fields with their defaults (refused if the old body has them)."""
     def upgrade(data: Dict[str, Any]) -> Dict[str, Any]:
         for name in defaults:
             if name in data:

@@ -58,7 +58,7 @@ class FeedbackCore(RejectionCounter):
                       session=self.session, **self.rejection_fields())
 
     def prompt(self) -> str:
-        """What a person is asked for the open query."""
+        """Return what a person is asked for the open query."""
         q = self.open_query
         if q is None:
             return 'no open query'
@@ -95,7 +95,7 @@ class FeedbackCore(RejectionCounter):
         return self._answer('new' if new else 'best', 'scripted', now)
 
     def on_text(self, text: str, now: float, topic: str = 'feedback') -> Out:
-        """A person's answer text (topic or terminal mode)."""
+        """Take a person's answer text (topic or terminal mode)."""
         if self.config.mode == 'scripted':
             return self.reject(topic, 'scripted_mode', 'this feedback node answers by script')
         try:

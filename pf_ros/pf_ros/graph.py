@@ -134,7 +134,7 @@ class NodeShell:
 
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
              args: Optional[List[str]] = None) -> int:
-    """The main() of every node: runtime from the command line, spin, clean shutdown.
+    """Run a node (the main() of every node): runtime from the command line, spin, shut down.
 
     A bad command line, parameter or parameter file ends the node with its reason on stderr
     and exit status 2, not a traceback.

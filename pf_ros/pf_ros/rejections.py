@@ -25,7 +25,7 @@ class RejectionCounter:
         return [('status', self.status())]
 
     def rejection_fields(self) -> Dict[str, Any]:
-        """The Status fields that report refused inputs."""
+        """Return the Status fields that report refused inputs."""
         return {'rejected': dict(self.rejected), 'rejected_total': sum(self.rejected.values()),
                 'last_rejection': self.last_rejection}
 

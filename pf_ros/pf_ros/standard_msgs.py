@@ -30,7 +30,7 @@ def header(t: float, frame_id: str = '') -> Dict[str, Any]:
 
 
 def diagnostics(status: Status, node_fqn: str, t: float) -> Dict[str, Any]:
-    """The node's DiagnosticArray: WARN while some input has been refused, else OK."""
+    """Return the node's DiagnosticArray: WARN while some input has been refused, else OK."""
     values: List[Dict[str, str]] = []
 
     def kv(key: str, value: Any) -> None:

@@ -47,7 +47,7 @@ TASKS: Dict[str, Callable[[str], Any]] = {
 
 
 def make_world(task: str, target: str = '') -> Any:
-    """The world of a task name and target; ValueError names the known tasks or targets."""
+    """Return the world of a task name and target; ValueError names the known tasks or targets."""
     try:
         factory = TASKS[task]
     except KeyError:
@@ -97,7 +97,7 @@ class ExecutorCore(RejectionCounter):
                       **self.rejection_fields())
 
     def describe(self) -> Transitions:
-        """The world for the learner: features, start, discount, horizon, random triplets."""
+        """Describe the world for the learner: features, start, discount, horizon, triplets."""
         trip = self.world.random_triplets(self.config.n_triplets, self.triplet_rng)
         return self._transitions(np.asarray(trip, dtype=int))
 

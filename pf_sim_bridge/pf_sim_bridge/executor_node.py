@@ -27,7 +27,7 @@ PARAMS = {
                         'gridworld has one target (empty)'),
     'seed': ParamSpec(_D.seed, 'world random seed (triplets and demonstrations)', low=0,
                       high=2 ** 31 - 1),
-    'n_triplets': ParamSpec(_D.n_triplets, 'random (s, a, s\') triplets sent to the learner',
+    'n_triplets': ParamSpec(_D.n_triplets, "random (s, a, s') triplets sent to the learner",
                             low=1, high=10_000_000),
     'success_tolerance': ParamSpec(float(_D.success_tolerance), 'a recommendation within this '
                                    'of the optimum (0..1 scale) is a success', low=0.0,
@@ -40,8 +40,11 @@ DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class JointStateStream:
-    """The recorder hook of a humanoid run: its joints as sensor_msgs/JointState, at most
-    ``rate_hz`` per wall-clock second (the simulation runs faster than real time)."""
+    """Publish the joints of a humanoid run as sensor_msgs/JointState.
+
+    The recorder hook of a humanoid run: its joints as sensor_msgs/JointState, at most
+    ``rate_hz`` per wall-clock second (the simulation runs faster than real time).
+    """
 
     def __init__(self, publish: Callable[[dict], None], rate_hz: float = JOINT_STATE_RATE_HZ,
                  clock: Callable[[], float] = time.time):

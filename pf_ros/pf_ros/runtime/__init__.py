@@ -16,7 +16,7 @@ __all__ = [
 
 
 def rclpy_available() -> bool:
-    """True when rclpy (and std_msgs, std_srvs) import."""
+    """Return True when rclpy (and std_msgs, std_srvs) import."""
     try:
         import rclpy  # noqa: F401
         from std_msgs.msg import String  # noqa: F401
@@ -28,7 +28,7 @@ def rclpy_available() -> bool:
 
 def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
                  bus: object = None) -> Tuple[Runtime, RosArgs]:
-    """The runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
+    """Return the runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
 
     ``auto`` takes rclpy when it imports, else dds. Returns the runtime and the parsed args
     (``rest`` holds what neither ROS nor ``--transport`` claimed).

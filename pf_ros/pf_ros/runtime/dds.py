@@ -85,7 +85,7 @@ class TriggerResponse(idl.IdlStruct, typename='std_srvs::srv::dds_::Trigger_Resp
 
 
 def message_type(msg_type: str) -> Tuple[type, str]:
-    """The IdlStruct class and type hash of a ROS message type name."""
+    """Return the IdlStruct class and type hash of a ROS message type name."""
     if msg_type == STRING:
         return String, STRING_HASH
     try:
@@ -95,7 +95,7 @@ def message_type(msg_type: str) -> Tuple[type, str]:
 
 
 def string_payload(data: str) -> bytes:
-    """The serialized sample (encapsulation header + XCDR1 body) we put on the wire."""
+    """Return the serialized sample (encapsulation header + XCDR1 body) we put on the wire."""
     return String(data=data).serialize()
 
 
@@ -106,7 +106,7 @@ def domain_id_from_env() -> int:
 
 
 def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
-    """The cyclonedds QoS that an rclpy endpoint with ``profile`` would use."""
+    """Return the cyclonedds QoS that an rclpy endpoint with ``profile`` would use."""
     policies = [
         Policy.Reliability.Reliable(duration(seconds=1)) if profile.reliable
         else Policy.Reliability.BestEffort,
@@ -130,6 +130,8 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
 
 
 class _DdsPub(Publisher):
+    """A DataWriter of one ROS topic."""
+
     def __init__(self, writer: DataWriter, topic: str, cls: type = String):
         self.writer = writer
         self.topic = topic
@@ -227,8 +229,11 @@ class DdsRuntime(Runtime):
         self._announce()
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
-        """A std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
-        with Cyclone) can call."""
+        """Offer a std_srvs/Trigger service.
+
+        Return a std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
+        with Cyclone) can call.
+        """
         def handle(req: TriggerRequest) -> Dict:
             ok, message = callback()
             return {'success': bool(ok), 'message': str(message)}
@@ -239,9 +244,12 @@ class DdsRuntime(Runtime):
 
     def serve(self, name: str, req_cls: type, rep_cls: type, req_hash: str, rep_hash: str,
               handler: Callable[[object], Dict]) -> None:
-        """Serve ``name`` in rmw_cyclonedds' layout: ``handler(request)`` gives the reply's
-        body fields; the ``{guid, seq}`` header is echoed. A handler that fails is logged and
-        counted (no reply, as a crashed ROS service would not answer either)."""
+        """Serve ``name`` in rmw_cyclonedds' request/reply layout.
+
+        Serve ``name`` in rmw_cyclonedds' layout: ``handler(request)`` gives the reply's
+        body fields; the ``{guid, seq}`` header is echoed. A handler that fails is logged
+        and counted (no reply, as a crashed ROS service would not answer either).
+        """
         svc = self.resolve_service_name(name)
         reader = DataReader(self.participant, self._topic('rq' + svc + 'Request', req_cls),
                             qos=ros_qos(QosProfile(), req_hash, writer=False))

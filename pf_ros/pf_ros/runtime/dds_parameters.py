@@ -188,7 +188,7 @@ class GetParameterTypesResponse(idl.IdlStruct, typename=SRV + 'GetParameterTypes
 
 
 def to_value(value: Any) -> ParameterValue:
-    """A Python parameter value as a ParameterValue (NOT_SET for None)."""
+    """Return a Python parameter value as a ParameterValue (NOT_SET for None)."""
     kind = P.type_of(value)
     pv = ParameterValue(type=kind, bool_value=False, integer_value=0, double_value=0.0,
                         string_value='', byte_array_value=[], bool_array_value=[],
@@ -203,7 +203,7 @@ def to_value(value: Any) -> ParameterValue:
 
 
 def from_value(pv: ParameterValue) -> Any:
-    """The Python value of a ParameterValue (None when NOT_SET or of an unknown type)."""
+    """Return the Python value of a ParameterValue (None when NOT_SET or of an unknown type)."""
     return {P.BOOL: lambda: bool(pv.bool_value), P.INTEGER: lambda: int(pv.integer_value),
             P.DOUBLE: lambda: float(pv.double_value), P.STRING: lambda: str(pv.string_value),
             P.BYTE_ARRAY: lambda: bytes(pv.byte_array_value),
@@ -215,15 +215,15 @@ def from_value(pv: ParameterValue) -> Any:
 
 
 def to_descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
-    """The ParameterDescriptor of a declared parameter."""
-    d = ParameterDescriptor(name=name, type=spec.type, description=spec.description,
+    """Return the ParameterDescriptor of a declared parameter."""
+    d = ParameterDescriptor(name=name, type=spec.param_type, description=spec.description,
                             additional_constraints=spec.additional_constraints(),
                             read_only=spec.read_only, dynamic_typing=False,
                             floating_point_range=[], integer_range=[])
     if spec.low is not None and spec.high is not None:
-        if spec.type == P.DOUBLE:
+        if spec.param_type == P.DOUBLE:
             d.floating_point_range = [FloatingPointRange(float(spec.low), float(spec.high), 0.0)]
-        elif spec.type == P.INTEGER:
+        elif spec.param_type == P.INTEGER:
             d.integer_range = [IntegerRange(int(spec.low), int(spec.high), 1)]
     return d
 

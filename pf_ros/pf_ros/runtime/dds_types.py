@@ -107,7 +107,7 @@ TYPES: Dict[str, Tuple[type, str]] = {
 
 
 def _sequence_of(tp: Any) -> Any:
-    """The element type of a cyclonedds ``sequence[...]`` annotation, else None."""
+    """Return the element type of a cyclonedds ``sequence[...]`` annotation, else None."""
     for meta in getattr(tp, '__metadata__', ()):
         if isinstance(meta, types.sequence):
             return meta.subtype
@@ -131,7 +131,7 @@ def _nested(cls: type) -> Dict[str, Any]:
 
 
 def to_struct(cls: type, data: Dict[str, Any]) -> Any:
-    """A message dict as the IdlStruct ``cls`` (missing fields: zero values, as ROS)."""
+    """Return a message dict as the IdlStruct ``cls`` (missing fields: zero values, as ROS)."""
     nested = _nested(cls)
     kwargs = {}
     for f in dataclasses.fields(cls):
@@ -151,7 +151,7 @@ def to_struct(cls: type, data: Dict[str, Any]) -> Any:
 
 
 def to_dict(struct: Any) -> Dict[str, Any]:
-    """An IdlStruct message as a plain dict."""
+    """Return an IdlStruct message as a plain dict."""
     out = {}
     for f in dataclasses.fields(struct):
         value = getattr(struct, f.name)

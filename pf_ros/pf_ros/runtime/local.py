@@ -36,6 +36,8 @@ class _LocalSub:
 
 
 class _LocalPub(Publisher):
+    """A publisher on the in-process bus (transient local: keeps its last samples)."""
+
     def __init__(self, bus: LocalBus, topic: str, qos: QosProfile, msg_type: str = STRING):
         if msg_type not in MESSAGE_TYPES:
             raise ValueError(f'unknown message type {msg_type!r}')

@@ -35,7 +35,7 @@ class RemapRule:
 
 
 def validate_node_name(name: str) -> str:
-    """A node name: one token of letters, digits and underscores, not starting with a digit."""
+    """Return a valid node name: a token of letters, digits and underscores, no leading digit."""
     if not _NODE_NAME.fullmatch(name or ''):
         raise ValueError(f'invalid node name {name!r}: letters, digits and underscores, '
                          'not starting with a digit')
@@ -43,7 +43,7 @@ def validate_node_name(name: str) -> str:
 
 
 def validate_namespace(namespace: str) -> str:
-    """An absolute namespace (``/`` or ``/a/b``); a relative one gets a leading ``/``."""
+    """Return an absolute namespace (``/`` or ``/a/b``); a relative one gets a leading ``/``."""
     ns = namespace if namespace.startswith('/') else '/' + namespace
     if ns != '/':
         if ns.endswith('/'):
@@ -67,7 +67,7 @@ def _check_tokens(fq: str, original: str) -> str:
 
 
 def expand(name: str, node_name: str, namespace: str = '/') -> str:
-    """The fully qualified form of a topic or service name (rcl_expand_topic_name)."""
+    """Return the fully qualified form of a topic or service name (rcl_expand_topic_name)."""
     if not name:
         raise ValueError('a topic or service name cannot be empty')
     ns = validate_namespace(namespace)
@@ -130,7 +130,7 @@ def parse_remap(rule: str) -> RemapRule:
 
 
 def node_name(rules: Sequence[RemapRule], name: str) -> str:
-    """The node's name after ``__node`` rules (first match wins)."""
+    """Return the node's name after ``__node`` rules (first match wins)."""
     for r in rules:
         if r.kind == 'node' and r.node in (None, name):
             return r.replacement
@@ -138,7 +138,7 @@ def node_name(rules: Sequence[RemapRule], name: str) -> str:
 
 
 def node_namespace(rules: Sequence[RemapRule], name: str, namespace: str) -> str:
-    """The node's namespace after ``__ns`` rules (``name`` is the node's original name)."""
+    """Return the node's namespace after ``__ns`` rules (``name`` is the node's original name)."""
     for r in rules:
         if r.kind == 'namespace' and r.node in (None, name):
             return r.replacement

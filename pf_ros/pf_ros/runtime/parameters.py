@@ -40,12 +40,12 @@ class ParamSpec:
     constraints: str = ''
 
     @property
-    def type(self) -> int:
+    def param_type(self) -> int:
         """The ROS parameter type of the default."""
         return type_of(self.default)
 
     def additional_constraints(self) -> str:
-        """The descriptor's free-text constraints (choices included)."""
+        """Return the descriptor's free-text constraints (choices included)."""
         parts = [self.constraints] if self.constraints else []
         if self.choices:
             parts.append('one of: ' + ', '.join(self.choices))
@@ -53,7 +53,7 @@ class ParamSpec:
 
 
 def type_of(value: Any) -> int:
-    """The ROS parameter type of a Python value (NOT_SET for None or a mixed list)."""
+    """Return the ROS parameter type of a Python value (NOT_SET for None or a mixed list)."""
     if value is None:
         return NOT_SET
     if isinstance(value, bool):
@@ -77,7 +77,7 @@ def type_of(value: Any) -> int:
 
 def check(name: str, value: Any, spec: ParamSpec) -> Any:
     """``value`` if it is a valid value of the parameter, else ValueError with the reason."""
-    want = spec.type
+    want = spec.param_type
     got = type_of(value)
     if want in _SCALAR_OF and got == NOT_SET and hasattr(value, '__len__') \
             and not isinstance(value, str) and len(value) == 0:

@@ -78,7 +78,7 @@ def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[st
 
 
 def parse_value(text: str) -> Any:
-    """A ``-p name:=value`` value, read as YAML like ROS does."""
+    """Return a ``-p name:=value`` value, read as YAML like ROS does."""
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError:
@@ -142,7 +142,7 @@ def parse_args(argv: Optional[Sequence[str]]) -> RosArgs:
 
 
 def resolve_parameters(ros: RosArgs, node_name: str, namespace: str = '/') -> Dict[str, Any]:
-    """Overrides for a node: parameter files in order, then ``-p`` values."""
+    """Return the overrides for a node: parameter files in order, then ``-p`` values."""
     merged: Dict[str, Any] = {}
     for path in ros.params_files:
         merged.update(load_params_file(path, node_name, namespace))

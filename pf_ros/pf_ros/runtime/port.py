@@ -81,7 +81,7 @@ class Publisher(abc.ABC):
         """Send ``data``: text for std_msgs/String, a message dict for the other types."""
 
     def matched(self) -> int:
-        """Number of matched subscriptions (-1 when the backend cannot tell)."""
+        """Return the number of matched subscriptions (-1 when the backend cannot tell)."""
         return -1
 
 
@@ -139,7 +139,7 @@ class Runtime(abc.ABC):
         return dict(self._params)
 
     def describe_parameter(self, name: str) -> ParamSpec:
-        """The descriptor a parameter was declared with (KeyError when undeclared)."""
+        """Return the descriptor a parameter was declared with (KeyError when undeclared)."""
         return self._specs[name]
 
     def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
@@ -167,18 +167,18 @@ class Runtime(abc.ABC):
 
     # names --------------------------------------------------------------------------
     def resolve_topic_name(self, name: str) -> str:
-        """The fully qualified topic name after expansion and remapping (as rcl does)."""
+        """Return the fully qualified topic name after expansion and remapping (as rcl does)."""
         return names.resolve(name, self.remaps, self.node_name, self.namespace)
 
     def resolve_service_name(self, name: str) -> str:
-        """The fully qualified service name after expansion and remapping (as rcl does)."""
+        """Return the fully qualified service name after expansion and remapping (as rcl does)."""
         return names.resolve(name, self.remaps, self.node_name, self.namespace, service=True)
 
     # endpoints ------------------------------------------------------------------------
     @abc.abstractmethod
     def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
                          msg_type: str = STRING) -> Publisher:
-        """A publisher of ``msg_type`` (one of MESSAGE_TYPES) on ``topic``."""
+        """Return a publisher of ``msg_type`` (one of MESSAGE_TYPES) on ``topic``."""
 
     @abc.abstractmethod
     def create_subscription(self, topic: str, callback: Callable[[Any], None],

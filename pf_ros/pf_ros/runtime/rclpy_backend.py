@@ -39,14 +39,14 @@ from pf_ros.runtime.port import (
 
 
 def descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
-    """The rcl_interfaces ParameterDescriptor of a spec."""
-    d = ParameterDescriptor(name=name, type=spec.type, description=spec.description,
+    """Return the rcl_interfaces ParameterDescriptor of a spec."""
+    d = ParameterDescriptor(name=name, type=spec.param_type, description=spec.description,
                             additional_constraints=spec.additional_constraints(),
                             read_only=spec.read_only)
-    if spec.type == DOUBLE and spec.low is not None and spec.high is not None:
+    if spec.param_type == DOUBLE and spec.low is not None and spec.high is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
                                                      to_value=float(spec.high), step=0.0)]
-    if spec.type == INTEGER and spec.low is not None and spec.high is not None:
+    if spec.param_type == INTEGER and spec.low is not None and spec.high is not None:
         d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
                                         step=1)]
     return d
@@ -62,6 +62,8 @@ def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
 
 
 class _RclpyPub(Publisher):
+    """An rclpy publisher of one topic."""
+
     def __init__(self, pub: Any, topic: str, cls: type = String):
         self._pub = pub
         self.topic = topic
@@ -82,6 +84,8 @@ class _RclpyPub(Publisher):
 
 
 class _RclpyTimer(Timer):
+    """An rclpy timer behind the port's Timer."""
+
     def __init__(self, timer: Any, period_s: float, callback: Callable[[], None]):
         super().__init__(period_s, callback, 0.0)
         self._timer = timer
@@ -129,7 +133,7 @@ class RclpyRuntime(Runtime):
             self._callback_added = True
 
     def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
-        """rclpy's on-set callback: our checks and the node's live changes."""
+        """Run our checks and the node's live changes (rclpy's on-set callback)."""
         for p in params:
             ok, reason = Runtime.set_parameter(self, p.name, p.value)
             if not ok:

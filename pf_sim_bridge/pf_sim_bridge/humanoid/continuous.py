@@ -55,7 +55,7 @@ _R_SHOULDER = _J['RShoulderPitch']
 
 
 def check_params(theta, n_params: int = N_PARAMS) -> np.ndarray:
-    """A parameter vector as floats (n_params,) in [-1, 1], or InvalidPolicyError."""
+    """Return a parameter vector as floats (n_params,) in [-1, 1], or InvalidPolicyError."""
     arr = np.asarray(theta)
     if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
         raise InvalidPolicyError(f'parameters must be numbers, got dtype {arr.dtype}')
@@ -71,7 +71,7 @@ def check_params(theta, n_params: int = N_PARAMS) -> np.ndarray:
 
 
 def joint_targets(theta: np.ndarray, t: float) -> np.ndarray:
-    """The full joint set-point vector at time t for (checked) parameters theta."""
+    """Return the full joint set-point vector at time t for (checked) parameters theta."""
     offset, amp, phase = theta[:N_OSC], theta[N_OSC:2 * N_OSC], theta[2 * N_OSC:3 * N_OSC]
     freq = 0.25 + 0.75 * (theta[-1] + 1.0)
     u = np.clip(offset + amp * np.sin(2 * math.pi * freq * t + math.pi * phase), -1.0, 1.0)
@@ -101,7 +101,7 @@ class Trajectory:
     fallen: List[bool] = field(default_factory=list)
 
     def arrays(self) -> Dict[str, np.ndarray]:
-        """The samples as numpy arrays."""
+        """Return the samples as numpy arrays."""
         return {k: np.asarray(v, dtype=float) for k, v in self.__dict__.items()}
 
 
@@ -146,7 +146,7 @@ def bump_features(traj: Trajectory, gamma_per_s: float) -> np.ndarray:
 
 
 def true_utility(task: str, traj: Trajectory) -> float:
-    """The hidden utility of a raw trajectory for a task, in [0, 1]."""
+    """Return the hidden utility of a raw trajectory for a task, in [0, 1]."""
     a = traj.arrays()
     if len(a['t']) == 0:
         return 0.0
@@ -239,7 +239,7 @@ class ContinuousTask:
         return self.run(theta, rng).y
 
     def utility_of(self, run: ContinuousRun) -> float:
-        """The hidden true utility of an executed run (for scripted users)."""
+        """Return the hidden true utility of an executed run (for scripted users)."""
         return true_utility(self.task, run.trajectory)
 
     def close(self) -> None:

@@ -44,7 +44,7 @@ class FrameRecorder:
         return rgba[:, :, :3].copy()
 
     def __call__(self, robot: Humanoid) -> None:
-        """The recorder hook: keep a frame every ``every`` ticks."""
+        """Keep a frame every ``every`` ticks (the recorder hook)."""
         if self._ticks % self.every == 0:
             self.frames.append(self.grab(robot))
         self._ticks += 1
@@ -54,7 +54,7 @@ class LivePacer:
     """A recorder that sleeps so that a GUI run plays at ``speed`` times real time."""
 
     def __init__(self, speed: float = 1.0):
-        """speed > 0: 1 = real time."""
+        """Pace a run at ``speed`` (> 0) times real time."""
         if not speed > 0:
             raise ValueError('speed must be positive')
         self.speed = speed
@@ -71,7 +71,7 @@ class LivePacer:
 
 
 def label(frame: np.ndarray, text: str) -> np.ndarray:
-    """The frame with a caption in its top-left corner."""
+    """Return the frame with a caption in its top-left corner."""
     img = Image.fromarray(frame)
     draw = ImageDraw.Draw(img)
     draw.rectangle([0, 0, 8 + 7 * len(text), 16], fill=(255, 255, 255))

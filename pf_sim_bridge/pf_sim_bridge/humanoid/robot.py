@@ -42,7 +42,7 @@ class SimulationError(RuntimeError):
 
 def posture(overrides: Optional[Mapping[str, float]] = None,
             base: Optional[Mapping[str, float]] = None) -> np.ndarray:
-    """A joint vector: ``base`` (default STAND) with ``overrides``, clipped to the limits."""
+    """Return a joint vector: ``base`` (default STAND) with ``overrides``, clipped to limits."""
     values = dict(STAND if base is None else base)
     for name, value in (overrides or {}).items():
         if name not in JOINT_NAMES:
@@ -224,11 +224,12 @@ Recorder = Callable[['Humanoid'], None]
 
 def move(robot: Humanoid, target: np.ndarray, move_time: float, settle_time: float,
          torque_scale: Optional[np.ndarray] = None, recorder: Optional[Recorder] = None) -> str:
-    """Drive the robot by PD control to ``target``: a linear ramp of set-points over
-    ``move_time`` (longer if a joint would exceed its published velocity limit) then a hold
-    for ``settle_time``. Returns 'ok' or 'fallen' (stops early on a
-    fall); raises SimulationError on a blow-up. Checks the torso every control tick and
-    calls ``recorder(robot)`` after it (frames for rendering, live pacing in the GUI).
+    """Drive the robot by PD control to ``target``.
+
+    A linear ramp of set-points over ``move_time`` (longer if a joint would exceed its
+    published velocity limit) then a hold for ``settle_time``. Returns 'ok' or 'fallen' (stops
+    early on a fall); raises SimulationError on a blow-up. Checks the torso every control tick
+    and calls ``recorder(robot)`` after it (frames for rendering, live pacing in the GUI).
     """
     cfg = robot.config
     start = robot.target.copy()

@@ -23,13 +23,13 @@ Shape = Tuple[str, Tuple[float, ...], Tuple[float, float, float], Tuple[float, f
 
 
 def _capsule_x(length: float, radius: float, y: float = 0.0, z: float = 0.0) -> Shape:
-    """A capsule along +x from the link origin (URDF capsules lie along z, so rotate)."""
+    """Return a capsule along +x from the link origin (URDF capsules lie along z, so rotate)."""
     body = max(length - 2 * radius, 1e-3)
     return ('capsule', (radius, body), (length / 2, y, z), (0.0, _HALF_PI, 0.0))
 
 
 def _capsule_down(length: float, radius: float, x: float = 0.0) -> Shape:
-    """A capsule along -z from the link origin."""
+    """Return a capsule along -z from the link origin."""
     body = max(length - 2 * radius, 1e-3)
     return ('capsule', (radius, body), (x, 0.0, -length / 2), (0.0, 0.0, 0.0))
 
@@ -81,7 +81,7 @@ def _link(name: str, facts_link: Optional[Dict[str, Any]], shapes: List[Shape],
     if facts_link is None:  # simplified hand: nominal, tiny inertia
         d = HAND_INERTIA
         inertial = _inertial(HAND_MASS_KG, (0.0, 0.0, 0.0),
-                             dict(ixx=d, ixy=0.0, ixz=0.0, iyy=d, iyz=0.0, izz=d))
+                             {'ixx': d, 'ixy': 0.0, 'ixz': 0.0, 'iyy': d, 'iyz': 0.0, 'izz': d})
     else:
         inertial = _inertial(facts_link['mass_kg'], tuple(facts_link['com_xyz_m']),
                              facts_link['inertia_kg_m2'])
@@ -149,8 +149,10 @@ _generated: Dict[str, str] = {}
 
 
 def urdf_path() -> str:
-    """A URDF file matching ``build_urdf()``: the shipped one if up to date, else a temp file
-    (generated once per process)."""
+    """Return a URDF file matching ``build_urdf()``.
+
+    The shipped one if up to date, else a temp file (generated once per process).
+    """
     shipped = default_urdf_path()
     text = build_urdf()
     try:

@@ -1,0 +1,79 @@
+"""Each package.xml depends on exactly what its package's code imports, and the ament toolchain.
+
+Imports are read with ``ast`` from every module of the package (and its launch files); the ROS
+message packages the rclpy backend loads by name (``rosidl_runtime_py.get_message``) count as
+imports of pf_ros. Python modules map to their rosdep keys; modules without a rosdep key are
+listed with the reason.
+"""
+import ast
+import pathlib
+import sys
+
+from catkin_pkg.package import parse_package
+import pytest
+
+from pf_ros.runtime.port import MESSAGE_TYPES
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PACKAGES = ('pf_msgs_py', 'pf_ros', 'pf_sim_bridge')
+#: Python module -> rosdep key
+ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'PIL': 'python3-pil',
+          'matplotlib': 'python3-matplotlib', 'pybullet': 'python3-pybullet-pip',
+          'pybullet_data': 'python3-pybullet-pip', 'scipy': 'python3-scipy'}
+#: modules with no rosdep key, and why
+NO_KEY = {'cyclonedds': 'the dds backend, used only without ROS (pip extra [dds])',
+          'cma': 'pycma has no rosdep key (pip install cma)'}
+TEST_DEPENDS = {'ament_copyright', 'ament_flake8', 'ament_pep257', 'python3-pytest'}
+
+
+def imported(pkg):
+    """Top-level modules imported anywhere in a package's code (not its tests)."""
+    base = ROOT / pkg
+    files = list((base / pkg).rglob('*.py')) + list((base / 'launch').glob('*.py'))
+    mods = set()
+    for f in files:
+        for node in ast.walk(ast.parse(f.read_text(encoding='utf-8'))):
+            if isinstance(node, ast.Import):
+                mods |= {a.name.split('.')[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                mods.add(node.module.split('.')[0])
+    if pkg == 'pf_ros':
+        mods |= {t.split('/')[0] for t in MESSAGE_TYPES}
+    return {m for m in mods if m not in sys.stdlib_module_names and m != pkg}
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_exec_depends_are_exactly_the_imports(pkg):
+    declared = {d.name for d in parse_package(str(ROOT / pkg)).exec_depends}
+    wanted = {ROSDEP.get(m, m) for m in imported(pkg) if m not in NO_KEY}
+    assert declared == wanted, {'missing': sorted(wanted - declared),
+                                'not imported': sorted(declared - wanted)}
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_ament_lint_tests_license_and_colcon_test_dependency(pkg):
+    package = parse_package(str(ROOT / pkg))
+    assert {d.name for d in package.test_depends} == TEST_DEPENDS
+    for name in ('test_flake8.py', 'test_pep257.py', 'test_copyright.py'):
+        assert (ROOT / pkg / 'test' / name).is_file(), name
+    assert (ROOT / pkg / 'LICENSE').read_text() == (ROOT / 'LICENSE').read_text()
+    assert 'Apache License' in (ROOT / 'LICENSE').read_text()
+    assert "'test': ['pytest']" in (ROOT / pkg / 'setup.py').read_text()  # colcon test runs
+
+
+def test_lint_tests_skip_cleanly_without_ament():
+    import subprocess
+    proc = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:cacheprovider',
+                           'test'], cwd=ROOT / 'pf_msgs_py', capture_output=True, text=True,
+                          timeout=120)
+    try:
+        import ament_flake8  # noqa: F401
+    except ImportError:
+        # whole modules skipped: pytest's 'no tests collected' (5), which colcon accepts
+        assert proc.returncode in (0, 5) and '3 skipped' in proc.stdout, proc.stdout + proc.stderr
+
+
+def test_launch_file_is_installed():
+    setup_py = (ROOT / 'pf_ros' / 'setup.py').read_text()
+    assert "glob('launch/*.launch.py')" in setup_py
+    assert (ROOT / 'pf_ros' / 'launch' / 'session.launch.py').is_file()
