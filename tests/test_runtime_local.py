@@ -87,3 +87,27 @@ def test_rclpy_backend_for_real():
         assert rt.create_service('/pf_rclpy_probe/reset', lambda: (True, 'ok'))
     finally:
         rt.shutdown()
+
+
+def test_rclpy_parameters_descriptors_and_live_set():
+    """Runs only where rclpy imports: descriptors, strict overrides, live and read-only sets."""
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    from pf_ros.runtime.parameters import ParamSpec
+    from pf_ros.runtime.rclpy_backend import RclpyRuntime
+    rt = RclpyRuntime('pf_rclpy_params', ros_args=[], parameters={'fixed': 3})
+    try:
+        assert rt.declare_parameter('fixed', 1, ParamSpec(1, 'start-up only')) == 3
+        rt.declare_parameter('live', 0.5, ParamSpec(0.5, 'live', read_only=False, low=0.0,
+                                                    high=1.0))
+        seen = []
+        rt.add_on_set_parameter(lambda n, v: seen.append((n, v)))
+        assert rt.set_parameter('live', 0.75) == (True, '') and seen == [('live', 0.75)]
+        ok, why = rt.set_parameter('fixed', 4)
+        assert not ok and rt.get_parameter('fixed') == 3
+        d = rt.node.describe_parameter('live')
+        assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
+        with pytest.raises(ValueError, match='expected a double'):
+            RclpyRuntime('pf_rclpy_bad', parameters={'x': 1}).declare_parameter('x', 0.5)
+    finally:
+        rt.shutdown()

@@ -38,6 +38,18 @@ from pf_ros.runtime.port import (
 )
 
 
+def for_rclpy(data: Any) -> Any:
+    """Adapt a port message dict to rosidl Python.
+
+    A ROS ``byte`` (DiagnosticStatus.level) is a 1-byte ``bytes`` there, an integer on the dds
+    wire and in the port's dicts.
+    """
+    if isinstance(data, dict) and 'status' in data and 'header' in data:
+        return dict(data, status=[dict(s, level=bytes([int(s['level'])]))
+                                  for s in data['status']])
+    return data
+
+
 def descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
     """Return the rcl_interfaces ParameterDescriptor of a spec."""
     d = ParameterDescriptor(name=name, type=spec.param_type, description=spec.description,
@@ -76,7 +88,7 @@ class _RclpyPub(Publisher):
         if self.cls is String:
             msg.data = data
         else:
-            set_message_fields(msg, data)
+            set_message_fields(msg, for_rclpy(data))
         self._pub.publish(msg)
 
     def matched(self) -> int:
