@@ -77,3 +77,28 @@ def test_launch_file_is_installed():
     setup_py = (ROOT / 'pf_ros' / 'setup.py').read_text()
     assert "glob('launch/*.launch.py')" in setup_py
     assert (ROOT / 'pf_ros' / 'launch' / 'session.launch.py').is_file()
+
+
+#: ament_pep257's "ament" convention (ament_pep257/main.py): every pydocstyle check but these
+AMENT_PEP257_IGNORE = 'D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404'
+
+
+def pending_files():
+    """Return the files .flake8 lists as pending a rewrite (cleaned after it)."""
+    import configparser
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / '.flake8')
+    lines = cfg['flake8']['per-file-ignores'].split('\n')
+    return {line.split(':')[0].strip() for line in lines if ':' in line}
+
+
+def test_pep257_as_ament_pep257_checks_it():
+    """ament_pep257's checks (pydocstyle, ament convention) on each package's own files."""
+    import subprocess
+    pytest.importorskip('pydocstyle')
+    pending = pending_files()
+    files = [str(f.relative_to(ROOT)) for pkg in PACKAGES for f in (ROOT / pkg).rglob('*.py')
+             if 'egg-info' not in str(f) and str(f.relative_to(ROOT)) not in pending]
+    proc = subprocess.run([sys.executable, '-m', 'pydocstyle', '--ignore=' + AMENT_PEP257_IGNORE]
+                          + files, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]

@@ -1,4 +1,5 @@
-"""Versioned JSON codec of the suite's messages over ``std_msgs/msg/String``.
+"""
+Versioned JSON codec of the suite's messages over ``std_msgs/msg/String``.
 
 ``encode(msg)`` gives the String's ``data`` (the schema's current version);
 ``decode(text, Type)`` reads the current or any earlier version of the schema (upgraded
@@ -151,7 +152,8 @@ def _semantic(msg: Any) -> None:
 
 
 def from_dict(data: Dict[str, Any], cls: Type[T]) -> T:
-    """Build and validate a message of type ``cls`` from a decoded dict.
+    """
+    Build and validate a message of type ``cls`` from a decoded dict.
 
     Build and validate a message of type ``cls`` from a decoded dict (schema fields optional
     here; use :func:`decode` for wire text).

@@ -1,4 +1,5 @@
-"""Lenient parsing of a person's answer as typed on ``/pf/feedback``.
+"""
+Lenient parsing of a person's answer as typed on ``/pf/feedback``.
 
 Accepted (case and surrounding punctuation ignored): ``new``, ``best``, ``tie``, ``skip``, and
 ``1`` (= new), ``0`` (= best), a few synonyms (``n``/``b``/``t``/``s``, ``yes``/``no``,

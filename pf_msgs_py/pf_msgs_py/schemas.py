@@ -1,4 +1,5 @@
-"""The suite's message schemas as plain dataclasses (no middleware import).
+"""
+The suite's message schemas as plain dataclasses (no middleware import).
 
 Every message travels as JSON inside ``std_msgs/msg/String``; ``codec.py`` adds the ``schema``
 name and ``version`` fields and validates on decode. Each schema has its own version
@@ -55,7 +56,8 @@ class Demonstration:
 
 @dataclass
 class Transitions:
-    """Executor -> learner: a discrete world's description and random triplets.
+    """
+    Executor -> learner: a discrete world's description and random triplets.
 
     Executor -> learner: a discrete world's description (state features, start, discount,
     horizon) and random (s, a, s') triplets for the learner's transition model.
@@ -131,7 +133,8 @@ class Status:
 
 @dataclass
 class BestPolicy:
-    """Learner (transient local): the policy to deploy now.
+    """
+    Learner (transient local): the policy to deploy now.
 
     Learner (transient local): the policy to deploy now, optimal for the posterior-mean utility
     (the paper's output), with the best demonstrated policy id for reference.

@@ -1,4 +1,5 @@
-"""A whole PF session for `ros2 launch`: the executor, the learner and the feedback node.
+"""
+A whole PF session for `ros2 launch`: the executor, the learner and the feedback node.
 
     ros2 launch pf_ros session.launch.py task:=nao_lattice13 mode:=scripted
     ros2 launch pf_ros session.launch.py task:=gridworld namespace:=/robot2 mode:=topic

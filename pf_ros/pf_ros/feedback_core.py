@@ -1,4 +1,5 @@
-"""The feedback node's core: turns answers into strict ``Preference`` messages.
+"""
+The feedback node's core: turns answers into strict ``Preference`` messages.
 
 Modes:
 

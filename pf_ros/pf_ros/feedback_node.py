@@ -1,4 +1,5 @@
-"""The ``feedback`` node: answers from a script, from pf/feedback text, or from a terminal.
+"""
+The ``feedback`` node: answers from a script, from pf/feedback text, or from a terminal.
 
 Subscribes pf/query, pf/score (scripted mode), pf/feedback, pf/command; publishes
 pf/preference and pf/status.

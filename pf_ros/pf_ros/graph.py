@@ -1,4 +1,5 @@
-"""The suite's node graph: topic names, their QoS, and the shell base class of every node.
+"""
+The suite's node graph: topic names, their QoS, and the shell base class of every node.
 
 Names are relative, as in ROS: ``pf/status`` is ``/pf/status`` at the root and
 ``/robot2/pf/status`` under ``-r __ns:=/robot2``; services are private (``~/save`` is
@@ -62,7 +63,8 @@ def reader_qos(key: str) -> QosProfile:
 
 
 class NodeShell:
-    """Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
+    """
+    Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
 
     A payload that fails to decode is logged with its reason and handed to ``on_reject``;
     the handler is never called with it. Advertising ``status`` also advertises
@@ -134,7 +136,8 @@ class NodeShell:
 
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
              args: Optional[List[str]] = None) -> int:
-    """Run a node (the main() of every node): runtime from the command line, spin, shut down.
+    """
+    Run a node (the main() of every node): runtime from the command line, spin, shut down.
 
     A bad command line, parameter or parameter file ends the node with its reason on stderr
     and exit status 2, not a traceback.

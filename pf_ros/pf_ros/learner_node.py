@@ -1,4 +1,5 @@
-"""The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
+"""
+The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
 
 Subscribes pf/transitions, pf/demonstration, pf/preference, pf/command; publishes
 pf/candidate, pf/query, pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiArray),

@@ -3,7 +3,8 @@ from typing import Any, Dict, List, Tuple
 
 
 class RejectionCounter:
-    """Mixin for node cores: count refused inputs as 'topic:reason' and report them.
+    """
+    Mixin for node cores: count refused inputs as 'topic:reason' and report them.
 
     The core provides ``status()``; ``reject()`` is the error callback its shell gives the
     runtime for undecodable messages, and what its own handlers return on refused input.

@@ -1,4 +1,5 @@
-"""``pf-say``: answer the open query (or send a command) from the command line, once.
+"""
+``pf-say``: answer the open query (or send a command) from the command line, once.
 
     pf-say new            # the new demonstration is better
     pf-say best '#12'     # the best so far is better, for query 12 only

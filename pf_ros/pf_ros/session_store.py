@@ -1,4 +1,5 @@
-"""The durable session store of the learner: SQLite (stdlib) in WAL mode, one file per session.
+"""
+The durable session store of the learner: SQLite (stdlib) in WAL mode, one file per session.
 
 Every write is its own committed transaction (``synchronous=FULL``), so when a method returns
 the event is on disk: the learner node stores an answer before it acknowledges it. A learner

@@ -1,4 +1,5 @@
-"""Standard ROS messages built from the suite's state, so ROS tools can see it (pure functions).
+"""
+Standard ROS messages built from the suite's state, so ROS tools can see it (pure functions).
 
 Beside the JSON protocol, every node publishes ``diagnostic_msgs/DiagnosticArray`` on
 ``/diagnostics`` (its state and its counters of refused input, for rqt_robot_monitor), the

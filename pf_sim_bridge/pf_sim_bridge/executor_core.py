@@ -1,4 +1,5 @@
-"""The executor node's core: runs candidate policies in a world and reports their features.
+"""
+The executor node's core: runs candidate policies in a world and reports their features.
 
 Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). After
 start-up the core collects random triplets in chunks (``collect``, called by the shell's timer,
@@ -116,7 +117,8 @@ class ExecutorCore(RejectionCounter):
         return [('status', self.status())]
 
     def collect(self, budget_s: float = COLLECT_BUDGET_S) -> Out:
-        """Collect triplets for about ``budget_s``; the Transitions once all are in.
+        """
+        Collect triplets for about ``budget_s``; the Transitions once all are in.
 
         A simulated robot (about 50 ms a triplet) collects one triplet at a time until the
         budget is spent; a cheap world draws them all at once (the same draw as
@@ -205,7 +207,8 @@ class ExecutorCore(RejectionCounter):
 
     def _rendered_run(self, policy: np.ndarray, policy_id: int,
                       errors: List[str]) -> Tuple[np.ndarray, str]:
-        """Run a policy while recording frames offscreen; write them as a GIF.
+        """
+        Run a policy while recording frames offscreen; write them as a GIF.
 
         The run (and its random draws) is the one demonstrate() would make; a failure to write
         the GIF is reported in the demonstration's errors, never fatal.

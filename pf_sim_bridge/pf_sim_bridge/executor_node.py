@@ -1,4 +1,5 @@
-"""The ``executor`` node: demonstrates candidate policies in the task's world.
+"""
+The ``executor`` node: demonstrates candidate policies in the task's world.
 
 Subscribes pf/candidate, pf/best_policy, pf/command; publishes pf/transitions,
 pf/demonstration, pf/score, pf/status, /diagnostics and, on the humanoid, robot_description
@@ -40,7 +41,8 @@ DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class JointStateStream:
-    """Publish the joints of a humanoid run as sensor_msgs/JointState.
+    """
+    Publish the joints of a humanoid run as sensor_msgs/JointState.
 
     The recorder hook of a humanoid run: its joints as sensor_msgs/JointState, at most
     ``rate_hz`` per wall-clock second (the simulation runs faster than real time).

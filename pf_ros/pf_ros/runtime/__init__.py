@@ -28,7 +28,8 @@ def rclpy_available() -> bool:
 
 def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
                  bus: object = None) -> Tuple[Runtime, RosArgs]:
-    """Return the runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
+    """
+    Return the runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
 
     ``auto`` takes rclpy when it imports, else dds. Returns the runtime and the parsed args
     (``rest`` holds what neither ROS nor ``--transport`` claimed).

@@ -1,4 +1,5 @@
-"""ROS 2-compatible backend over the PyPI ``cyclonedds`` package (no ROS install needed).
+"""
+ROS 2-compatible backend over the PyPI ``cyclonedds`` package (no ROS install needed).
 
 Follows ROS 2 Jazzy's wire conventions (see shared/reference/ros2_dds_mapping.md): topic
 ``/x`` is DDS topic ``rt/x`` of type ``std_msgs::msg::dds_::String_`` in XCDR1 (little
@@ -229,7 +230,8 @@ class DdsRuntime(Runtime):
         self._announce()
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
-        """Offer a std_srvs/Trigger service.
+        """
+        Offer a std_srvs/Trigger service.
 
         Return a std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
         with Cyclone) can call.
@@ -244,7 +246,8 @@ class DdsRuntime(Runtime):
 
     def serve(self, name: str, req_cls: type, rep_cls: type, req_hash: str, rep_hash: str,
               handler: Callable[[object], Dict]) -> None:
-        """Serve ``name`` in rmw_cyclonedds' request/reply layout.
+        """
+        Serve ``name`` in rmw_cyclonedds' request/reply layout.
 
         Serve ``name`` in rmw_cyclonedds' layout: ``handler(request)`` gives the reply's
         body fields; the ``{guid, seq}`` header is echoed. A handler that fails is logged

@@ -1,4 +1,5 @@
-"""ROS 2 parameter services on the dds backend: what ``ros2 param list/get/set/describe`` call.
+"""
+ROS 2 parameter services on the dds backend: what ``ros2 param list/get/set/describe`` call.
 
 ``~/list_parameters``, ``~/get_parameters``, ``~/set_parameters``, ``~/describe_parameters``
 and ``~/get_parameter_types`` with the rcl_interfaces types as ROS 2 puts them on DDS

@@ -1,4 +1,5 @@
-"""The common_interfaces messages the nodes publish, as ROS 2 puts them on DDS.
+"""
+The common_interfaces messages the nodes publish, as ROS 2 puts them on DDS.
 
 ``std_msgs/msg/Float64MultiArray``, ``sensor_msgs/msg/JointState`` and
 ``diagnostic_msgs/msg/DiagnosticArray`` (with their nested types), XCDR1, type names

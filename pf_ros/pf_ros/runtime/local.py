@@ -1,4 +1,5 @@
-"""In-process backend: a deterministic bus for fast tests of node wiring.
+"""
+In-process backend: a deterministic bus for fast tests of node wiring.
 
 Delivery is asynchronous like DDS (a publish queues the sample; the receiving runtime's
 ``spin_once`` runs the callback) and transient-local publishers replay their last ``depth``

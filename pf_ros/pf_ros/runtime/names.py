@@ -1,4 +1,5 @@
-"""ROS 2 names: validation, expansion and remapping, as rcl does them (dds and local backends).
+"""
+ROS 2 names: validation, expansion and remapping, as rcl does them (dds and local backends).
 
 Follows the ROS 2 design article "Topic and Service name mapping to DDS" / "Remapping Names"
 and rcl's ``rcl_expand_topic_name`` / ``rcl_remap_*``:

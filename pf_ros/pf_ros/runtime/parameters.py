@@ -1,4 +1,5 @@
-"""Declared parameters: their descriptors and ROS 2's strict type and range rules.
+"""
+Declared parameters: their descriptors and ROS 2's strict type and range rules.
 
 A :class:`ParamSpec` is what ``rcl_interfaces/msg/ParameterDescriptor`` says of a parameter
 (type from the default, description, range, read-only), plus a list of allowed values that
@@ -25,7 +26,8 @@ _SCALAR_OF = {BOOL_ARRAY: BOOL, INTEGER_ARRAY: INTEGER, DOUBLE_ARRAY: DOUBLE,
 
 @dataclass(frozen=True)
 class ParamSpec:
-    """A parameter's default and descriptor.
+    """
+    A parameter's default and descriptor.
 
     ``low``/``high`` give the range of an integer or double (both ends included);
     ``choices`` the allowed strings; ``read_only`` parameters are fixed after start-up.
@@ -41,7 +43,7 @@ class ParamSpec:
 
     @property
     def param_type(self) -> int:
-        """The ROS parameter type of the default."""
+        """Return the ROS parameter type of the default."""
         return type_of(self.default)
 
     def additional_constraints(self) -> str:

@@ -1,4 +1,5 @@
-"""ROS 2 command line and YAML parameter files, parsed the same way for every backend.
+"""
+ROS 2 command line and YAML parameter files, parsed the same way for every backend.
 
 Understood: ``--ros-args`` followed by ``-p name:=value`` / ``--param name:=value``,
 ``--params-file FILE``, ``-r``/``--remap`` rules (``from:=to``, ``node:from:=to``,

@@ -1,4 +1,5 @@
-"""The runtime port: what a node shell needs from a middleware, whatever the backend.
+"""
+The runtime port: what a node shell needs from a middleware, whatever the backend.
 
 Payloads are the ``data`` of ``std_msgs/msg/String`` (text) by default, in which the shells
 encode and decode the suite's JSON messages; other common_interfaces types (``msg_type``,
@@ -120,7 +121,8 @@ class Runtime(abc.ABC):
 
     # parameters -----------------------------------------------------------------------
     def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
-        """Declare a parameter with its default and descriptor; return its value.
+        """
+        Declare a parameter with its default and descriptor; return its value.
 
         An override (``-p``, parameter file) wins; a value of the wrong type, out of range or
         not among the choices raises ValueError with the reason, as rclpy refuses it.

@@ -1,4 +1,5 @@
-"""The rclpy backend: the real ROS 2 client library (Jazzy API), kept thin.
+"""
+The rclpy backend: the real ROS 2 client library (Jazzy API), kept thin.
 
 rclpy parses ``--ros-args`` itself (``-p``, ``--params-file``, remaps) in ``rclpy.init``;
 parameters are declared on the node with their defaults and ``ParameterDescriptor``s, and
@@ -39,7 +40,8 @@ from pf_ros.runtime.port import (
 
 
 def for_rclpy(data: Any) -> Any:
-    """Adapt a port message dict to rosidl Python.
+    """
+    Adapt a port message dict to rosidl Python.
 
     A ROS ``byte`` (DiagnosticStatus.level) is a 1-byte ``bytes`` there, an integer on the dds
     wire and in the port's dicts.

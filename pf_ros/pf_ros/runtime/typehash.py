@@ -1,4 +1,5 @@
-"""RIHS01 type hashes (REP 2016) of the ROS types the dds backend puts on the wire.
+"""
+RIHS01 type hashes (REP 2016) of the ROS types the dds backend puts on the wire.
 
 ``rihs01`` follows rosidl_generator_type_description: SHA-256 of the type description as JSON
 (``separators=(', ', ': ')``, default values left out). It reproduces the published Jazzy

@@ -1,4 +1,5 @@
-"""Continuous tasks on the humanoid: oscillator policies, bump features, hidden true utilities.
+"""
+Continuous tasks on the humanoid: oscillator policies, bump features, hidden true utilities.
 
 Policy (a parameter vector theta in [-1, 1]^22, optimised by CMA-ES on the learner's side):
 seven joints (right and left ShoulderPitch, ShoulderRoll, ElbowRoll, and a torso lean through
@@ -118,7 +119,7 @@ class ContinuousRun:
 
     @property
     def ok(self) -> bool:
-        """True when the simulation did not blow up."""
+        """Return True when the simulation did not blow up."""
         return self.error is None
 
 

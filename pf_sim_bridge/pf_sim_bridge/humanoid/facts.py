@@ -1,4 +1,5 @@
-"""Published kinematic and inertial facts of the NAO H25 humanoid (V5/V6 class).
+"""
+Published kinematic and inertial facts of the NAO H25 humanoid (V5/V6 class).
 
 The suite's reference sheet, shipped as package data (pf_sim_bridge/data/nao_h25.json): 26
 joints with limits, torques and velocities, link offsets, masses, centres of mass and

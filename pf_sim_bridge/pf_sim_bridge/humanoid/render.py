@@ -1,4 +1,5 @@
-"""Offscreen rendering of demonstrations (PyBullet TinyRenderer, works in DIRECT mode).
+"""
+Offscreen rendering of demonstrations (PyBullet TinyRenderer, works in DIRECT mode).
 
 ``FrameRecorder`` is a ``recorder`` for ``PostureLattice.run`` / ``ContinuousTask.run``: it
 grabs an RGB frame every few control ticks. ``save_frames`` writes PNGs, ``save_gif`` a GIF,
@@ -123,7 +124,8 @@ def save_gif(frames: Sequence[np.ndarray], path: str, fps: float = 10.0) -> str:
 def render_lattice_pair(world, new_policy, best_policy, folder: str,
                         rng: Optional[np.random.Generator] = None,
                         width: int = 200, height: int = 200, every: int = 5) -> dict:
-    """Run and render two tabular policies of a PostureLattice; write PNGs and three GIFs.
+    """
+    Run and render two tabular policies of a PostureLattice; write PNGs and three GIFs.
 
     Returns the paths and both runs (their features and errors) so that a caller can publish
     the demonstrations it showed.
@@ -143,7 +145,8 @@ def render_lattice_pair(world, new_policy, best_policy, folder: str,
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Render the shortest-path policy of a lattice next to 'hold still' (or play it live).
+    """
+    Render the shortest-path policy of a lattice next to 'hold still' (or play it live).
 
     python -m pf_sim_bridge.humanoid.render --states 13 --target crouch --out results/render
     python -m pf_sim_bridge.humanoid.render --gui   (on a desktop: a live PyBullet window)

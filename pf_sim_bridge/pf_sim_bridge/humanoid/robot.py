@@ -1,4 +1,5 @@
-"""The Nao-like humanoid in PyBullet: loading, PD position control, read-back, fall detection.
+"""
+The Nao-like humanoid in PyBullet: loading, PD position control, read-back, fall detection.
 
 ``Humanoid`` owns one PyBullet client (DIRECT by default, GUI on request where a display
 exists). Postures are full joint vectors in the order of ``JOINT_NAMES`` (the published
@@ -224,7 +225,8 @@ Recorder = Callable[['Humanoid'], None]
 
 def move(robot: Humanoid, target: np.ndarray, move_time: float, settle_time: float,
          torque_scale: Optional[np.ndarray] = None, recorder: Optional[Recorder] = None) -> str:
-    """Drive the robot by PD control to ``target``.
+    """
+    Drive the robot by PD control to ``target``.
 
     A linear ramp of set-points over ``move_time`` (longer if a joint would exceed its
     published velocity limit) then a hold for ``settle_time``. Returns 'ok' or 'fallen' (stops

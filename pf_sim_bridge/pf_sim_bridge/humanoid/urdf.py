@@ -1,4 +1,5 @@
-"""A URDF of a Nao-like humanoid, generated from the published NAO H25 facts.
+"""
+A URDF of a Nao-like humanoid, generated from the published NAO H25 facts.
 
 All 26 joints keep their published axes, limits, torques and velocities; links keep their
 masses, centres of mass and inertias. The two hand links (``l_gripper``, ``r_gripper``) have no
@@ -149,7 +150,8 @@ _generated: Dict[str, str] = {}
 
 
 def urdf_path() -> str:
-    """Return a URDF file matching ``build_urdf()``.
+    """
+    Return a URDF file matching ``build_urdf()``.
 
     The shipped one if up to date, else a temp file (generated once per process).
     """
