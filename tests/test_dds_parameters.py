@@ -71,13 +71,14 @@ def test_type_names():
 class Client:
     """A Cyclone-style service client of one node's parameter services."""
 
-    def __init__(self, server, node='/pnode'):
+    def __init__(self, server, node='/pnode', domain_id=None):
+        """``server``: a DdsRuntime of this process to spin, or None (another process)."""
         from cyclonedds.domain import DomainParticipant
         from cyclonedds.pub import DataWriter
         from cyclonedds.sub import DataReader
         from cyclonedds.topic import Topic
         self.server = server
-        self.dp = DomainParticipant(server.domain_id)
+        self.dp = DomainParticipant(server.domain_id if server else domain_id)
         self.ends = {}
         self.seq = 0
         deadline = time.monotonic() + 10
@@ -99,7 +100,10 @@ class Client:
         w.write(req_cls(client_guid=guid, sequence=self.seq, **body))
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline:
-            self.server.spin_once(0.05)
+            if self.server is not None:
+                self.server.spin_once(0.05)
+            else:
+                time.sleep(0.02)
             for rep in r.take(N=5):
                 if isinstance(rep, rep_cls):
                     assert (rep.client_guid & 0xFFFFFFFFFFFFFFFF, rep.sequence) == \
@@ -170,3 +174,32 @@ def test_learner_competence_is_live_and_the_rest_refuses():
     finally:
         node.close()
         rt.shutdown()
+
+
+def test_a_feedback_process_answers_ros2_param_over_the_wire(tmp_path):
+    """`ros2 param set /feedback competence 0.5` as a Cyclone-based client sends it."""
+    import os
+    import subprocess
+    import sys
+    proc = subprocess.Popen([sys.executable, '-m', 'pf_ros.feedback_node', '--transport', 'dds',
+                             '--ros-args', '-r', '__ns:=/pt'], cwd=str(tmp_path),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            env=dict(os.environ))
+    try:
+        from pf_ros.runtime.dds import domain_id_from_env
+        client = Client(None, node='/pt/feedback', domain_id=domain_id_from_env())
+        listed = client.call('list_parameters', prefixes=[], depth=0)
+        assert sorted(listed.result.names) == ['competence', 'mode', 'seed']
+        rep = client.call('set_parameters', parameters=[
+            D.Parameter(name='competence', value=D.to_value(0.5)),
+            D.Parameter(name='mode', value=D.to_value('topic'))])
+        (live, fixed) = rep.results
+        assert live.successful and not fixed.successful and 'read-only' in fixed.reason
+        got = client.call('get_parameters', names=['competence', 'mode'])
+        assert [D.from_value(v) for v in got.values] == [0.5, 'scripted']
+        (mode,) = client.call('describe_parameters', names=['mode']).descriptors
+        assert mode.read_only
+        assert 'one of: scripted, topic, terminal' in mode.additional_constraints
+    finally:
+        proc.terminate()
+        assert proc.wait(timeout=20) == 0, proc.stderr.read()
