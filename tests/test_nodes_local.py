@@ -215,3 +215,18 @@ def test_learner_smoothness_parameter_shapes_the_prior(scales, n_bases):
     core.on_transitions(ExecutorCore(ExecutorConfig()).describe())
     bases = core.loop.posterior.bases
     assert (bases is None) if n_bases is None else bases.shape == (n_bases, 25, 25)
+
+
+def test_live_competence_reaches_the_posterior():
+    bus, rts, nodes = graph()
+    learner = nodes['learner'].core
+    assert spin_all(list(rts.values()), lambda: learner.loop is not None, timeout_s=30)
+    assert rts['learner'].set_parameter('competence', 0.5) == (True, '')
+    assert np.all(learner.loop.posterior.competences == 0.5)
+    assert learner.status().noise_estimate == pytest.approx(0.5)
+    ok, why = rts['learner'].set_parameter('prior', 'sphere')
+    assert not ok and 'read-only' in why
+    assert rts['feedback'].set_parameter('competence', 2.0) == (True, '')
+    assert nodes['feedback'].core.user.competence == 2.0
+    assert rts['executor'].set_parameter('render_dir', '/tmp/x') == (True, '')
+    assert nodes['executor'].core.config.render_dir == '/tmp/x'
