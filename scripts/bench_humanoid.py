@@ -32,7 +32,8 @@ from pf_ros.mdp import estimate_transitions, TabularOptimiser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
 from pf_sim_bridge.benchmark import write_json
 from pf_sim_bridge.experiment import run_scripted_session
-from pf_sim_bridge.humanoid.lattice import PostureLattice, ReplayLattice
+from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.replay import ReplayLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
 

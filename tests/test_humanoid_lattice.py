@@ -4,9 +4,11 @@ import pybullet as p
 import pytest
 
 from pf_ros.mdp import estimate_transitions
-from pf_sim_bridge.humanoid.lattice import BRANCHES, build_lattice, InvalidPolicyError
-from pf_sim_bridge.humanoid.lattice import model_shortest_path, PostureLattice, ReplayLattice
-from pf_sim_bridge.humanoid.lattice import shortest_path_lengths
+from pf_ros.mdp import InvalidPolicyError
+from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.lattice_spec import BRANCHES, build_lattice, model_shortest_path
+from pf_sim_bridge.humanoid.lattice_spec import shortest_path_lengths
+from pf_sim_bridge.humanoid.replay import ReplayLattice
 
 
 @pytest.fixture(scope='module')

@@ -8,7 +8,7 @@ import pytest
 
 from pf_sim_bridge.humanoid import robot as robot_mod
 from pf_sim_bridge.humanoid.facts import NAO_H25
-from pf_sim_bridge.humanoid.lattice import build_lattice
+from pf_sim_bridge.humanoid.lattice_spec import build_lattice
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, move, posture, SimulationError
 from pf_sim_bridge.humanoid.urdf import build_urdf, default_urdf_path
 

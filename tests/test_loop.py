@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from pf_ros.loop import (DimensionMismatch, DuplicateAnswer, InvalidAnswer, InvalidFeatures,
-                         PFConfig, PFInputError, PFLoop, StaleQuery, UnknownPolicy,
-                         UnknownQuery)
+from pf_ros.loop import (DemoRecord, DimensionMismatch, DuplicateAnswer, InvalidAnswer,
+                         InvalidFeatures, PFConfig, PFInputError, PFLoop, StaleQuery,
+                         UnknownPolicy, UnknownQuery)
 from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -19,7 +19,7 @@ def _loop(seed=0):
 
 def _snapshot(loop):
     a = loop.archive
-    return (dict(a.policies).keys(), {k: v.copy() for k, v in a.features.items()},
+    return (dict(a.demos).keys(), {k: v.features.copy() for k, v in a.demos.items()},
             list(a.answers), loop.posterior.diffs.copy(), loop.posterior.samples.copy(),
             loop.best_policy_id, loop.open_query, loop.pending)
 
@@ -47,7 +47,7 @@ def test_event_flow_answers_move_the_best_and_the_posterior():
     c3 = loop.on_answer(q2.query_id, 'skip')
     assert loop.best_policy_id == c1.policy_id and len(loop.posterior.diffs) == 1
     assert c3.policy_id == c2.policy_id + 1 and loop.n_answers == 2
-    assert loop.recommend().shape == (world.n_states,)
+    assert loop.recommend().shape == (world.horizon - 1, world.n_states)  # a table (T, S)
 
 
 @pytest.mark.parametrize('bad,error', [
@@ -102,14 +102,17 @@ def test_restore_resumes_the_same_belief_and_open_query():
     q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
     a = loop.archive
     _, _, fresh = _loop(4)
-    fresh.restore(a.policies, a.features, a.answers, a.expected)
+    fresh.restore(list(a.demos.values()), a.answers)
     assert fresh.best_policy_id == loop.best_policy_id
+    for pid, demo in a.demos.items():  # the model-expected features come back too
+        np.testing.assert_array_equal(fresh.archive.demos[pid].expected, demo.expected)
     np.testing.assert_array_equal(fresh.posterior.diffs, loop.posterior.diffs)
     assert fresh.open_query.new_policy_id == q.new_policy_id
     assert fresh.open_query.best_policy_id == q.best_policy_id
     fresh.on_answer(fresh.open_query.query_id, 'new')
+    bad = DemoRecord(0, None, np.zeros(24), np.zeros(24))
     with pytest.raises(PFInputError):
-        fresh.restore({0: None}, {0: [0.0] * 24}, [])
+        fresh.restore([bad], [])
     assert fresh.n_answers == 5
 
 

@@ -1,4 +1,6 @@
-"""Discrete worlds: transition estimation, policy iteration, expected features."""
+"""Discrete worlds: transition estimation, backward induction, expected features."""
+import itertools
+
 import numpy as np
 import pytest
 
@@ -76,3 +78,56 @@ def test_optimiser_reaches_the_target_for_the_true_utility():
     assert ybar[0, world.target].sum() > 0.4
     assert world.policy_value(policy[0]) == pytest.approx(world.optimal_value())
     assert world.random_policy_value() < world.optimal_value()
+
+
+def _random_model(rng, n_states, n_actions):
+    p = rng.random((n_actions, n_states, n_states)) ** 3
+    return p / p.sum(axis=2, keepdims=True)
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_backward_induction_is_the_optimum_over_all_time_dependent_policies(seed):
+    """Brute force over every table (T, S) on small worlds with a horizon."""
+    rng = np.random.default_rng(seed)
+    n_states, n_actions, horizon, gamma = 3, 2, 4, 0.8
+    model = _random_model(rng, n_states, n_actions)
+    feats = rng.standard_normal((n_states, 2))
+    opt = TabularOptimiser(model, feats, 0, gamma, horizon)
+    w = rng.standard_normal((5, 2))
+    tables, ybar = opt.optimise(w)
+    assert tables.shape == (5, horizon - 1, n_states)
+    rows = np.array(list(itertools.product(range(n_actions), repeat=n_states)))
+    every = rows[np.array(list(itertools.product(range(len(rows)), repeat=horizon - 1)))]
+    values = opt.expected_features(every) @ w.T                       # (policies, 5)
+    np.testing.assert_allclose((ybar * w).sum(axis=1), values.max(axis=0), atol=1e-12)
+    stationary = opt.expected_features(rows[:, None, :]) @ w.T
+    assert np.all(stationary.max(axis=0) <= values.max(axis=0) + 1e-12)
+
+
+def test_time_dependent_expected_features_match_rollouts():
+    world = GridWorld(horizon=12)
+    rng = np.random.default_rng(5)
+    table = rng.integers(5, size=(11, 25))
+    exact = expected_features(world.transitions, table, world.start, world.features,
+                              world.gamma, world.horizon)
+    mc = np.mean([world.demonstrate(table, rng) for _ in range(4000)], axis=0)
+    assert np.abs(mc - exact).max() < 0.01
+    run = world.run(table, rng)
+    assert run.triplets.shape == (11, 3) and run.utility == pytest.approx(world.w_star @ run.y)
+    np.testing.assert_array_equal(run.triplets[:, 1], table[np.arange(11), run.triplets[:, 0]])
+
+
+def test_demonstrated_moves_refine_the_model():
+    world = GridWorld()
+    rng = np.random.default_rng(6)
+    opt = TabularOptimiser.from_triplets(world.random_triplets(200, rng), 25, 5, world.features,
+                                         world.start, world.gamma, world.horizon)
+    before = np.abs(opt.transitions - world.transitions).max(axis=2)
+    table = opt.optimise(world.w_star[None])[0][0]
+    for _ in range(20):
+        opt.observe_transitions(world.run(table, rng).triplets)
+    after = np.abs(opt.transitions - world.transitions).max(axis=2)
+    visited = opt.counts.sum(axis=2) > 100
+    assert visited.any() and after[visited].mean() < before[visited].mean()
+    with pytest.raises(ValueError):
+        opt.observe_transitions([[0, 9, 1]])

@@ -56,7 +56,7 @@ def test_malformed_inputs_refused_and_counted():
     learner = nodes['learner'].core
     everyone = list(rts.values())
     assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
-    archive = (dict(learner.loop.archive.features), list(learner.loop.archive.answers))
+    archive = (dict(learner.loop.archive.demos), list(learner.loop.archive.answers))
     open_q = learner.loop.open_query
     probe = rts['probe']
     pubs = {t: probe.create_publisher('/pf/' + t) for t in
@@ -91,7 +91,7 @@ def test_malformed_inputs_refused_and_counted():
         assert st.rejected.get(key, 0) >= 1, (key, st.rejected)
     assert st.rejected_total == len(bad)
     assert learner.loop.open_query == open_q  # nothing changed
-    assert (dict(learner.loop.archive.features).keys() == archive[0].keys()
+    assert (dict(learner.loop.archive.demos).keys() == archive[0].keys()
             and learner.loop.archive.answers == archive[1])
 
     # a person's text through the topic-mode feedback node
@@ -201,7 +201,7 @@ def test_commands_reset_and_save(tmp_path):
     assert ok and 'new session' in text
     assert spin_all(everyone, lambda: learner.state == 'waiting_answer', timeout_s=30)
     assert nodes['executor'].core.n_demonstrations >= ran + 2
-    first = learner.loop.archive.features[0]
+    first = learner.loop.archive.features(0)
     demo, _ = nodes['executor'].core.done[(learner.session, 0)]
     assert list(first) == demo.features
 

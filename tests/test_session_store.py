@@ -2,6 +2,7 @@
 a restarted learner resumes (same archive, same open query or pending candidate)."""
 import sqlite3
 
+import numpy as np
 import pytest
 
 from pf_msgs_py import Demonstration, Preference
@@ -56,13 +57,20 @@ def test_answer_committed_before_acknowledged_and_resume(tmp_path):
         out = _step(core, ex, out)
         query = dict(out)['query']
     # the learner dies with query `query` open; a new one on the same folder resumes
-    archive = dict(core.loop.archive.features)
+    archive = dict(core.loop.archive.demos)
     answers = list(core.loop.archive.answers)
     fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
                         SessionStore(str(tmp_path)))
     out = dict(fresh.on_transitions(world))
     assert fresh.resumed and fresh.session == core.session
-    assert fresh.loop.archive.features.keys() == archive.keys()
+    assert fresh.loop.archive.demos.keys() == archive.keys()
+    for pid, demo in archive.items():  # exact: expected features and moves are stored
+        np.testing.assert_array_equal(fresh.loop.archive.demos[pid].expected, demo.expected)
+        np.testing.assert_array_equal(fresh.loop.archive.demos[pid].transitions,
+                                      demo.transitions)
+    assert len(demo.transitions) == world.horizon - 1   # the run's own moves reached it
+    np.testing.assert_array_equal(fresh.loop.optimiser.transitions,
+                                  core.loop.optimiser.transitions)
     assert [(a.query_id, a.answer) for a in fresh.loop.archive.answers] == \
         [(a.query_id, a.answer) for a in answers]
     assert fresh.loop.best_policy_id == core.loop.best_policy_id

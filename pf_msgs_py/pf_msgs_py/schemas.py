@@ -27,6 +27,7 @@ class Candidate:
     parameterisation: str = ''
     iteration: int = 0
     session: str = ''
+    steps: int = 0  # tabular over time: `actions` holds `steps` rows of n_states (0: one row)
 
 
 @dataclass
@@ -40,6 +41,8 @@ class Demonstration:
     wall_time_s: float = 0.0
     errors: List[str] = field(default_factory=list)
     frames_path: str = ''
+    transitions: List[List[int]] = field(default_factory=list)  # observed (s, a, s') moves
+    executor: str = ''
 
 
 @dataclass
@@ -127,6 +130,7 @@ class BestPolicy:
     parameterisation: str = ''
     w_mean: List[float] = field(default_factory=list)
     session: str = ''
+    steps: int = 0  # as Candidate.steps
 
 
 @dataclass

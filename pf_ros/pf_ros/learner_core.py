@@ -9,9 +9,9 @@ Flow: the executor's ``Transitions`` (world description + random triplets) build
 optimiser; then candidate -> demonstration -> query -> preference -> candidate ... Each
 demonstration and each answer is committed to the store before anything is published.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, fields
 import sqlite3
-from typing import Any, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 import uuid
 
 import numpy as np
@@ -19,8 +19,8 @@ import numpy as np
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
 )
-from pf_ros.loop import AnswerRecord, Candidate as LoopCandidate, PFConfig, PFInputError, PFLoop
-from pf_ros.mdp import estimate_transitions, TabularOptimiser
+from pf_ros.loop import AnswerRecord, DemoRecord, PFConfig, PFInputError, PFLoop, Proposal
+from pf_ros.mdp import table_to_actions, TabularOptimiser
 from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime.params import load_params_file
 from pf_ros.runtime.port import coerce
@@ -29,47 +29,46 @@ from pf_ros.session_store import SessionStore
 Out = List[Tuple[str, Any]]
 
 
-_PF = PFConfig()
-
-
 @dataclass
-class LearnerConfig:
-    """Learner parameters (the node's ROS parameters); documented in config/*.yaml.
+class LearnerConfig(PFConfig):
+    """The learner node's parameters: PFConfig's (the algorithm) and the node's own.
 
-    The algorithm's defaults are PFConfig's; only the node's own parameters are new here.
+    Documented in config/*.yaml. A ROS parameter cannot be None, so a competence <= 0 means
+    "learn M_A online over competence_grid".
     """
 
     task: str = 'gridworld'
-    competence: float = _PF.competence  # M_A; <= 0 means: learn it over competence_grid
-    competence_grid: Tuple[float, ...] = tuple(_PF.competence_grid)
-    prior: str = _PF.prior
-    smoothness: List[float] = field(default_factory=lambda: list(_PF.smoothness))
-    n_samples: int = _PF.n_samples
-    mcmc_steps: int = _PF.mcmc_steps
-    lapse: float = _PF.lapse
-    restarts: int = _PF.restarts
-    max_steps: int = _PF.max_steps
     seed: int = 0
     session_dir: str = ''
 
     def __post_init__(self):
-        self.pf_config()  # a bad value stops the node at start-up, with its reason
+        if self.competence is not None and self.competence <= 0:
+            self.competence = None
+        super().__post_init__()  # a bad value stops the node at start-up, with its reason
+
+    def parameters(self) -> Dict[str, Any]:
+        """The values as ROS parameters (lists for sequences, 0.0 for a learned M_A)."""
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == 'competence':
+                value = 0.0 if value is None else float(value)
+            elif isinstance(value, (tuple, list)):
+                value = [float(v) for v in value]
+            out[f.name] = value
+        return out
 
     @classmethod
     def from_params_file(cls, path: str) -> 'LearnerConfig':
         """The learner section of a ROS 2 parameter file, typed as the node would read it."""
         given = load_params_file(path, 'learner')
-        defaults = cls()
-        return cls(**{name: coerce(given[name], getattr(defaults, name), name)
-                      for name in vars(defaults) if name in given})
+        defaults = cls().parameters()
+        return cls(**{name: coerce(given[name], default, name)
+                      for name, default in defaults.items() if name in given})
 
     def pf_config(self) -> PFConfig:
         """The algorithm's configuration."""
-        return PFConfig(competence=self.competence if self.competence > 0 else None,
-                        competence_grid=tuple(self.competence_grid), n_samples=self.n_samples,
-                        mcmc_steps=self.mcmc_steps, lapse=self.lapse, restarts=self.restarts,
-                        max_steps=self.max_steps, prior=self.prior,
-                        smoothness=tuple(self.smoothness))
+        return PFConfig(**{f.name: getattr(self, f.name) for f in fields(PFConfig)})
 
 
 class LearnerCore(RejectionCounter):
@@ -91,6 +90,7 @@ class LearnerCore(RejectionCounter):
             if store is not None:
                 store.set_meta('session', self.session)
         self.resumed = False
+        self._event_info: Dict[str, Any] = {}
 
     # -- helpers -------------------------------------------------------------------------
     @property
@@ -123,12 +123,11 @@ class LearnerCore(RejectionCounter):
         st.noise_estimate = float(post.competence_mean())
         return st
 
-    def _candidate(self, cand: LoopCandidate) -> Candidate:
-        actions = [int(a) for a in np.asarray(cand.policy).ravel()]
-        if self.store is not None:
-            self.store.set_pending(cand.policy_id, actions)
-        return Candidate(policy_id=cand.policy_id, task=self.config.task, kind='tabular',
-                         actions=actions, iteration=self.loop.n_answers, session=self.session)
+    def _candidate(self, proposal: Proposal) -> Candidate:
+        actions, steps = table_to_actions(proposal.policy)
+        return Candidate(policy_id=proposal.policy_id, task=self.config.task, kind='tabular',
+                         actions=actions, steps=steps, iteration=self.loop.n_answers,
+                         session=self.session)
 
     def _query(self) -> Query:
         q = self.loop.open_query
@@ -138,10 +137,10 @@ class LearnerCore(RejectionCounter):
 
     def best_policy(self) -> BestPolicy:
         """The recommendation: optimal for the posterior-mean utility."""
-        policy = self.loop.recommend()
+        actions, steps = table_to_actions(self.loop.recommend())
         return BestPolicy(iteration=self.loop.n_answers, task=self.config.task,
                           best_policy_id=self.loop.best_policy_id, kind='tabular',
-                          actions=[int(a) for a in np.asarray(policy).ravel()],
+                          actions=actions, steps=steps,
                           w_mean=[float(v) for v in self.loop.posterior.mean()],
                           session=self.session)
 
@@ -170,29 +169,50 @@ class LearnerCore(RejectionCounter):
             return self.reject('transitions', 'bad_value', 'no triplets')
         feats = (np.asarray(msg.state_features, dtype=float) if msg.state_features
                  else np.eye(msg.n_states))
-        model = estimate_transitions(np.asarray(msg.triplets, dtype=int), msg.n_states,
-                                     msg.n_actions)
-        horizon = msg.horizon if msg.horizon > 0 else None
-        optimiser = TabularOptimiser(model, feats, msg.start, msg.gamma, horizon)
+        try:
+            optimiser = TabularOptimiser.from_triplets(
+                np.asarray(msg.triplets, dtype=int), msg.n_states, msg.n_actions, feats,
+                msg.start, msg.gamma, msg.horizon if msg.horizon > 0 else None)
+        except ValueError as exc:
+            return self.reject('transitions', 'bad_value', str(exc))
         self.world = msg
         self.loop = PFLoop(optimiser, self.config.pf_config(),
-                           np.random.default_rng(self.config.seed))
+                           np.random.default_rng(self.config.seed), journal=self._journal)
         if self.store is not None and not self.store.is_empty():
             self._restore()
         return self._progress(with_best=self.resumed)
 
+    def _journal(self, kind: str, record: Any) -> None:
+        """Commit each validated event to the store before the loop changes (and before
+        anything is acknowledged)."""
+        if self.store is None:
+            return
+        if kind == 'proposal':
+            self.store.set_pending(record.policy_id, np.asarray(record.policy).tolist(),
+                                   np.asarray(record.expected).tolist())
+        elif kind == 'demonstration':
+            self.store.add_demonstration(
+                record.policy_id, np.asarray(record.policy).tolist(), record.features.tolist(),
+                self._event_info, record.expected.tolist(), record.transitions.tolist())
+        elif kind == 'answer':
+            self.store.add_answer(record.query_id, record.new_policy_id, record.best_policy_id,
+                                  record.answer, **self._event_info)
+
     def _restore(self) -> None:
-        demos = self.store.demonstrations()
-        policies = {pid: np.asarray(p, dtype=int) for pid, (p, _) in demos.items()}
-        features = {pid: f for pid, (_, f) in demos.items()}
+        demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=int),
+                            np.asarray(r['features'], dtype=float),
+                            np.asarray(r['expected'] if r['expected'] is not None
+                                       else r['features'], dtype=float),
+                            np.asarray(r['transitions'], dtype=int).reshape(-1, 3))
+                 for r in self.store.demonstration_records()]
         answers = [AnswerRecord(q, n, b, a) for q, n, b, a in self.store.answers()]
-        self.loop.restore(policies, features, answers)
         pending = self.store.pending()
-        if pending is not None and self.loop.open_query is None:
-            pid, actions = pending
-            if pid >= self.loop._next_policy_id:
-                self.loop.pending = LoopCandidate(pid, np.asarray(actions, dtype=int))
-                self.loop._next_policy_id = pid + 1
+        proposal = None
+        if pending is not None:
+            expected = self.store.pending_expected()
+            proposal = Proposal(pending[0], np.asarray(pending[1], dtype=int),
+                                None if expected is None else np.asarray(expected, dtype=float))
+        self.loop.restore(demos, answers, proposal)
         self.resumed = True
 
     def on_demonstration(self, msg: Demonstration) -> Out:
@@ -200,39 +220,26 @@ class LearnerCore(RejectionCounter):
             return self.reject('demonstration', 'not_ready', 'no world description yet')
         if msg.task != self.config.task:
             return self.reject('demonstration', 'wrong_task', repr(msg.task))
-        pending = self.loop.pending
-        if pending is None or pending.policy_id != msg.policy_id:
-            known = msg.policy_id in self.loop.archive.features
-            return self.reject('demonstration', 'stale_policy' if known else 'unknown_policy',
-                               f'policy {msg.policy_id}, expected '
-                               f'{None if pending is None else pending.policy_id}')
+        self._event_info = {'length': msg.length, 'wall_time_s': msg.wall_time_s,
+                            'errors': msg.errors, 'frames_path': msg.frames_path,
+                            'executor': msg.executor}
         try:
-            y = self.loop.check_features(msg.features)
+            self.loop.on_demonstration(msg.policy_id, msg.features, msg.transitions)
         except PFInputError as exc:
             return self.reject('demonstration', exc.code, str(exc))
-        if self.store is not None:
-            self.store.add_demonstration(
-                pending.policy_id, [int(a) for a in np.asarray(pending.policy).ravel()],
-                y.tolist(), {'length': msg.length, 'wall_time_s': msg.wall_time_s,
-                             'errors': msg.errors, 'frames_path': msg.frames_path})
-        self.loop.on_demonstration(msg.policy_id, y)
         return self._progress()
 
     def on_preference(self, msg: Preference) -> Out:
         if self.loop is None:
             return self.reject('preference', 'not_ready', 'no session yet')
+        self._event_info = {'source': msg.source, 'latency_s': msg.latency_s}
         try:
-            query = self.loop.check_answer(msg.query_id, msg.winner)
+            self.loop.on_answer(msg.query_id, msg.winner)
         except PFInputError as exc:
             return self.reject('preference', exc.code, str(exc))
-        if self.store is not None:
-            try:
-                self.store.add_answer(query.query_id, query.new_policy_id, query.best_policy_id,
-                                      msg.winner, msg.source, msg.latency_s)
-            except sqlite3.IntegrityError:
-                return self.reject('preference', 'duplicate_answer',
-                                   f'query {msg.query_id} is already stored')
-        self.loop.on_answer(msg.query_id, msg.winner)
+        except sqlite3.IntegrityError:
+            return self.reject('preference', 'duplicate_answer',
+                               f'query {msg.query_id} is already stored')
         return self._progress(with_best=True)
 
     def on_command(self, msg: Command) -> Tuple[Out, Tuple[bool, str]]:

@@ -5,7 +5,6 @@ Subscribes /pf/transitions, /pf/demonstration, /pf/preference, /pf/command; publ
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
-from dataclasses import fields
 import sys
 from typing import List, Optional
 
@@ -16,8 +15,7 @@ from pf_ros.runtime import Runtime
 from pf_ros.session_store import SessionStore
 
 #: Declared parameters and their defaults: LearnerConfig's fields but the competence grid.
-DEFAULTS = {f.name: getattr(LearnerConfig(), f.name) for f in fields(LearnerConfig)
-            if f.name != 'competence_grid'}
+DEFAULTS = {k: v for k, v in LearnerConfig().parameters().items() if k != 'competence_grid'}
 
 
 class LearnerNode(NodeShell):

@@ -1,24 +1,28 @@
 """The loop of PF (the paper's Algorithm 1) as a class driven one event at a time.
 
-    propose()            -> Candidate       the next policy to demonstrate
+    propose()            -> Proposal        the next policy to demonstrate
     on_demonstration()   -> Query | None    its features; a query against the best so far
-    on_answer()          -> Candidate       the person's answer; the next candidate
+    on_answer()          -> Proposal        the person's answer; the next candidate
     recommend()          -> policy          optimal for the posterior-mean utility
+    restore()                               resume from a stored archive
 
 A node wraps it; nothing here knows about middleware, files or clocks. Every input is checked
-before anything changes, and bad input raises a PFInputError subclass naming the problem.
+once, before anything changes, and bad input raises a PFInputError subclass naming the
+problem. Persistence hooks in through one journal callback, called after validation and
+before mutation with the record of each event (what a session store keeps).
 """
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
+from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
-from pf_ros.prior import check_scales, diffusion_bases
+from pf_ros.prior import check_scales, diffusion_bases, PRIORS
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
-ANSWERS = ('new', 'best', 'tie', 'skip')
+ANSWERS = WINNERS
 
 
 class PFInputError(ValueError):
@@ -37,6 +41,14 @@ class DimensionMismatch(PFInputError):
 
 class UnknownPolicy(PFInputError):
     code = 'unknown_policy'
+
+
+class StalePolicy(PFInputError):
+    code = 'stale_policy'
+
+
+class InvalidTransitions(PFInputError):
+    code = 'invalid_transitions'
 
 
 class UnknownQuery(PFInputError):
@@ -60,8 +72,8 @@ class OutOfOrder(PFInputError):
 
 
 @dataclass(frozen=True)
-class Candidate:
-    """A policy the learner wants demonstrated."""
+class Proposal:
+    """A policy the learner wants demonstrated, with its model-expected features."""
 
     policy_id: int
     policy: Any
@@ -69,15 +81,17 @@ class Candidate:
 
 
 @dataclass(frozen=True)
-class Query:
-    """"Is demonstration new_policy_id better than best_policy_id?"."""
+class DemoRecord:
+    """One demonstration, as the archive (and the session store) keeps it."""
 
-    query_id: int
-    new_policy_id: int
-    best_policy_id: int
+    policy_id: int
+    policy: Any
+    features: np.ndarray
+    expected: np.ndarray
+    transitions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=int))
 
 
-@dataclass
+@dataclass(frozen=True)
 class AnswerRecord:
     """One answered query, as the archive keeps it."""
 
@@ -85,6 +99,12 @@ class AnswerRecord:
     new_policy_id: int
     best_policy_id: int
     answer: str
+
+
+#: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord) or
+#: 'answer' (AnswerRecord): called after an event is validated and before anything changes,
+#: so a journal that raises (a full disk, a duplicate in the store) leaves the loop as it was.
+Journal = Callable[[str, Any], None]
 
 
 @dataclass
@@ -108,6 +128,8 @@ class PFConfig:
 
     def __post_init__(self):
         check_scales(self.smoothness)
+        if self.prior not in PRIORS:
+            raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {self.prior!r}')
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=())
@@ -115,22 +137,25 @@ PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=())
 
 @dataclass
 class Archive:
-    """Everything shown and answered: the policies, their demonstrations and the answers."""
+    """Everything shown and answered: the demonstrations by policy id, and the answers."""
 
-    policies: Dict[int, Any] = field(default_factory=dict)
-    features: Dict[int, np.ndarray] = field(default_factory=dict)
-    expected: Dict[int, np.ndarray] = field(default_factory=dict)
+    demos: Dict[int, DemoRecord] = field(default_factory=dict)
     answers: List[AnswerRecord] = field(default_factory=list)
+
+    def features(self, policy_id: int) -> np.ndarray:
+        """Observed features of a demonstrated policy."""
+        return self.demos[policy_id].features
 
 
 class PFLoop:
     """Programming by Feedback, one event at a time."""
 
     def __init__(self, optimiser: LinearOptimiser, config: Optional[PFConfig] = None,
-                 rng: Optional[np.random.Generator] = None):
+                 rng: Optional[np.random.Generator] = None, journal: Optional[Journal] = None):
         self.optimiser = optimiser
         self.config = config or PFConfig()
         self.rng = rng if rng is not None else np.random.default_rng()
+        self.journal = journal
         self.dim = int(optimiser.dim)
         c = self.config
         bases = None
@@ -143,13 +168,17 @@ class PFLoop:
                                    bases=bases)
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None
-        self.pending: Optional[Candidate] = None
+        self.pending: Optional[Proposal] = None
         self.open_query: Optional[Query] = None
         self._next_policy_id = 0
         self._next_query_id = 1
 
+    def _log(self, kind: str, record: Any) -> None:
+        if self.journal is not None:
+            self.journal(kind, record)
+
     # -- events --------------------------------------------------------------------------
-    def propose(self) -> Candidate:
+    def propose(self) -> Proposal:
         """The next candidate: the pending one if any, else a new one chosen by EUS_NL."""
         if self.pending is not None:
             return self.pending
@@ -159,39 +188,46 @@ class PFLoop:
             policies, ybar = self.optimiser.optimise(self.posterior.draw(1))
             policy, ybar = policies[0], ybar[0]
         else:
-            exclude = [self.archive.expected[self.best_policy_id]]
+            exclude = [self.archive.demos[self.best_policy_id].expected]
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude)
             policy, ybar = choice.policy, choice.ybar
-        self.pending = Candidate(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
+        proposal = Proposal(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
+        self._log('proposal', proposal)
+        self.pending = proposal
         self._next_policy_id += 1
-        return self.pending
+        return proposal
 
-    def on_demonstration(self, policy_id: int, features: Sequence[float]) -> Optional[Query]:
-        """Record the demonstration of the pending candidate; return the query to ask, if any."""
-        if self.pending is None or policy_id != self.pending.policy_id:
-            expected = None if self.pending is None else self.pending.policy_id
-            raise UnknownPolicy(f'demonstration of policy {policy_id!r}, expected {expected!r}')
-        y = self.check_features(features)
-        pid = self.pending.policy_id
-        self.archive.policies[pid] = self.pending.policy
-        self.archive.features[pid] = y
-        self.archive.expected[pid] = y if self.pending.expected is None else self.pending.expected
-        self.pending = None
+    def on_demonstration(self, policy_id: int, features: Sequence[float],
+                         transitions: Optional[Sequence[Sequence[int]]] = None
+                         ) -> Optional[Query]:
+        """Record the demonstration of the pending candidate; return the query to ask, if any.
+
+        `transitions`: the (s, a, s') moves the run made, which refine the optimiser's model
+        when it learns one (optimiser.observe_transitions).
+        """
+        record = self.check_demonstration(policy_id, features, transitions)
+        self._log('demonstration', record)
+        self._apply_demonstration(record)
         if self.best_policy_id is None:
-            self.best_policy_id = pid
+            self.best_policy_id = record.policy_id
             return None
-        self.open_query = Query(self._next_query_id, pid, self.best_policy_id)
+        self.open_query = Query(self._next_query_id, record.policy_id, self.best_policy_id,
+                                iteration=self.n_answers)
         self._next_query_id += 1
         return self.open_query
 
-    def on_answer(self, query_id: int, answer: str) -> Candidate:
+    def on_answer(self, query_id: int, answer: str) -> Proposal:
         """Learn from the answer to the open query and return the next candidate.
 
         'new' / 'best' condition the posterior on that demonstration winning; 'tie' and
         'skip' are archived without moving the belief or the best so far.
         """
-        self._record_answer(query_id, answer)
+        query = self.check_answer(query_id, answer)
+        record = AnswerRecord(query.query_id, query.new_policy_id, query.best_policy_id, answer)
+        self._log('answer', record)
+        self._apply_answer(record)
+        self.open_query = None
         return self.propose()
 
     def recommend(self) -> Any:
@@ -203,7 +239,7 @@ class PFLoop:
     @property
     def best_features(self) -> np.ndarray:
         """Features y* of the best demonstration so far."""
-        return self.archive.features[self.best_policy_id]
+        return self.archive.features(self.best_policy_id)
 
     @property
     def n_answers(self) -> int:
@@ -222,6 +258,33 @@ class PFLoop:
             raise InvalidFeatures('features contain NaN or infinite values')
         return y
 
+    def _check_transitions(self, transitions: Optional[Sequence[Sequence[int]]]) -> np.ndarray:
+        if transitions is None or len(transitions) == 0:
+            return np.zeros((0, 3), dtype=int)
+        check = getattr(self.optimiser, 'check_transitions', None)
+        if check is None:
+            raise InvalidTransitions('this world\'s optimiser learns no transition model')
+        try:
+            check(transitions)
+        except (TypeError, ValueError) as exc:
+            raise InvalidTransitions(f'transitions refused: {exc}') from None
+        return np.asarray(transitions, dtype=int).reshape(-1, 3)
+
+    def check_demonstration(self, policy_id: int, features: Sequence[float],
+                            transitions: Optional[Sequence[Sequence[int]]] = None
+                            ) -> DemoRecord:
+        """The archive record of a demonstration of the pending candidate, or a PFInputError
+        saying why it is refused (nothing changes)."""
+        if self.pending is None or policy_id != self.pending.policy_id:
+            expected = None if self.pending is None else self.pending.policy_id
+            error = StalePolicy if policy_id in self.archive.demos else UnknownPolicy
+            raise error(f'demonstration of policy {policy_id!r}, expected {expected!r}')
+        y = self.check_features(features)
+        moves = self._check_transitions(transitions)
+        p = self.pending
+        return DemoRecord(p.policy_id, p.policy, y, y if p.expected is None else p.expected,
+                          moves)
+
     def check_answer(self, query_id: int, answer: str) -> Query:
         """The open query an answer refers to, or a PFInputError saying why it is refused."""
         if answer not in ANSWERS:
@@ -234,51 +297,69 @@ class PFLoop:
             raise UnknownQuery(f'no query {query_id!r} was asked')
         return self.open_query
 
-    def _record_answer(self, query_id: int, answer: str) -> None:
-        query = self.check_answer(query_id, answer)
-        y_new = self.archive.features[query.new_policy_id]
-        y_best = self.archive.features[query.best_policy_id]
-        if answer == 'new':
-            self.posterior.observe(y_new - y_best)
-            self.best_policy_id = query.new_policy_id
-        elif answer == 'best':
-            self.posterior.observe(y_best - y_new)
-        self.archive.answers.append(AnswerRecord(query.query_id, query.new_policy_id,
-                                                 query.best_policy_id, answer))
-        self.open_query = None
+    def _apply_demonstration(self, record: DemoRecord) -> None:
+        self.archive.demos[record.policy_id] = record
+        if len(record.transitions):
+            self.optimiser.observe_transitions(record.transitions)
+        self.pending = None
 
-    def restore(self, policies: Dict[int, Any], features: Dict[int, Sequence[float]],
-                answers: Sequence[AnswerRecord],
-                expected: Optional[Dict[int, Sequence[float]]] = None) -> None:
+    def _answer_gap(self, record: AnswerRecord) -> Optional[np.ndarray]:
+        """Winner's features minus the loser's, or None for a tie or a skip."""
+        y_new = self.archive.features(record.new_policy_id)
+        y_best = self.archive.features(record.best_policy_id)
+        return {'new': y_new - y_best, 'best': y_best - y_new}.get(record.answer)
+
+    def _apply_answer(self, record: AnswerRecord) -> None:
+        gap = self._answer_gap(record)
+        if gap is not None:
+            self.posterior.observe(gap)
+        if record.answer == 'new':
+            self.best_policy_id = record.new_policy_id
+        self.archive.answers.append(record)
+
+    def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
+                pending: Optional[Proposal] = None) -> None:
         """Rebuild the learner from a stored archive (a restarted session resumes here).
 
-        `expected` holds each policy's model-expected features (Candidate.expected); where it
-        is missing the observed features stand in. Checked in full before anything changes.
-        A demonstration without an answer is kept as the open query if it is the last shown.
+        Checked in full before anything changes (PFInputError otherwise). A demonstration
+        without an answer is kept as the open query if it is the last shown; otherwise a
+        pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
         """
-        feats = {int(k): self.check_features(v) for k, v in features.items()}
-        expect = {k: self.check_features((expected or {}).get(k, feats[k])) for k in feats}
-        if set(feats) != set(policies):
-            raise PFInputError('archive policies and features name different ids')
+        records = {}
+        for d in sorted(demos, key=lambda r: r.policy_id):
+            y = self.check_features(d.features)
+            records[int(d.policy_id)] = DemoRecord(
+                int(d.policy_id), d.policy, y, self.check_features(d.expected),
+                self._check_transitions(d.transitions))
         for rec in answers:
-            if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(feats):
+            if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')
-        diffs, best = [], min(feats) if feats else None
+        if pending is not None and pending.policy_id in records:
+            pending = None  # demonstrated after it was stored as pending
+        self.archive = Archive(records, [])
+        self.best_policy_id = min(records) if records else None
+        for rec in records.values():
+            if len(rec.transitions):
+                self.optimiser.observe_transitions(rec.transitions)
+        gaps = []
         for rec in answers:
+            gap = self._answer_gap(rec)
+            if gap is not None:
+                gaps.append(gap)
             if rec.answer == 'new':
-                diffs.append(feats[rec.new_policy_id] - feats[rec.best_policy_id])
-                best = rec.new_policy_id
-            elif rec.answer == 'best':
-                diffs.append(feats[rec.best_policy_id] - feats[rec.new_policy_id])
-        self.archive = Archive(dict(policies), feats, expect, list(answers))
-        self.posterior.rebuild(np.array(diffs).reshape(-1, self.dim))
-        self.best_policy_id = best
+                self.best_policy_id = rec.new_policy_id
+        self.archive.answers = list(answers)
+        self.posterior.rebuild(np.array(gaps).reshape(-1, self.dim))
         self.pending = None
-        self._next_policy_id = max(feats) + 1 if feats else 0
+        self._next_policy_id = max(records) + 1 if records else 0
         self._next_query_id = max((a.query_id for a in answers), default=0) + 1
         answered = {a.new_policy_id for a in answers}
-        last = max(feats) if feats else None
+        last = max(records) if records else None
         self.open_query = None
-        if last is not None and last != best and last not in answered:
-            self.open_query = Query(self._next_query_id, last, best)
+        if last is not None and last != self.best_policy_id and last not in answered:
+            self.open_query = Query(self._next_query_id, last, self.best_policy_id,
+                                    iteration=self.n_answers)
             self._next_query_id += 1
+        elif pending is not None and pending.policy_id >= self._next_policy_id:
+            self.pending = pending
+            self._next_policy_id = pending.policy_id + 1

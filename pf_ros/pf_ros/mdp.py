@@ -1,28 +1,78 @@
-"""Discrete worlds on the learner's side: an estimated transition model and its optimiser.
+"""Discrete worlds on the learner's side: a transition model from counts, and its optimiser.
 
-A tabular policy maps each state to an action. Its demonstration features are the discounted
-time spent in each state, mapped through per-state features and scaled so the visitation
-weights sum to 1; utilities linear in those features are rewards linear in the state features,
-so policy iteration on the estimated model finds the policy optimal for any w.
+A demonstration of a discrete world visits states s_0 .. s_{H-1} (H = the world's horizon);
+its features are the discounted time in each state, mapped through per-state features and
+scaled so the visitation weights sum to 1. A utility <w, y> is then a state reward
+r = F w summed with discounts over a finite horizon, so the optimal policy depends on time:
+the policy class here is deterministic Markov policies over time, a table (T, S) of actions
+where row t is used at step t (rows past the last repeat it; T = 1 is a stationary policy).
+Backward induction gives the exact optimum of that class (which is also optimal among all
+history-dependent policies) for any w, on the model, for the world's horizon and discount.
 """
-from typing import Optional, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from pf_ros.prior import feature_graph
 
 
-def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
-                         prior_strength: float = 0.0) -> np.ndarray:
-    """Transition model P[a, s, s'] from (s, a, s') triplets: maximum likelihood by default.
+class InvalidPolicyError(ValueError):
+    """A policy does not fit the world (shape, range, or non-integer entries)."""
 
-    A (state, action) pair never tried behaves like the state's other actions taken together
-    (its successors pooled); a state never seen stays put. `prior_strength` > 0 adds that many
-    pseudo-counts of the pooled successors to every pair (a Dirichlet prior, empirical Bayes),
-    which steadies pairs seen only a few times but biases every move toward the others: on the
-    gridworld with 1,000 triplets it costs more than it gains, hence the default of 0.
+
+def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
+    """A tabular policy as an int table (T, S); a stationary (S,) becomes (1, S).
+
+    Raises InvalidPolicyError naming what is wrong, before any world is touched.
     """
+    arr = np.asarray(policy)
+    if arr.dtype == object or not (np.issubdtype(arr.dtype, np.number) or arr.dtype == bool):
+        raise InvalidPolicyError(f'policy must be numeric action indices, got dtype {arr.dtype}')
+    if arr.ndim == 1:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != n_states or arr.shape[0] < 1:
+        raise InvalidPolicyError(f'policy must have shape ({n_states},) or (T, {n_states}), '
+                                 f'got {np.shape(policy)}')
+    if not np.all(np.isfinite(arr)):
+        raise InvalidPolicyError('policy holds NaN or infinite entries')
+    if np.any(arr != np.round(arr)):
+        raise InvalidPolicyError('policy must hold integer action indices')
+    arr = arr.astype(int)
+    bad = (arr < 0) | (arr >= n_actions)
+    if bad.any():
+        t, s = (int(i[0]) for i in np.nonzero(bad))
+        raise InvalidPolicyError(f'policy action {int(arr[t, s])} in state {s} (step {t}) is '
+                                 f'outside [0, {n_actions})')
+    return arr
+
+
+def table_to_actions(policy) -> Tuple[List[int], int]:
+    """A policy table as a message's (flat actions, steps): steps = 0 for one row."""
+    table = np.asarray(policy, dtype=int)
+    table = table[None] if table.ndim == 1 else table
+    return [int(a) for a in table.ravel()], (len(table) if len(table) > 1 else 0)
+
+
+def table_from_actions(actions: Sequence[int], steps: int, n_states: int,
+                       n_actions: int) -> np.ndarray:
+    """A message's (flat actions, steps) as a checked policy table (T, S)."""
+    rows = max(int(steps), 1)
+    if len(actions) != rows * n_states:
+        raise InvalidPolicyError(f'{len(actions)} actions for {rows} step(s) of {n_states} '
+                                 f'states')
+    return check_policy(np.asarray(actions).reshape(rows, n_states), n_states, n_actions)
+
+
+def action_at(table: np.ndarray, step: int, state: int) -> int:
+    """The action of a policy table (T, S) at a step (rows past the last repeat it)."""
+    return int(table[min(step, len(table) - 1), state])
+
+
+def count_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np.ndarray:
+    """Counts C[a, s, s'] of (s, a, s') triplets; ValueError for anything not a triplet."""
     triplets = np.asarray(triplets)
+    if triplets.size == 0:
+        return np.zeros((n_actions, n_states, n_states))
     if triplets.ndim != 2 or triplets.shape[1] != 3:
         raise ValueError(f'triplets must have shape (n, 3), got {triplets.shape}')
     if not np.issubdtype(triplets.dtype, np.integer):
@@ -36,6 +86,20 @@ def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
         raise ValueError(f'triplet action out of range [0, {n_actions})')
     counts = np.zeros((n_actions, n_states, n_states))
     np.add.at(counts, (a, s, s2), 1.0)
+    return counts
+
+
+def transitions_from_counts(counts: np.ndarray, prior_strength: float = 0.0) -> np.ndarray:
+    """Transition model P[a, s, s'] from counts: maximum likelihood by default.
+
+    A (state, action) pair never tried behaves like the state's other actions taken together
+    (its successors pooled); a state never seen stays put. `prior_strength` > 0 adds that many
+    pseudo-counts of the pooled successors to every pair (a Dirichlet prior, empirical Bayes),
+    which steadies pairs seen only a few times but biases every move toward the others: on the
+    gridworld with 1,000 triplets it costs more than it gains, hence the default of 0.
+    """
+    counts = np.array(counts, dtype=float)
+    n_states = counts.shape[1]
     pooled = counts.sum(axis=0)
     never = pooled.sum(axis=1) == 0
     pooled[never] = np.eye(n_states)[never]
@@ -44,8 +108,15 @@ def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
     return counts / counts.sum(axis=2, keepdims=True)
 
 
+def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
+                         prior_strength: float = 0.0) -> np.ndarray:
+    """Transition model P[a, s, s'] from (s, a, s') triplets (see transitions_from_counts)."""
+    return transitions_from_counts(count_transitions(triplets, n_states, n_actions),
+                                   prior_strength)
+
+
 def policy_matrix(transitions: np.ndarray, policy: np.ndarray) -> np.ndarray:
-    """State-to-state matrices P_pi[s, s'] for one policy (S,) or a batch (K, S)."""
+    """State-to-state matrices P_pi[s, s'] for one action row (S,) or a batch (..., S)."""
     policy = np.asarray(policy, dtype=int)
     states = np.arange(transitions.shape[1])
     return transitions[policy, states]
@@ -59,9 +130,17 @@ def _start_distribution(start: Union[int, np.ndarray], n_states: int) -> np.ndar
     return np.asarray(start, dtype=float)
 
 
+def _scale(gamma: float, horizon: Optional[int]) -> float:
+    """Normaliser of discounted visits: 1 / sum_{t<H} gamma^t."""
+    if horizon is None:
+        return 1.0 - gamma
+    return (1.0 - gamma) / (1.0 - gamma ** int(horizon)) if gamma < 1.0 else 1.0 / horizon
+
+
 def occupancy(p_pi: np.ndarray, start: Union[int, np.ndarray], gamma: float,
               horizon: Optional[int] = None) -> np.ndarray:
-    """Discounted state visitation over `horizon` steps (None: infinite), summing to 1.
+    """Discounted state visitation of a stationary chain over `horizon` steps (None: infinite),
+    summing to 1.
 
     Solved exactly: sum_{t<H} gamma^t d_t = (I - gamma P^T)^-1 (I - (gamma P^T)^H) d_0.
     Works on one matrix (S, S) or a batch (K, S, S).
@@ -70,19 +149,50 @@ def occupancy(p_pi: np.ndarray, start: Union[int, np.ndarray], gamma: float,
     d0 = _start_distribution(start, n)
     a = gamma * np.swapaxes(p_pi, -1, -2)
     rhs = np.broadcast_to(d0, p_pi.shape[:-1]).copy()
-    scale = 1.0 - gamma
     if horizon is not None:
         rhs = rhs - np.einsum('...ij,...j->...i', np.linalg.matrix_power(a, int(horizon)), d0)
-        scale /= 1.0 - gamma ** int(horizon)
     mu = np.linalg.solve(np.eye(n) - a, rhs[..., None])[..., 0]
-    return scale * mu
+    return _scale(gamma, horizon) * mu
+
+
+def policy_occupancy(transitions: np.ndarray, policy: np.ndarray,
+                     start: Union[int, np.ndarray], gamma: float,
+                     horizon: Optional[int] = None) -> np.ndarray:
+    """Discounted visitation of policy tables (T, S) or a batch (K, T, S), summing to 1.
+
+    A stationary table (T = 1) is solved in closed form; a time-dependent one by a forward
+    pass d_{t+1} = d_t P_{pi_t} over the horizon (which it then needs).
+    """
+    table = np.asarray(policy, dtype=int)
+    single = table.ndim == 2
+    table = table[None] if single else table
+    if table.shape[1] == 1:
+        mu = occupancy(policy_matrix(transitions, table[:, 0]), start, gamma, horizon)
+        return mu[0] if single else mu
+    if horizon is None:
+        raise ValueError('a time-dependent policy needs a finite horizon')
+    k, steps, n = table.shape
+    d = np.broadcast_to(_start_distribution(start, n), (k, n)).copy()
+    mu = d.copy()
+    disc = 1.0
+    rows = np.minimum(np.arange(int(horizon) - 1), steps - 1)
+    for t in rows:
+        d = np.einsum('ks,kst->kt', d, policy_matrix(transitions, table[:, t]))
+        disc *= gamma
+        mu += disc * d
+    mu *= _scale(gamma, horizon)
+    return mu[0] if single else mu
 
 
 def expected_features(transitions: np.ndarray, policy: np.ndarray,
                       start: Union[int, np.ndarray], features: np.ndarray, gamma: float,
                       horizon: Optional[int] = None) -> np.ndarray:
-    """E[Phi(policy)] under a model: occupancy mapped through state features (S, D)."""
-    return occupancy(policy_matrix(transitions, policy), start, gamma, horizon) @ features
+    """E[Phi(policy)] under a model for tables (T, S) or (K, T, S); a stationary (S,) is
+    accepted for one policy. Occupancy mapped through state features (S, D)."""
+    table = np.asarray(policy, dtype=int)
+    if table.ndim == 1:
+        table = table[None]
+    return policy_occupancy(transitions, table, start, gamma, horizon) @ features
 
 
 def discounted_features(states: np.ndarray, features: np.ndarray, gamma: float) -> np.ndarray:
@@ -92,9 +202,30 @@ def discounted_features(states: np.ndarray, features: np.ndarray, gamma: float) 
     return (disc / disc.sum()) @ features[states]
 
 
+def backward_induction(transitions: np.ndarray, reward: np.ndarray, gamma: float,
+                       horizon: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Optimal time-dependent policies for state rewards (K, S) over `horizon` states.
+
+    Maximises E[sum_{t<H} gamma^t r(s_t)]: V_{H-1} = r, Q_t = r + gamma P V_{t+1}. Returns
+    the tables (K, H-1, S) (at least one row) and the values V_0 (K, S). Ties take the lowest
+    action index, so the result is deterministic.
+    """
+    r = np.atleast_2d(np.asarray(reward, dtype=float))
+    n_actions, n_states, _ = transitions.shape
+    flat = transitions.reshape(n_actions * n_states, n_states)
+    steps = max(int(horizon) - 1, 1)
+    tables = np.zeros((len(r), steps, n_states), dtype=int)
+    v = r.T.copy()                                               # (S, K)
+    for t in range(int(horizon) - 2, -1, -1):
+        q = r.T[None] + gamma * (flat @ v).reshape(n_actions, n_states, -1)   # (A, S, K)
+        tables[:, t] = q.argmax(axis=0).T
+        v = q.max(axis=0)
+    return tables, v.T
+
+
 def policy_iteration(transitions: np.ndarray, reward: np.ndarray, gamma: float,
                      max_iter: int = 200) -> np.ndarray:
-    """Optimal stationary policies for state rewards (S,) or a batch of rewards (K, S).
+    """Optimal stationary policies (infinite horizon) for rewards (S,) or a batch (K, S).
 
     Batched: all K problems iterate in lockstep with batched linear solves. Ties keep the
     current action, so the result is deterministic.
@@ -118,20 +249,66 @@ def policy_iteration(transitions: np.ndarray, reward: np.ndarray, gamma: float,
     return policy[0] if single else policy
 
 
+def optimal_tables(transitions: np.ndarray, reward: np.ndarray, gamma: float,
+                   horizon: Optional[int]) -> np.ndarray:
+    """Optimal policy tables (K, T, S) for rewards (K, S): backward induction over a finite
+    horizon, policy iteration (T = 1) over an infinite one."""
+    if horizon is None:
+        return policy_iteration(transitions, np.atleast_2d(reward), gamma)[:, None, :]
+    return backward_induction(transitions, reward, gamma, horizon)[0]
+
+
 class TabularOptimiser:
-    """The PF inner optimiser for a discrete world: argmax_x <w, E[Phi(x)]> on a model."""
+    """The PF inner optimiser for a discrete world: argmax_x <w, E[Phi(x)]> on a model.
+
+    The model is re-estimated from its counts whenever transitions are observed (the random
+    triplets first, then every demonstration's own moves), so it stops being wrong where the
+    robot has actually been.
+    """
 
     def __init__(self, transitions: np.ndarray, features: np.ndarray,
-                 start: Union[int, np.ndarray], gamma: float, horizon: Optional[int] = None):
+                 start: Union[int, np.ndarray], gamma: float, horizon: Optional[int] = None,
+                 counts: Optional[np.ndarray] = None):
         self.transitions = np.asarray(transitions, dtype=float)
+        self.counts = None if counts is None else np.asarray(counts, dtype=float)
         self.features = np.asarray(features, dtype=float)
         self.start = start
         self.gamma = float(gamma)
-        self.horizon = horizon
+        self.horizon = None if horizon is None else int(horizon)
         self.dim = self.features.shape[1]
 
+    @classmethod
+    def from_triplets(cls, triplets: np.ndarray, n_states: int, n_actions: int,
+                      features: np.ndarray, start: Union[int, np.ndarray], gamma: float,
+                      horizon: Optional[int] = None) -> 'TabularOptimiser':
+        """An optimiser on the maximum-likelihood model of (s, a, s') triplets."""
+        counts = count_transitions(triplets, n_states, n_actions)
+        return cls(transitions_from_counts(counts), features, start, gamma, horizon, counts)
+
+    @property
+    def n_states(self) -> int:
+        """Number of states of the model."""
+        return self.transitions.shape[1]
+
+    @property
+    def n_actions(self) -> int:
+        """Number of actions of the model."""
+        return self.transitions.shape[0]
+
+    def check_transitions(self, triplets: np.ndarray) -> np.ndarray:
+        """Observed triplets as an int array (n, 3), or ValueError (nothing changes)."""
+        return count_transitions(triplets, self.n_states, self.n_actions)
+
+    def observe_transitions(self, triplets: np.ndarray) -> None:
+        """Refine the model with observed (s, a, s') moves (a model without counts is fixed)."""
+        added = self.check_transitions(triplets)
+        if self.counts is None or not added.any():
+            return
+        self.counts = self.counts + added
+        self.transitions = transitions_from_counts(self.counts)
+
     def expected_features(self, policy: np.ndarray) -> np.ndarray:
-        """E[Phi(x)] for one policy (S,) or a batch (K, S) under the model."""
+        """E[Phi(x)] for one policy table (T, S) or a batch (K, T, S) under the model."""
         return expected_features(self.transitions, policy, self.start, self.features,
                                  self.gamma, self.horizon)
 
@@ -140,6 +317,8 @@ class TabularOptimiser:
         return feature_graph(self.transitions, self.features)
 
     def optimise(self, w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Policies optimal for utility weights w (D,) or (K, D), with their expected features."""
-        policy = policy_iteration(self.transitions, np.asarray(w) @ self.features.T, self.gamma)
-        return policy, self.expected_features(policy)
+        """Policy tables (K, T, S) optimal for utility weights (K, D), with their expected
+        features (K, D)."""
+        reward = np.atleast_2d(np.asarray(w, dtype=float)) @ self.features.T
+        tables = optimal_tables(self.transitions, reward, self.gamma, self.horizon)
+        return tables, self.expected_features(tables)

@@ -15,7 +15,7 @@ SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS demonstrations (
     policy_id INTEGER PRIMARY KEY, policy TEXT NOT NULL, features TEXT NOT NULL,
-    info TEXT NOT NULL, t REAL NOT NULL);
+    info TEXT NOT NULL, t REAL NOT NULL, expected TEXT, transitions TEXT);
 CREATE TABLE IF NOT EXISTS answers (
     query_id INTEGER PRIMARY KEY, new_policy_id INTEGER NOT NULL,
     best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL, source TEXT NOT NULL,
@@ -39,10 +39,18 @@ class SessionStore:
             self._db.execute('PRAGMA journal_mode=WAL')
             self._db.execute('PRAGMA synchronous=FULL')
             self._db.executescript(SCHEMA)
+            self._migrate()
         except sqlite3.DatabaseError as exc:  # never write over a file we cannot read
             self._db.close()
             raise ValueError(f'{self.path} is not a usable session database ({exc}); '
                              f'move it away or choose another session_dir') from None
+
+    def _migrate(self) -> None:
+        """Add the columns a session written by an earlier version lacks (NULL = unknown)."""
+        have = {row[1] for row in self._db.execute('PRAGMA table_info(demonstrations)')}
+        for column in ('expected', 'transitions'):
+            if column not in have:
+                self._db.execute(f'ALTER TABLE demonstrations ADD COLUMN {column} TEXT')
 
     # meta -------------------------------------------------------------------------------
     def set_meta(self, key: str, value: Any) -> None:
@@ -56,13 +64,19 @@ class SessionStore:
 
     # events -----------------------------------------------------------------------------
     def add_demonstration(self, policy_id: int, policy: List[Any], features: List[float],
-                          info: Optional[Dict[str, Any]] = None) -> None:
-        """Commit one demonstration (its policy and features); the pending candidate clears."""
+                          info: Optional[Dict[str, Any]] = None,
+                          expected: Optional[List[float]] = None,
+                          transitions: Optional[List[List[int]]] = None) -> None:
+        """Commit one demonstration (its policy, features, model-expected features and moves);
+        the pending candidate clears."""
         with self._db:
-            self._db.execute('INSERT INTO demonstrations VALUES (?, ?, ?, ?, ?)',
-                             (int(policy_id), json.dumps(list(policy)),
-                              json.dumps([float(v) for v in features]),
-                              json.dumps(info or {}), time.time()))
+            self._db.execute(
+                'INSERT INTO demonstrations (policy_id, policy, features, info, t, expected, '
+                'transitions) VALUES (?, ?, ?, ?, ?, ?, ?)',
+                (int(policy_id), json.dumps(list(policy)),
+                 json.dumps([float(v) for v in features]), json.dumps(info or {}), time.time(),
+                 None if expected is None else json.dumps([float(v) for v in expected]),
+                 json.dumps([[int(v) for v in row] for row in (transitions or [])])))
             self._db.execute("DELETE FROM meta WHERE key = 'pending'")
 
     def add_answer(self, query_id: int, new_policy_id: int, best_policy_id: int, answer: str,
@@ -73,13 +87,21 @@ class SessionStore:
                              (int(query_id), int(new_policy_id), int(best_policy_id), answer,
                               source, float(latency_s), time.time()))
 
-    def set_pending(self, policy_id: int, policy: List[Any]) -> None:
+    def set_pending(self, policy_id: int, policy: List[Any],
+                    expected: Optional[List[float]] = None) -> None:
         """Remember the candidate sent for demonstration, so a restart re-sends the same one."""
-        self.set_meta('pending', {'policy_id': int(policy_id), 'policy': list(policy)})
+        self.set_meta('pending', {'policy_id': int(policy_id), 'policy': list(policy),
+                                  'expected': expected})
 
     def pending(self) -> Optional[Tuple[int, List[Any]]]:
+        """The pending candidate as (policy id, policy), or None."""
         p = self.get_meta('pending')
         return None if p is None else (int(p['policy_id']), list(p['policy']))
+
+    def pending_expected(self) -> Optional[List[float]]:
+        """The pending candidate's model-expected features, when stored."""
+        p = self.get_meta('pending')
+        return None if p is None else p.get('expected')
 
     def log_event(self, kind: str, body: Dict[str, Any]) -> None:
         with self._db:
@@ -87,6 +109,16 @@ class SessionStore:
                              (kind, json.dumps(body), time.time()))
 
     # reading back -----------------------------------------------------------------------
+    def demonstration_records(self) -> List[Dict[str, Any]]:
+        """Every demonstration with its policy, features, expected features (None when not
+        stored) and moves, in policy-id order."""
+        rows = self._db.execute('SELECT policy_id, policy, features, expected, transitions '
+                                'FROM demonstrations ORDER BY policy_id')
+        return [{'policy_id': int(pid), 'policy': json.loads(p), 'features': json.loads(f),
+                 'expected': None if e is None else json.loads(e),
+                 'transitions': json.loads(tr) if tr else []}
+                for pid, p, f, e, tr in rows]
+
     def demonstrations(self) -> Dict[int, Tuple[List[Any], List[float]]]:
         rows = self._db.execute(
             'SELECT policy_id, policy, features FROM demonstrations ORDER BY policy_id')

@@ -15,6 +15,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from pf_msgs_py import BestPolicy, Candidate, Command, Demonstration, Score, Status, Transitions
+from pf_ros.mdp import InvalidPolicyError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
@@ -76,6 +77,7 @@ class ExecutorCore(RejectionCounter):
         self.clear_rejections()
         self.done: Dict[Tuple[str, int], Tuple[Demonstration, Score]] = {}
         self.last_best: Optional[BestPolicy] = None
+        self.last_best_table: Optional[np.ndarray] = None
         self.n_demonstrations = 0
         self._low: Optional[float] = None
         self._high: Optional[float] = None
@@ -97,20 +99,22 @@ class ExecutorCore(RejectionCounter):
     def start(self) -> Out:
         return [('transitions', self.describe()), ('status', self.status())]
 
-    def _check_policy(self, topic: str, task: str, kind: str,
-                      actions: List[int]) -> Optional[Out]:
+    def _policy(self, topic: str, task: str, kind: str, actions: List[int],
+                steps: int) -> Tuple[Optional[np.ndarray], Out]:
+        """The policy table of a message, or None and the rejection saying why."""
         if task != self.config.task:
-            return self.reject(topic, 'wrong_task', f'{task!r}, this executor runs '
-                                                    f'{self.config.task!r}')
+            return None, self.reject(topic, 'wrong_task', f'{task!r}, this executor runs '
+                                                          f'{self.config.task!r}')
         if kind != 'tabular':
-            return self.reject(topic, 'unsupported_kind', f'{kind!r} on a discrete world')
-        n_s, n_a = int(self.world.n_states), int(self.world.n_actions)
-        if len(actions) != n_s:
-            return self.reject(topic, 'wrong_dimension',
-                               f'{len(actions)} actions for {n_s} states')
-        if max(actions) >= n_a:
-            return self.reject(topic, 'out_of_range', f'actions must be < {n_a}')
-        return None
+            return None, self.reject(topic, 'unsupported_kind', f'{kind!r} on a discrete world')
+        n_s = int(self.world.n_states)
+        if len(actions) != max(steps, 1) * n_s:
+            return None, self.reject(topic, 'wrong_dimension', f'{len(actions)} actions for '
+                                                               f'{max(steps, 1)} x {n_s}')
+        try:
+            return table_from_actions(actions, steps, n_s, int(self.world.n_actions)), []
+        except InvalidPolicyError as exc:
+            return None, self.reject(topic, 'invalid_policy', str(exc))
 
     def normalised(self, value: float) -> float:
         if self._low is None:
@@ -120,44 +124,40 @@ class ExecutorCore(RejectionCounter):
         return float((value - self._low) / span) if span > 0 else 0.0
 
     def on_candidate(self, msg: Candidate) -> Out:
-        bad = self._check_policy('candidate', msg.task, msg.kind, msg.actions)
-        if bad is not None:
+        policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+        if policy is None:
             return bad
         key = (msg.session, msg.policy_id)
         if key in self.done:  # a re-delivered candidate: the same demonstration again
             demo, score = self.done[key]
             return [('demonstration', demo), ('score', score)]
-        policy = np.asarray(msg.actions, dtype=int)
         t0 = time.perf_counter()
         errors: List[str] = []
         frames_path = ''
-        try:
-            if self.config.render_dir and hasattr(self.world, 'run'):
-                y, frames_path = self._rendered_run(policy, msg.policy_id, errors)
-            else:
-                y = np.asarray(self.world.demonstrate(policy, self.demo_rng), dtype=float)
-        except ValueError as exc:
-            return self.reject('candidate', 'invalid_policy', str(exc))
-        run = getattr(self.world, 'last_run', None)
-        if run is not None:  # the humanoid reports what went wrong during the run
-            if getattr(run, 'error', None):
-                errors.append(str(run.error))
-            if getattr(run, 'falls', 0):
-                errors.append(f'{run.falls} fall(s)')
+        if self.config.render_dir and hasattr(self.world, 'robot'):
+            run, frames_path = self._rendered_run(policy, msg.policy_id, errors)
+        else:
+            run = self.world.run(policy, self.demo_rng)
+        if getattr(run, 'error', None):  # the humanoid reports what went wrong during the run
+            errors.append(str(run.error))
+        if getattr(run, 'falls', 0):
+            errors.append(f'{run.falls} fall(s)')
+        y = np.asarray(run.y, dtype=float)
         length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
         demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
                              features=[float(v) for v in y], length=length,
                              wall_time_s=time.perf_counter() - t0, errors=errors,
-                             frames_path=frames_path)
-        score = Score(policy_id=msg.policy_id, task=msg.task,
-                      true_utility=float(self.world.true_utility(y)),
+                             frames_path=frames_path,
+                             transitions=np.asarray(run.triplets, dtype=int).tolist(),
+                             executor=self.node_name)
+        score = Score(policy_id=msg.policy_id, task=msg.task, true_utility=float(run.utility),
                       subject='demonstration', iteration=msg.iteration, session=msg.session)
         self.done[key] = (demo, score)
         self.n_demonstrations += 1
         return [('demonstration', demo), ('score', score), ('status', self.status())]
 
     def _rendered_run(self, policy: np.ndarray, policy_id: int,
-                      errors: List[str]) -> Tuple[np.ndarray, str]:
+                      errors: List[str]) -> Tuple[Any, str]:
         """Run a policy while recording frames offscreen; write them as a GIF.
 
         The run (and its random draws) is the one demonstrate() would make; a failure to write
@@ -165,22 +165,23 @@ class ExecutorCore(RejectionCounter):
         """
         from pf_sim_bridge.humanoid.render import FrameRecorder, save_gif
         recorder = FrameRecorder()
-        y = np.asarray(self.world.run(policy, self.demo_rng, recorder=recorder).y, dtype=float)
+        run = self.world.run(policy, self.demo_rng, recorder=recorder)
         path = os.path.join(self.config.render_dir, f'policy_{policy_id}.gif')
         try:
             os.makedirs(self.config.render_dir, exist_ok=True)
-            return y, save_gif(recorder.frames, path)
+            return run, save_gif(recorder.frames, path)
         except (OSError, ValueError) as exc:
             errors.append(f'rendering failed: {exc}')
-            return y, ''
+            return run, ''
 
     def on_best_policy(self, msg: BestPolicy) -> Out:
         """Score the recommendation exactly (true world), for the session's success test."""
-        bad = self._check_policy('best_policy', msg.task, msg.kind, msg.actions)
-        if bad is not None:
+        policy, bad = self._policy('best_policy', msg.task, msg.kind, msg.actions, msg.steps)
+        if policy is None:
             return bad
         self.last_best = msg
-        value = float(self.world.policy_value(np.asarray(msg.actions, dtype=int)))
+        self.last_best_table = policy
+        value = float(self.world.policy_value(policy))
         norm = self.normalised(value)
         return [('score', Score(policy_id=msg.best_policy_id or 0, task=msg.task,
                                 true_utility=value, subject='recommendation',
@@ -192,9 +193,9 @@ class ExecutorCore(RejectionCounter):
         """Run the current recommendation once more (GUI/rendering shows it when enabled)."""
         if self.last_best is None:
             return False, 'no best policy received yet'
-        y = self.world.demonstrate(np.asarray(self.last_best.actions, dtype=int), self.demo_rng)
+        run = self.world.run(self.last_best_table, self.demo_rng)
         return True, (f'replayed recommendation of iteration {self.last_best.iteration}: '
-                      f'true utility {self.world.true_utility(y):.4f}')
+                      f'true utility {run.utility:.4f}')
 
     def on_command(self, msg: Command) -> Tuple[Out, Tuple[bool, str]]:
         if msg.target not in ('', self.node_name, 'executor'):

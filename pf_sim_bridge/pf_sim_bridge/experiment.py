@@ -11,7 +11,7 @@ from typing import Any, Callable, List, Optional
 import numpy as np
 
 from pf_ros.loop import PFConfig, PFLoop
-from pf_ros.mdp import estimate_transitions, TabularOptimiser
+from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import ScriptedUser
 
 #: A recommendation within this fraction of the optimum (normalised scale) counts as success.
@@ -36,9 +36,9 @@ def queries_to_success(normalised: List[float],
 def tabular_optimiser(world: Any, rng: np.random.Generator,
                       n_triplets: int = 1000) -> TabularOptimiser:
     """The learner's optimiser for a discrete world: a model estimated from random triplets."""
-    triplets = world.random_triplets(n_triplets, rng)
-    model = estimate_transitions(triplets, world.n_states, world.n_actions)
-    return TabularOptimiser(model, world.features, world.start, world.gamma, world.horizon)
+    return TabularOptimiser.from_triplets(world.random_triplets(n_triplets, rng),
+                                          world.n_states, world.n_actions, world.features,
+                                          world.start, world.gamma, world.horizon)
 
 
 @dataclass
@@ -58,10 +58,12 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                          make_optimiser: Callable[[Any, np.random.Generator], Any] = (
                              tabular_optimiser),
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
-                         ) -> SessionResult:
+                         learn_moves: bool = True) -> SessionResult:
     """Run `budget` queries of PF against `world` with a scripted user of competence M_E.
 
-    on_query(query number, normalised utility, latency, answered new) is called after each.
+    The world's ``run(policy, rng)`` gives each demonstration (features, true utility, moves);
+    with learn_moves the moves refine the learner's model. on_query(query number, normalised
+    utility, latency, answered new) is called after each query.
     """
     rng = np.random.default_rng(seed)
     world_rng, learner_rng, user_rng = (np.random.default_rng(s)
@@ -71,14 +73,19 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     low, high = world.random_policy_value(), world.optimal_value()
     result = SessionResult()
 
-    candidate = loop.propose()
-    loop.on_demonstration(candidate.policy_id, world.demonstrate(candidate.policy, world_rng))
+    def demonstrate(candidate):
+        demo = world.run(candidate.policy, world_rng)
+        moves = getattr(demo, 'triplets', None) if learn_moves else None
+        return demo, loop.on_demonstration(candidate.policy_id, demo.y, moves)
+
+    best, _ = demonstrate(loop.propose())
     candidate = loop.propose()
     for q in range(1, budget + 1):
-        y = world.demonstrate(candidate.policy, world_rng)
-        query = loop.on_demonstration(candidate.policy_id, y)
+        demo, query = demonstrate(candidate)
         errors_before = user.errors
-        new = user.prefers_new(world.true_utility(y), world.true_utility(loop.best_features))
+        new = user.prefers_new(demo.utility, best.utility)
+        if new:
+            best = demo
         start = time.perf_counter()
         candidate = loop.on_answer(query.query_id, 'new' if new else 'best')
         result.latencies.append(time.perf_counter() - start)

@@ -1,32 +1,71 @@
-"""The paper's gridworld: 25 states, 5 actions, a slippery floor and a hidden target region.
+"""The paper's gridworld: 25 states, 5 actions, a slippery floor and a hidden target.
 
 This is the reference implementation of the discrete-world protocol the executor runs and the
 benchmarks score: n_states, n_actions, start, gamma, horizon, features, w_star, step,
-random_triplets, demonstrate, true_utility, policy_value, random_policy_value, optimal_value.
+random_triplets, run, demonstrate, true_utility, policy_value, random_policy_value,
+optimal_value. Policies are tables (T, S) of actions over time (pf_ros.mdp); the optimum is
+that of the same class (backward induction on the true model).
+
+Targets a person might want (:func:`target_weights`, the benchmarks' ``--targets``):
+``corner`` is the paper's task (the 2 x 2 block in the far corner); ``random`` draws, per seed,
+one of ``block`` (a 2 x 2 block anywhere), ``single`` (one state anywhere), ``several`` (three
+states of equal value anywhere) or ``dense`` (every state its own Gaussian weight). Marked
+states weigh 1 and the others -0.1 before normalising; marked states never include the start.
 """
 from typing import Iterable, Optional, Tuple
 
 import numpy as np
 
-from pf_ros.mdp import discounted_features, expected_features, occupancy, policy_iteration
+from pf_ros.mdp import (action_at, check_policy, discounted_features, expected_features,
+                        occupancy, optimal_tables)
+from pf_sim_bridge.world import Demo, run_triplets
 
 #: Action names in index order.
 ACTIONS = ('up', 'down', 'left', 'right', 'stay')
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1), (0, 0))
+#: The kinds of hidden utility `random` targets cycle through (seed modulo 4).
+TARGET_KINDS = ('block', 'single', 'several', 'dense')
+TARGET_FAMILIES = ('corner', 'random')
 
 
-def check_policy(policy: np.ndarray, n_states: int, n_actions: int) -> np.ndarray:
-    """A tabular policy as an int array (S,), or ValueError naming what is wrong."""
-    arr = np.asarray(policy)
-    if arr.shape != (n_states,):
-        raise ValueError(f'policy must have shape ({n_states},), got {arr.shape}')
-    if not np.issubdtype(arr.dtype, np.integer):
-        if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
-            raise ValueError('policy must hold integer action indices')
-    arr = arr.astype(int)
-    if np.any((arr < 0) | (arr >= n_actions)):
-        raise ValueError(f'policy actions must lie in [0, {n_actions})')
-    return arr
+def marked_weights(n_states: int, marked: Iterable[int], off_target: float = -0.1) -> np.ndarray:
+    """Unit weights: 1 on the marked states, `off_target` elsewhere, normalised."""
+    w = np.full(n_states, float(off_target))
+    w[list(marked)] = 1.0
+    return w / np.linalg.norm(w)
+
+
+def target_weights(kind: str, rng: np.random.Generator, size: int = 5,
+                   start: Tuple[int, int] = (0, 0)) -> np.ndarray:
+    """A hidden utility w* of one kind (TARGET_KINDS, or 'corner'), drawn with rng."""
+    n = size * size
+    s0 = start[0] * size + start[1]
+    if kind == 'corner':
+        return marked_weights(n, [r * size + c for r in (size - 2, size - 1)
+                                  for c in (size - 2, size - 1)])
+    if kind == 'block':
+        corners = [(r, c) for r in range(size - 1) for c in range(size - 1)
+                   if not (r <= start[0] <= r + 1 and c <= start[1] <= c + 1)]
+        r, c = corners[rng.integers(len(corners))]
+        return marked_weights(n, [(r + i) * size + c + j for i in (0, 1) for j in (0, 1)])
+    others = np.array([s for s in range(n) if s != s0])
+    if kind == 'single':
+        return marked_weights(n, [rng.choice(others)])
+    if kind == 'several':
+        return marked_weights(n, rng.choice(others, size=3, replace=False))
+    if kind == 'dense':
+        w = rng.standard_normal(n)
+        return w / np.linalg.norm(w)
+    raise ValueError(f'unknown target kind {kind!r}; known: corner, {", ".join(TARGET_KINDS)}')
+
+
+def target_kind(family: str, seed: int) -> str:
+    """The kind of target a family gives a seed ('corner', or one of TARGET_KINDS)."""
+    if family == 'corner':
+        return 'corner'
+    if family == 'random':
+        return TARGET_KINDS[seed % len(TARGET_KINDS)]
+    raise ValueError(f'unknown target family {family!r}; known: {", ".join(TARGET_FAMILIES)}')
 
 
 class GridWorld:
@@ -37,22 +76,35 @@ class GridWorld:
     def __init__(self, size: int = 5, slip: float = 0.5, gamma: float = 0.95,
                  horizon: int = 300, start: Tuple[int, int] = (0, 0),
                  target: Optional[Iterable[Tuple[int, int]]] = None,
-                 off_target: float = -0.1):
+                 off_target: float = -0.1, w_star: Optional[np.ndarray] = None):
+        """target: marked cells (default: the 2 x 2 block in the far corner); or w_star: any
+        hidden utility weights (S,), normalised here."""
         self.size = size
         self.n_states = size * size
         self.slip = slip
         self.gamma = gamma
         self.horizon = horizon
         self.start = self.index(*start)
-        if target is None:  # the 2 x 2 block in the far corner
-            target = [(r, c) for r in (size - 2, size - 1) for c in (size - 2, size - 1)]
-        self.target = sorted(self.index(r, c) for r, c in target)
         self.features = np.eye(self.n_states)
-        w = np.full(self.n_states, off_target)
-        w[self.target] = 1.0
-        self.w_star = w / np.linalg.norm(w)
+        if w_star is not None:
+            w = np.asarray(w_star, dtype=float)
+            if w.shape != (self.n_states,) or not np.all(np.isfinite(w)) or not w.any():
+                raise ValueError(f'w_star must be {self.n_states} finite weights, not all 0')
+            self.w_star = w / np.linalg.norm(w)
+        else:
+            if target is None:
+                target = [(r, c) for r in (size - 2, size - 1) for c in (size - 2, size - 1)]
+            self.w_star = marked_weights(self.n_states, [self.index(r, c) for r, c in target],
+                                         off_target)
+        self.target = sorted(int(s) for s in np.flatnonzero(self.w_star == self.w_star.max()))
         self.transitions = self._true_transitions()
         self._optimal_value: Optional[float] = None
+
+    @classmethod
+    def for_seed(cls, family: str, seed: int) -> 'GridWorld':
+        """The gridworld whose hidden utility a target family gives this seed."""
+        rng = np.random.default_rng([seed, 7919])
+        return cls(w_star=target_weights(target_kind(family, seed), rng))
 
     def index(self, row: int, col: int) -> int:
         """State index of a grid cell."""
@@ -83,40 +135,57 @@ class GridWorld:
         s2 = (rng.random((n, 1)) < cum).argmax(axis=1)
         return np.stack([s, a, s2], axis=1)
 
-    def rollout(self, policy: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """The states visited over the horizon by a tabular policy from the start."""
-        policy = check_policy(policy, self.n_states, self.n_actions)
-        cum = np.cumsum(self.transitions[policy, np.arange(self.n_states)], axis=1)
+    def rollout(self, policy: np.ndarray,
+                rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
+        """The states visited over the horizon by a policy table from the start, and the
+        actions taken."""
+        table = check_policy(policy, self.n_states, self.n_actions)
+        cum = np.cumsum(self.transitions, axis=2)
         draws = rng.random(self.horizon)
         states = np.empty(self.horizon, dtype=int)
+        actions = np.empty(self.horizon - 1, dtype=int)
         s = self.start
         for t in range(self.horizon):
             states[t] = s
-            s = int(np.searchsorted(cum[s], draws[t], side='right'))
-        return states
+            if t == self.horizon - 1:
+                break
+            a = actions[t] = action_at(table, t, s)
+            s = int(np.searchsorted(cum[a, s], draws[t], side='right'))
+        return states, actions
+
+    def run(self, policy: np.ndarray, rng: np.random.Generator) -> Demo:
+        """One executed run: its features (discounted time in each state), true utility and
+        moves."""
+        states, actions = self.rollout(policy, rng)
+        y = discounted_features(states, self.features, self.gamma)
+        return Demo(y, self.true_utility(y), run_triplets(states, actions))
 
     def demonstrate(self, policy: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Features of one executed run: discounted time in each state, summing to 1."""
-        return discounted_features(self.rollout(policy, rng), self.features, self.gamma)
+        """Features of one executed run (see ``run``)."""
+        return self.run(policy, rng).y
 
     def true_utility(self, y: np.ndarray) -> float:
         """The hidden utility <w*, y> a scripted user judges by."""
         return float(self.w_star @ y)
 
     def policy_value(self, policy: np.ndarray) -> float:
-        """Exact expected true utility of a tabular policy in the true world."""
-        policy = check_policy(policy, self.n_states, self.n_actions)
+        """Exact expected true utility of a policy table in the true world."""
+        table = check_policy(policy, self.n_states, self.n_actions)
         return self.true_utility(expected_features(
-            self.transitions, policy, self.start, self.features, self.gamma, self.horizon))
+            self.transitions, table, self.start, self.features, self.gamma, self.horizon))
 
     def random_policy_value(self) -> float:
         """Expected true utility of the uniformly random policy (0 on the normalised scale)."""
         mu = occupancy(self.transitions.mean(axis=0), self.start, self.gamma, self.horizon)
         return self.true_utility(mu @ self.features)
 
+    def optimal_policy(self) -> np.ndarray:
+        """The optimal policy table for w* in the true world (backward induction)."""
+        reward = (self.features @ self.w_star)[None]
+        return optimal_tables(self.transitions, reward, self.gamma, self.horizon)[0]
+
     def optimal_value(self) -> float:
         """Expected true utility of the optimal policy (1 on the normalised scale)."""
         if self._optimal_value is None:
-            best = policy_iteration(self.transitions, self.features @ self.w_star, self.gamma)
-            self._optimal_value = self.policy_value(best)
+            self._optimal_value = self.policy_value(self.optimal_policy())
         return self._optimal_value

@@ -28,7 +28,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 import pybullet as p
 
-from pf_sim_bridge.humanoid.lattice import InvalidPolicyError
+from pf_ros.mdp import InvalidPolicyError
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, MAX_TORQUE, posture, Recorder
 from pf_sim_bridge.humanoid.robot import SimConfig, SimulationError
 

@@ -150,7 +150,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """
     import argparse
 
-    from pf_sim_bridge.humanoid.lattice import PostureLattice, TARGETS
+    from pf_sim_bridge.humanoid.lattice import PostureLattice
+    from pf_sim_bridge.humanoid.lattice_spec import TARGETS
     ap = argparse.ArgumentParser(description='Render humanoid lattice demonstrations.')
     ap.add_argument('--states', type=int, default=13, choices=(13, 20))
     ap.add_argument('--target', default='right_hand_up', choices=sorted(TARGETS))
