@@ -12,8 +12,9 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=[
-        'setuptools', 'numpy', 'pybullet', 'pillow', 'matplotlib', 'cma', 'pf_msgs_py', 'pf_ros',
+        'setuptools', 'numpy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
     ],
+    extras_require={'bench': ['matplotlib', 'tqdm']},  # the benchmark scripts' plots, progress
     zip_safe=False,
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',

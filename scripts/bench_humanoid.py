@@ -17,7 +17,6 @@ settings reuses the same physics.
 import argparse
 from dataclasses import replace
 import hashlib
-from multiprocessing import get_context
 import os
 import sys
 import time
@@ -28,9 +27,9 @@ import pybullet as p
 
 from pf_ros.learner_core import LearnerConfig
 from pf_ros.loop import PAPER_CONFIG, PFConfig
-from pf_ros.mdp import estimate_transitions, TabularOptimiser
-from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
-from pf_sim_bridge.benchmark import write_json
+from pf_ros.mdp import TabularOptimiser
+from pf_sim_bridge.benchmark import learner_config, print_table, rows_of, run_jobs, run_record
+from pf_sim_bridge.benchmark import Setting, write_json
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 from pf_sim_bridge.humanoid.replay import ReplayLattice
@@ -69,6 +68,7 @@ def task_config(path: str) -> PFConfig:
 def _session(job: Dict[str, Any]) -> Dict[str, Any]:
     """One seed: own triplets (simulated, or this seed's cached ones), one scripted session."""
     world = PostureLattice(job['n_states'], target=job['target'])
+    target = world.target_name
     world.set_reference_model(np.asarray(job['reference']))
     cache, seed = job['cache'], job['seed']
     if job['replay']:
@@ -88,8 +88,8 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
             info['triplet_wall_s'] = time.perf_counter() - t0
             if path:
                 np.save(path, triplets)
-        model = estimate_transitions(triplets, w.n_states, w.n_actions)
-        return TabularOptimiser(model, w.features, w.start, w.gamma, w.horizon)
+        return TabularOptimiser.from_triplets(triplets, w.n_states, w.n_actions, w.features,
+                                              w.start, w.gamma, w.horizon)
 
     setting = job['setting']
     t0 = time.perf_counter()
@@ -97,7 +97,7 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
                                   seed, make_optimiser=make_optimiser)
     wall = time.perf_counter() - t0
     world.close()
-    return {**run_record(setting, seed, result), 'wall_s': wall, **info}
+    return {**run_record(setting, seed, result, target), 'wall_s': wall, **info}
 
 
 def throughput(seconds: float, rounds: int = 5) -> Dict[str, float]:
@@ -146,7 +146,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                          'instead of the physics (fast; not the benchmark of record)')
     ap.add_argument('--json', default='results/bench_humanoid.json')
     ap.add_argument('--sizes', type=int, nargs='+', default=[13, 20])
-    ap.add_argument('--target', default='right_hand_up')
+    ap.add_argument('--targets', '--target', dest='targets', default='right_hand_up',
+                    help="the lattice posture the hidden utility peaks at, or 'all': every "
+                         'posture but the start in turn (each row pools them; rows per '
+                         'posture follow)')
     ap.add_argument('--user-competence', type=float, default=0.25, help='M_E')
     ap.add_argument('--learner-competence', type=float, default=None,
                     help='M_A (default: = M_E); <= 0: the learner estimates it')
@@ -183,7 +186,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     rows = []
     for size in args.sizes:
         t0 = time.perf_counter()
-        world = PostureLattice(size, target=args.target)
+        world = PostureLattice(size)
+        names = [n for n in world.spec.names if n != world.spec.names[world.start]]
+        if args.targets != 'all' and args.targets not in names:
+            ap.error(f'--targets must be all or a posture of the {size}-posture lattice: '
+                     f'{", ".join(names)}')
         reference = reference_model(world, args.cache)
         world.close()
         ref_wall = time.perf_counter() - t0
@@ -197,8 +204,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.with_paper:
             settings.append(Setting(name + ' paper set-up', args.user_competence,
                                     replace(PAPER_CONFIG, competence=m_a_cfg)))
+        targets = names if args.targets == 'all' else [args.targets]
         for setting in settings:
-            rows.append(_row(args, size, setting, budget, reference, ref_wall, tp))
+            rows.extend(_rows(args, size, setting, budget, targets, reference, ref_wall, tp))
+        if any(r.get('partial') for r in rows):
+            break
     print()
     print_table(rows, extra=('rollout_ratio', 'sim_seconds_per_wall_second'))
     if args.json:
@@ -208,33 +218,30 @@ def main(argv: Optional[List[str]] = None) -> int:
     return 0
 
 
-def _row(args: argparse.Namespace, size: int, setting: Setting, budget: int,
-         reference: np.ndarray, ref_wall: float, tp: Dict[str, Any]) -> Dict[str, Any]:
-    """One benchmark row: every seed of one setting on one lattice."""
-    jobs = [dict(n_states=size, target=args.target, reference=reference.tolist(),
+def _rows(args: argparse.Namespace, size: int, setting: Setting, budget: int,
+          targets: List[str], reference: np.ndarray, ref_wall: float,
+          tp: Dict[str, Any]) -> List[Dict[str, Any]]:
+    """The rows of one setting on one lattice: all targets pooled, then one per target."""
+    jobs = [dict(n_states=size, target=target, reference=reference.tolist(),
                  cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
                  setting=setting, replay=args.replay)
-            for seed in range(args.first_seed, args.first_seed + args.seeds)]
+            for seed in range(args.first_seed, args.first_seed + args.seeds)
+            for target in targets]
     t0 = time.perf_counter()
-    with get_context('spawn').Pool(args.workers) as pool:
-        results = []
-        for res in pool.imap_unordered(_session, jobs):
-            results.append(res)
-            print(f"  lattice{size} seed {res['seed']:2d}: queries to success "
-                  f"{res['queries_to_success']}, final {res['normalised'][-1]:.2f}, "
-                  f"{res['wall_s']:.1f} s", flush=True)
-    row = summarise(f'nao_lattice{size}', setting, sorted(results, key=lambda r: r['seed']),
-                    budget)
-    row.update({
-        'target': args.target, 'replay': args.replay,
-        'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
-        'triplets_cached': any(r['triplets_cached'] for r in results),
-        'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,
-        'rollout_ratio': tp['rollout_ratio'],
-        'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
-        'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
-    })
-    return row
+    results, complete = run_jobs(_session, jobs, f'lattice{size} {setting.name}', args.workers,
+                                 spawn=True)
+    rows = rows_of(f'nao_lattice{size}', [setting], results, budget, args.targets, complete)
+    for row in rows:
+        row.update({
+            'replay': args.replay,
+            'triplet_wall_s_median': float(np.median([r['triplet_wall_s'] for r in results])),
+            'triplets_cached': any(r['triplets_cached'] for r in results),
+            'reference_wall_s': ref_wall, 'wall_s': time.perf_counter() - t0,
+            'rollout_ratio': tp['rollout_ratio'],
+            'sim_seconds_per_wall_second': tp['executor_sim_s_per_wall_s'],
+            'bare_sim_seconds_per_wall_second': tp['bare_sim_s_per_wall_s'],
+        })
+    return rows
 
 
 if __name__ == '__main__':

@@ -30,7 +30,7 @@ if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$HASH" ]; then
   }
   pip_install --upgrade pip
   pip_install -r "$ROOT/scripts/requirements-dev.txt"
-  pip_install -e "$ROOT/pf_msgs_py" -e "$ROOT/pf_ros[dds]" -e "$ROOT/pf_sim_bridge"
+  pip_install -e "$ROOT/pf_msgs_py" -e "$ROOT/pf_ros[dds]" -e "$ROOT/pf_sim_bridge[bench]"
   "$VENV/bin/python" -c "import pf_ros.loop, pf_sim_bridge.gridworld, pybullet, cyclonedds" \
     || { echo "[setup] installation failed" >&2; exit 1; }
   echo "$HASH" > "$STAMP"

@@ -123,6 +123,7 @@ class PFConfig:
     lapse: float = 0.01
     restarts: int = 3
     max_steps: int = 10
+    pool: int = 0
     prior: str = 'heavy_tailed'
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
@@ -173,6 +174,12 @@ class PFLoop:
         self._next_policy_id = 0
         self._next_query_id = 1
 
+    def _expected(self, demo: DemoRecord) -> np.ndarray:
+        """A demonstrated policy's expected features under the optimiser's current model (it
+        may have learned since the policy was proposed)."""
+        expected = getattr(self.optimiser, 'expected_features', None)
+        return demo.expected if expected is None else np.asarray(expected(demo.policy))
+
     def _log(self, kind: str, record: Any) -> None:
         if self.journal is not None:
             self.journal(kind, record)
@@ -188,9 +195,10 @@ class PFLoop:
             policies, ybar = self.optimiser.optimise(self.posterior.draw(1))
             policy, ybar = policies[0], ybar[0]
         else:
-            exclude = [self.archive.demos[self.best_policy_id].expected]
+            exclude = [self._expected(self.archive.demos[self.best_policy_id])]
             choice = select_query(self.posterior, self.best_features, self.optimiser,
-                                  self.config.restarts, self.config.max_steps, exclude)
+                                  self.config.restarts, self.config.max_steps, exclude,
+                                  self.config.pool)
             policy, ybar = choice.policy, choice.ybar
         proposal = Proposal(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
         self._log('proposal', proposal)

@@ -172,12 +172,17 @@ def policy_occupancy(transitions: np.ndarray, policy: np.ndarray,
     if horizon is None:
         raise ValueError('a time-dependent policy needs a finite horizon')
     k, steps, n = table.shape
+    flat = transitions.reshape(-1, n)                    # row a * S + s holds P[a, s, :]
     d = np.broadcast_to(_start_distribution(start, n), (k, n)).copy()
     mu = d.copy()
     disc = 1.0
-    rows = np.minimum(np.arange(int(horizon) - 1), steps - 1)
-    for t in rows:
-        d = np.einsum('ks,kst->kt', d, policy_matrix(transitions, table[:, t]))
+    spread = np.zeros((k, flat.shape[0]))
+    index = table * n + np.arange(n)                     # (K, T, S): row of P per state
+    batch = np.arange(k)[:, None]
+    for t in np.minimum(np.arange(int(horizon) - 1), steps - 1):
+        spread[:] = 0.0
+        spread[batch, index[:, t]] = d                   # mass in s, moved by pi_t(s)
+        d = spread @ flat
         disc *= gamma
         mu += disc * d
     mu *= _scale(gamma, horizon)

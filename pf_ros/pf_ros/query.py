@@ -102,15 +102,27 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
 
 def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                  restarts: int = 10, max_steps: int = 10,
-                 exclude: Sequence[np.ndarray] = ()) -> QueryChoice:
+                 exclude: Sequence[np.ndarray] = (), pool: int = 0) -> QueryChoice:
     """The demonstration maximising EUS_NL against the best so far, over `restarts` sequences.
 
-    Points whose expected features equal one in `exclude` (e.g. the best so far's policy:
-    comparing a policy with itself wastes the person's answer) are passed over unless nothing
-    else was found.
+    With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
+    scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
+    (a wider, cheap search for their starting points). Points whose expected features equal
+    one in `exclude` (e.g. the best so far's policy: comparing a policy with itself wastes the
+    person's answer) are passed over unless nothing else was found.
     """
-    policies, ybar, value, traces = query_sequences(
-        posterior, y_best, optimiser, posterior.draw(restarts), max_steps)
+    if pool > restarts:
+        w_pool = posterior.draw(pool)
+        _, y_pool = optimiser.optimise(w_pool)
+        v_pool = eus_nl(posterior, np.asarray(y_pool, dtype=float), y_best)
+        far = np.ones(len(v_pool), dtype=bool)
+        for e in exclude:
+            far &= ~np.all(np.isclose(y_pool, e, rtol=0.0, atol=1e-9), axis=1)
+        order = np.argsort(-np.where(far, v_pool, -np.inf), kind='stable')
+        w0 = w_pool[order[:restarts]]
+    else:
+        w0 = posterior.draw(restarts)
+    policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
     order = np.argsort(-value, kind='stable')
     excluded = np.zeros(len(value), dtype=bool)
     for e in exclude:

@@ -1,13 +1,16 @@
 """Benchmark plumbing shared by the world benchmarks: settings x seeds, table, JSON, plots.
 
-A row is one (world, setting) over many seeds of run_scripted_session. Runs go to a process
-pool (one process per core); a world is built in each worker from a picklable factory.
+A row is one (world, setting) over many seeds of run_scripted_session, pooling the seeds'
+targets (rows per target may follow). Runs go to a process pool (one process per core) and
+are counted as they finish on a progress bar; a world is built in each worker from a
+picklable factory of the seed. An interrupt keeps the runs that finished (a partial table).
 """
 from dataclasses import dataclass, fields, replace
 import json
 import multiprocessing as mp
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence
+import sys
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 import yaml
@@ -60,58 +63,113 @@ def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
     return settings
 
 
-def run_record(setting: Setting, seed: int, result: SessionResult) -> Dict[str, Any]:
+def run_record(setting: Setting, seed: int, result: SessionResult,
+               target: str = '') -> Dict[str, Any]:
     """What summarise() needs of one run, as plain data (crosses process boundaries)."""
-    return {'setting': setting.name, 'seed': seed, 'normalised': result.normalised,
-            'latencies': result.latencies, 'user_errors': result.user_errors,
-            'queries_to_success': result.queries_to_success, 'error_rate': result.error_rate,
-            'competence': result.competence_estimates}
+    return {'setting': setting.name, 'seed': seed, 'target': target,
+            'normalised': result.normalised, 'latencies': result.latencies,
+            'user_errors': result.user_errors, 'queries_to_success': result.queries_to_success,
+            'error_rate': result.error_rate, 'competence': result.competence_estimates}
 
 
 def _one_run(job: tuple) -> Dict[str, Any]:
-    world_factory, setting, seed, budget, make_optimiser = job
-    world = world_factory()
+    make_world, setting, seed, budget, make_optimiser = job
+    world = make_world(seed)
     result = run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
                                   make_optimiser=make_optimiser)
-    return run_record(setting, seed, result)
+    record = run_record(setting, seed, result, str(getattr(world, 'target_name', '')))
+    close = getattr(world, 'close', None)
+    if close is not None:
+        close()
+    return record
 
 
-def run_rows(world_name: str, world_factory: Callable[[], Any], settings: Sequence[Setting],
-             seeds: int, budget: int, processes: Optional[int] = None,
-             make_optimiser: Callable = tabular_optimiser) -> List[Dict[str, Any]]:
-    """Run every setting on `seeds` seeds and summarise each as a row."""
-    jobs = [(world_factory, s, seed, budget, make_optimiser) for s in settings
-            for seed in range(seeds)]
+def progress(total: int, desc: str) -> Any:
+    """A progress bar with an ETA on stderr (tqdm), silent when stderr is not a terminal."""
+    from tqdm import tqdm
+    return tqdm(total=total, desc=desc, file=sys.stderr, disable=not sys.stderr.isatty(),
+                smoothing=0.1)
+
+
+def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc: str,
+             processes: Optional[int] = None,
+             spawn: bool = False) -> Tuple[List[Dict[str, Any]], bool]:
+    """Run jobs on a process pool as they finish, with a progress bar.
+
+    Returns (records, complete); an interrupt (Ctrl-C) stops the pool and returns what has
+    finished, so a partial table survives. spawn: fresh worker processes (for simulators
+    that must not be forked).
+    """
     processes = processes or min(os.cpu_count() or 1, len(jobs))
-    if processes > 1:
-        with mp.get_context('fork').Pool(processes) as pool:
-            runs = pool.map(_one_run, jobs, chunksize=1)
-    else:
-        runs = [_one_run(j) for j in jobs]
+    records: List[Dict[str, Any]] = []
+    bar = progress(len(jobs), desc)
+    context = mp.get_context('spawn' if spawn else 'fork')
+    pool = context.Pool(processes) if processes > 1 else None
+    try:
+        results = (pool.imap_unordered(worker, jobs, chunksize=1) if pool is not None
+                   else map(worker, jobs))
+        for record in results:
+            records.append(record)
+            bar.update(1)
+        return records, True
+    except KeyboardInterrupt:
+        print(f'\ninterrupted: {len(records)} of {len(jobs)} runs finished', file=sys.stderr)
+        return records, False
+    finally:
+        bar.close()
+        if pool is not None:
+            pool.terminate()
+            pool.join()
+
+
+def run_rows(world_name: str, make_world: Callable[[int], Any], settings: Sequence[Setting],
+             seeds: Sequence[int], budget: int, processes: Optional[int] = None,
+             make_optimiser: Callable = tabular_optimiser, targets: str = '',
+             ) -> Tuple[List[Dict[str, Any]], bool]:
+    """Run every setting on every seed (make_world(seed) gives that seed's world) and
+    summarise: per setting one row pooling all targets, then one row per target when there
+    are several. Returns (rows, complete)."""
+    jobs = [(make_world, s, seed, budget, make_optimiser) for s in settings for seed in seeds]
+    runs, complete = run_jobs(_one_run, jobs, world_name, processes)
+    return rows_of(world_name, settings, runs, budget, targets, complete), complete
+
+
+def rows_of(world_name: str, settings: Sequence[Setting], runs: List[Dict[str, Any]],
+            budget: int, targets: str, complete: bool = True) -> List[Dict[str, Any]]:
+    """Rows of finished runs: each setting pooled over its targets, then per target."""
     rows = []
     for s in settings:
-        mine = [r for r in runs if r['setting'] == s.name]
-        rows.append(summarise(world_name, s, mine, budget))
+        mine = sorted((r for r in runs if r['setting'] == s.name), key=lambda r: r['seed'])
+        if not mine:
+            continue
+        rows.append(summarise(world_name, s, mine, budget, targets, complete))
+        labels = sorted({r['target'] for r in mine})
+        if len(labels) > 1:
+            rows.extend(summarise(world_name, s, [r for r in mine if r['target'] == t], budget,
+                                  t, complete) for t in labels)
     return rows
 
 
 def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
-              budget: int) -> Dict[str, Any]:
+              budget: int, targets: str = '', complete: bool = True) -> Dict[str, Any]:
     """One JSON row from the runs of one setting; failures to succeed count as budget + 1."""
     qts = np.array([r['queries_to_success'] or budget + 1 for r in runs], dtype=float)
     curves = np.array([r['normalised'] for r in runs])
     errors = np.array([r['user_errors'] for r in runs], dtype=float)
     lat = np.concatenate([r['latencies'] for r in runs])
     row = {
-        'world': world_name, 'setting': setting.name, 'seeds': len(runs),
+        'world': world_name, 'setting': setting.name, 'targets': targets,
+        'seeds': len(runs), 'first_seed': int(min(r['seed'] for r in runs)),
         'user_competence': setting.user_competence,
         'learner_competence': setting.config.competence,
         'prior': setting.config.prior, 'smoothness': list(setting.config.smoothness),
         'restarts': setting.config.restarts,
         'budget': budget,
         'median_queries_to_success': float(np.median(qts)),
-        'queries_to_success': [r['queries_to_success'] for r in runs],
+        'p90_queries_to_success': float(np.percentile(qts, 90)),
         'success_rate': float(np.mean(qts <= budget)),
+        'queries_to_success': [r['queries_to_success'] for r in runs],
+        'run_seeds': [r['seed'] for r in runs],
         'user_error_rate': float(errors.mean()),
         'latency_median_s': float(np.median(lat)),
         'latency_p95_s': float(np.percentile(lat, 95)),
@@ -119,6 +177,8 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
         'error_curve': errors.mean(axis=0).tolist(),
         'final_competence_estimate': float(np.mean([r['competence'][-1] for r in runs])),
     }
+    if not complete:
+        row['partial'] = True
     for q in CHECKPOINTS:
         if q <= budget:
             row[f'utility_after_{q}'] = float(curves[:, q - 1].mean())
@@ -127,11 +187,13 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
 
 def print_table(rows: List[Dict[str, Any]], extra: Sequence[str] = ()) -> str:
     """The rows as an aligned text table, with the definition of queries to success."""
-    cols = (['world', 'setting', 'seeds', 'median_queries_to_success', 'success_rate']
+    cols = (['world', 'setting', 'targets', 'seeds', 'median_queries_to_success',
+             'p90_queries_to_success', 'success_rate']
             + [f'utility_after_{q}' for q in CHECKPOINTS]
             + ['user_error_rate', 'latency_median_s', 'latency_p95_s'] + list(extra))
     cols = [c for c in cols if any(c in r for r in rows)]
     short = {'median_queries_to_success': 'median_qts', 'success_rate': 'success',
+             'p90_queries_to_success': 'p90_qts',
              'user_error_rate': 'user_err', 'latency_median_s': 'lat_med_s',
              'latency_p95_s': 'lat_p95_s'}
     head = [short.get(c, c.replace('utility_after_', 'U@')) for c in cols]

@@ -86,6 +86,7 @@ class GridWorld:
         self.horizon = horizon
         self.start = self.index(*start)
         self.features = np.eye(self.n_states)
+        self.target_name = 'corner' if w_star is None and target is None else 'custom'
         if w_star is not None:
             w = np.asarray(w_star, dtype=float)
             if w.shape != (self.n_states,) or not np.all(np.isfinite(w)) or not w.any():
@@ -104,7 +105,10 @@ class GridWorld:
     def for_seed(cls, family: str, seed: int) -> 'GridWorld':
         """The gridworld whose hidden utility a target family gives this seed."""
         rng = np.random.default_rng([seed, 7919])
-        return cls(w_star=target_weights(target_kind(family, seed), rng))
+        kind = target_kind(family, seed)
+        world = cls(w_star=target_weights(kind, rng))
+        world.target_name = kind
+        return world
 
     def index(self, row: int, col: int) -> int:
         """State index of a grid cell."""
