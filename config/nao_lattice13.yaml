@@ -12,6 +12,7 @@ learner:
     lapse: 0.01            # probability that an answer is a random slip
     restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
     max_steps: 10          # steps per sequence; it also stops at its first step without gain
+    pool: 0                # utilities drawn from the posterior to seed the query search; 0: off
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
 executor:

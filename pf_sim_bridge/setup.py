@@ -12,10 +12,11 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=[
-        'setuptools', 'numpy', 'pybullet', 'pillow', 'matplotlib', 'cma', 'pf_msgs_py', 'pf_ros',
+        'setuptools', 'numpy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
     ],
+    # the benchmark scripts' plots and progress; colcon test runs pytest
+    extras_require={'bench': ['matplotlib', 'tqdm'], 'test': ['pytest']},
     zip_safe=False,
-    extras_require={'test': ['pytest']},
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',
     description='The executor node: the gridworld and a PyBullet Nao-like humanoid.',

@@ -19,7 +19,8 @@ PACKAGES = ('pf_msgs_py', 'pf_ros', 'pf_sim_bridge')
 #: Python module -> rosdep key
 ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'PIL': 'python3-pil',
           'matplotlib': 'python3-matplotlib', 'pybullet': 'python3-pybullet-pip',
-          'pybullet_data': 'python3-pybullet-pip', 'scipy': 'python3-scipy'}
+          'pybullet_data': 'python3-pybullet-pip', 'scipy': 'python3-scipy',
+          'tqdm': 'python3-tqdm'}
 #: modules with no rosdep key, and why
 NO_KEY = {'cyclonedds': 'the dds backend, used only without ROS (pip extra [dds])',
           'cma': 'pycma has no rosdep key (pip install cma)'}

@@ -124,7 +124,7 @@ def _semantic(msg: Any) -> None:
         for i, t in enumerate(msg.transitions):
             if len(t) != 3 or min(t) < 0:
                 raise MessageError('bad_value', f'transitions[{i}] must be [s, a, s_next] >= 0')
-    if isinstance(msg, schemas.Candidate):
+    if isinstance(msg, (schemas.Candidate, schemas.BestPolicy)):
         nonneg('steps')
         if msg.steps and len(msg.actions) % msg.steps:
             raise MessageError('wrong_dimension', f'{len(msg.actions)} actions do not make '

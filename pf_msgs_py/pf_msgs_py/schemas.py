@@ -59,8 +59,8 @@ class Transitions:
     """
     Executor -> learner: a discrete world's description and random triplets.
 
-    Executor -> learner: a discrete world's description (state features, start, discount,
-    horizon) and random (s, a, s') triplets for the learner's transition model.
+    State features, start, discount and horizon, and random (s, a, s') triplets for the
+    learner's transition model.
     """
 
     task: str
@@ -136,8 +136,8 @@ class BestPolicy:
     """
     Learner (transient local): the policy to deploy now.
 
-    Learner (transient local): the policy to deploy now, optimal for the posterior-mean utility
-    (the paper's output), with the best demonstrated policy id for reference.
+    Optimal for the posterior-mean utility (the paper's output), with the best demonstrated
+    policy id for reference.
     """
 
     iteration: int
@@ -149,6 +149,8 @@ class BestPolicy:
     parameterisation: str = ''
     w_mean: List[float] = field(default_factory=list)
     session: str = ''
+    #: version 2: as Candidate.steps
+    steps: int = 0
 
 
 @dataclass
@@ -185,7 +187,8 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 2, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2})
+VERSIONS.update({'pf_msgs/Candidate': 2, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
+                 'pf_msgs/BestPolicy': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
@@ -205,4 +208,5 @@ UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 1): added(steps=0),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
     ('pf_msgs/Status', 1): added(progress=None),
+    ('pf_msgs/BestPolicy', 1): added(steps=0),
 }

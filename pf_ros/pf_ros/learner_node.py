@@ -7,7 +7,6 @@ pf/candidate, pf/query, pf/status, pf/best_policy, pf/utility (std_msgs/Float64M
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
-from dataclasses import fields
 import sys
 from typing import List, Optional
 
@@ -19,31 +18,34 @@ from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.session_store import SessionStore
 
-_D = LearnerConfig()
-#: Declared parameters (LearnerConfig's fields but the competence grid) and their descriptors.
+_D = LearnerConfig().parameters()
+#: Declared parameters (LearnerConfig's but the competence grid) and their descriptors.
 PARAMS = {
-    'task': ParamSpec(_D.task, "the world the session learns in; must match the executor's"),
+    'task': ParamSpec(_D['task'], "the world the session learns in; must match the executor's"),
     'competence': ParamSpec(
-        float(_D.competence), 'M_A, the user competence the learner assumes; live: applies '
-        'from the next answer. 0 = learn it online (chosen at start-up only)',
+        _D['competence'], 'M_A, the user competence the learner assumes; live: applies from '
+        'the next answer. 0 = learn it online (chosen at start-up only)',
         read_only=False, low=0.0, high=100.0),
-    'prior': ParamSpec(_D.prior, 'latent law of w', choices=tuple(sorted(PRIORS))),
-    'smoothness': ParamSpec([float(v) for v in _D.smoothness],
-                            'diffusion-kernel scales over the state graph, learned from the '
-                            'answers', constraints='each >= 0; [0.0] turns smoothing off'),
-    'n_samples': ParamSpec(_D.n_samples, 'weighted posterior samples of w', low=10,
+    'prior': ParamSpec(_D['prior'], 'latent law of w', choices=tuple(sorted(PRIORS))),
+    'smoothness': ParamSpec(_D['smoothness'], 'diffusion-kernel scales over the state graph, '
+                            'learned from the answers',
+                            constraints='each >= 0; [0.0] turns smoothing off'),
+    'n_samples': ParamSpec(_D['n_samples'], 'weighted posterior samples of w', low=10,
                            high=10_000_000),
-    'mcmc_steps': ParamSpec(_D.mcmc_steps, 'Metropolis moves per rejuvenation', low=0,
+    'mcmc_steps': ParamSpec(_D['mcmc_steps'], 'Metropolis moves per rejuvenation', low=0,
                             high=100_000),
-    'lapse': ParamSpec(float(_D.lapse), 'probability that an answer is a random slip',
-                       low=0.0, high=0.5),
-    'restarts': ParamSpec(_D.restarts, 'EUS_NL query-sequence restarts', low=1, high=10_000),
-    'max_steps': ParamSpec(_D.max_steps, 'steps per query sequence', low=1, high=10_000),
-    'seed': ParamSpec(_D.seed, 'learner random seed', low=0, high=2 ** 31 - 1),
-    'session_dir': ParamSpec(_D.session_dir, 'folder of the durable session (SQLite); empty: '
-                             'in memory'),
+    'lapse': ParamSpec(_D['lapse'], 'probability that an answer is a random slip', low=0.0,
+                       high=0.5),
+    'restarts': ParamSpec(_D['restarts'], 'EUS_NL query-sequence restarts', low=1,
+                          high=10_000),
+    'max_steps': ParamSpec(_D['max_steps'], 'steps per query sequence', low=1, high=10_000),
+    'pool': ParamSpec(_D['pool'], 'utilities drawn from the posterior whose optimal policies '
+                      'seed the query search (0: off)', low=0, high=1_000_000),
+    'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
+    'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
+                             'empty: in memory'),
 }
-assert set(PARAMS) == {f.name for f in fields(LearnerConfig)} - {'competence_grid'}
+assert set(PARAMS) == set(_D) - {'competence_grid'}, 'a LearnerConfig field without a spec'
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
