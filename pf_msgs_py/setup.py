@@ -10,7 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    install_requires=['setuptools', 'numpy'],
+    install_requires=['setuptools'],
     zip_safe=True,
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',

@@ -12,7 +12,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=[
-        'setuptools', 'numpy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
+        'setuptools', 'numpy', 'scipy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
     ],
     extras_require={'bench': ['matplotlib', 'tqdm']},  # the benchmark scripts' plots, progress
     zip_safe=False,

@@ -112,8 +112,9 @@ class PFConfig:
     """Learner parameters (documented in config/*.yaml and the README).
 
     The defaults are this suite's: a heavy-tailed prior made smooth over the state graph when
-    the optimiser has one (scales 0, 4, 16, learned), and 3 restarts. PAPER_CONFIG is the
-    paper's set-up (uniform prior on the sphere, no smoothing, 10 restarts).
+    the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model that learns from
+    every demonstration's moves. PAPER_CONFIG is the paper's set-up (uniform prior on the
+    sphere, no smoothing, 10 restarts, a model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -124,6 +125,7 @@ class PFConfig:
     restarts: int = 3
     max_steps: int = 10
     pool: int = 0
+    learn_moves: bool = True
     prior: str = 'heavy_tailed'
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
@@ -133,7 +135,7 @@ class PFConfig:
             raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {self.prior!r}')
 
 
-PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=())
+PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False)
 
 
 @dataclass
@@ -307,7 +309,7 @@ class PFLoop:
 
     def _apply_demonstration(self, record: DemoRecord) -> None:
         self.archive.demos[record.policy_id] = record
-        if len(record.transitions):
+        if len(record.transitions) and self.config.learn_moves:
             self.optimiser.observe_transitions(record.transitions)
         self.pending = None
 
@@ -347,7 +349,7 @@ class PFLoop:
         self.archive = Archive(records, [])
         self.best_policy_id = min(records) if records else None
         for rec in records.values():
-            if len(rec.transitions):
+            if len(rec.transitions) and self.config.learn_moves:
                 self.optimiser.observe_transitions(rec.transitions)
         gaps = []
         for rec in answers:

@@ -14,27 +14,14 @@ a grid of bases (identity first) when the learner has a graph between features.
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
+from scipy.special import softmax
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.prior import direction, PRIORS
+from pf_ros.sampling import draw_log, systematic_resample
 
 #: Competences the learner considers when it learns M_A (uniform prior over them).
 DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
-
-
-def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.ndarray:
-    """Indices of a systematic resample of normalised weights (low variance)."""
-    n = len(weights)
-    positions = (rng.random() + np.arange(n)) / n
-    idx = np.searchsorted(np.cumsum(weights), positions)
-    return np.minimum(idx, n - 1)
-
-
-def draw_categorical(rng: np.random.Generator, log_p: np.ndarray) -> np.ndarray:
-    """One index per row of unnormalised log-probabilities (N, K)."""
-    p = np.exp(log_p - log_p.max(axis=1, keepdims=True))
-    cum = np.cumsum(p / p.sum(axis=1, keepdims=True), axis=1)
-    return np.minimum((rng.random((len(log_p), 1)) > cum).sum(axis=1), log_p.shape[1] - 1)
 
 
 class Posterior:
@@ -93,8 +80,7 @@ class Posterior:
     @property
     def weights(self) -> np.ndarray:
         """Normalised sample weights."""
-        w = np.exp(self.log_weights - self.log_weights.max())
-        return w / w.sum()
+        return softmax(self.log_weights)
 
     def ess(self) -> float:
         """Effective sample size of the weights."""
@@ -223,7 +209,7 @@ class Posterior:
         z = self.samples @ self.diffs.T
         ll = np.stack([np.log(answer_likelihood(z, m, self.lapse)).sum(axis=1) for m in grid],
                       axis=1)
-        self.m_index = draw_categorical(self.rng, ll)
+        self.m_index = draw_log(self.rng, ll)
         return ll[np.arange(self.n_samples), self.m_index]
 
     def _gibbs_basis(self) -> np.ndarray:
@@ -231,6 +217,6 @@ class Posterior:
         cand = direction(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
                        for k in range(len(self.bases))], axis=1)
-        self.b_index = draw_categorical(self.rng, ll)
+        self.b_index = draw_log(self.rng, ll)
         self.samples = cand[np.arange(self.n_samples), self.b_index]
         return ll[np.arange(self.n_samples), self.b_index]

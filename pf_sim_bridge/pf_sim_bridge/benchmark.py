@@ -57,7 +57,8 @@ def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
     pairs = [(.25, .25), (.25, .5), (.25, 1.0), (.5, .5), (.5, 1.0), (1.0, 1.0)]
     settings = [Setting(f'M_E={me:g} M_A={ma:g}', me, replace(base, competence=ma))
                 for me, ma in pairs]
-    settings.append(Setting('M_E=0.25 M_A=learned', .25, replace(base, competence=None)))
+    settings.extend(Setting(f'M_E={me:g} M_A=learned', me, replace(base, competence=None))
+                    for me in (.25, .5, 1.0))
     settings.append(Setting('M_E=0.25 M_A=0.25 paper set-up', .25,
                             replace(PAPER_CONFIG, competence=.25)))
     return settings

@@ -18,6 +18,7 @@ import numpy as np
 
 from pf_ros.mdp import (action_at, check_policy, discounted_features, expected_features,
                         occupancy, optimal_tables)
+from pf_ros.sampling import draw_rows
 from pf_sim_bridge.world import Demo, run_triplets
 
 #: Action names in index order.
@@ -135,16 +136,13 @@ class GridWorld:
         """n (s, a, s') triplets from uniformly random states and actions."""
         s = rng.integers(self.n_states, size=n)
         a = rng.integers(self.n_actions, size=n)
-        cum = np.cumsum(self.transitions[a, s], axis=1)
-        s2 = (rng.random((n, 1)) < cum).argmax(axis=1)
-        return np.stack([s, a, s2], axis=1)
+        return np.stack([s, a, draw_rows(rng, self.transitions[a, s])], axis=1)
 
     def rollout(self, policy: np.ndarray,
                 rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
         """The states visited over the horizon by a policy table from the start, and the
         actions taken."""
         table = check_policy(policy, self.n_states, self.n_actions)
-        cum = np.cumsum(self.transitions, axis=2)
         draws = rng.random(self.horizon)
         states = np.empty(self.horizon, dtype=int)
         actions = np.empty(self.horizon - 1, dtype=int)
@@ -154,7 +152,7 @@ class GridWorld:
             if t == self.horizon - 1:
                 break
             a = actions[t] = action_at(table, t, s)
-            s = int(np.searchsorted(cum[a, s], draws[t], side='right'))
+            s = int(draw_rows(None, self.transitions[a, s], draws[t:t + 1])[0])
         return states, actions
 
     def run(self, policy: np.ndarray, rng: np.random.Generator) -> Demo:

@@ -2,6 +2,7 @@
 import numpy as np
 
 from pf_ros.mdp import action_at, check_policy, discounted_features
+from pf_ros.sampling import draw_rows
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 from pf_sim_bridge.world import Demo, run_triplets
 
@@ -22,8 +23,7 @@ class ReplayLattice:
             setattr(self, name, getattr(world, name))
 
     def _next(self, s: np.ndarray, a: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        cum = np.cumsum(self.model[a, s], axis=-1)
-        return np.minimum((rng.random((len(s), 1)) > cum).sum(axis=-1), self.n_states - 1)
+        return draw_rows(rng, self.model[a, s])
 
     def random_triplets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n (s, a, s') triplets from uniformly random states and actions."""
