@@ -12,6 +12,8 @@ learner:
     lapse: 0.01            # probability that an answer is a random slip
     restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
     max_steps: 10          # steps per sequence; it also stops at its first step without gain
+    pool: 0                # > restarts: score this many posterior draws to start the sequences
+    learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
 executor:

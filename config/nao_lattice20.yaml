@@ -5,13 +5,15 @@ learner:
   ros__parameters:
     task: nao_lattice20    # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
-    prior: sphere          # latent law of w: sphere (Gaussian) | heavy_tailed (see README)
+    prior: heavy_tailed    # latent law of w: heavy_tailed (a few states matter) | sphere
     smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
     n_samples: 2000        # weighted posterior samples of w
     mcmc_steps: 20         # Metropolis moves per rejuvenation (when ESS < n_samples / 2)
     lapse: 0.01            # probability that an answer is a random slip
     restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
     max_steps: 10          # steps per sequence; it also stops at its first step without gain
+    pool: 0                # > restarts: score this many posterior draws to start the sequences
+    learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
 executor:

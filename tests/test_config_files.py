@@ -31,3 +31,14 @@ def test_parameter_file_matches_the_declared_parameters(path, node, declared):
 def test_there_is_a_file_per_task():
     assert {os.path.basename(p) for p in FILES} >= {'gridworld.yaml', 'nao_lattice13.yaml',
                                                     'nao_lattice20.yaml'}
+
+
+@pytest.mark.parametrize('path', FILES, ids=os.path.basename)
+def test_no_task_file_retunes_the_algorithm(path):
+    """One default for every task: a file may set the task and the user's competence only."""
+    given = LearnerConfig.from_params_file(path).pf_config()
+    default = LearnerConfig().pf_config()
+    for name in vars(default):
+        if name != 'competence':
+            assert getattr(given, name) == getattr(default, name) or \
+                list(getattr(given, name)) == list(getattr(default, name)), name
