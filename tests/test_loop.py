@@ -129,3 +129,36 @@ def test_scripted_session_on_the_gridworld_learns_the_target():
                for seed in range(3)]
     # every run heads for the target region (0 is a random policy, 1 the optimum)
     assert min(reached) > 0.85, reached
+
+
+def test_journal_sees_each_validated_event_before_the_loop_changes():
+    world, rng, _ = _loop()
+    seen = []
+
+    def journal(kind, record):
+        seen.append((kind, record))
+        if kind == 'answer' and record.answer == 'tie':
+            raise OSError('disk full')
+
+    loop = PFLoop(tabular_optimiser(world, rng), SMALL, rng, journal=journal)
+    c = loop.propose()
+    demo = world.run(c.policy, rng)
+    loop.on_demonstration(c.policy_id, demo.y, demo.triplets)
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    assert [k for k, _ in seen] == ['proposal', 'demonstration', 'proposal', 'demonstration']
+    np.testing.assert_array_equal(seen[1][1].transitions, demo.triplets)
+    with pytest.raises(InvalidAnswer):
+        loop.on_answer(q.query_id, 'maybe')      # refused before the journal hears of it
+    assert len(seen) == 4
+    before = _snapshot(loop)
+    with pytest.raises(OSError):
+        loop.on_answer(q.query_id, 'tie')        # the journal failed: nothing changed
+    _assert_same(before, _snapshot(loop))
+    loop.on_answer(q.query_id, 'new')
+    assert seen[-2][0] == 'answer' and seen[-1][0] == 'proposal' and loop.n_answers == 1
+
+
+def test_config_refuses_an_unknown_prior():
+    with pytest.raises(ValueError, match='prior'):
+        PFConfig(prior='bogus')

@@ -1,0 +1,56 @@
+"""Benchmark plumbing: target families, rows pooled over targets, the tail of the runs."""
+import numpy as np
+import pytest
+
+from pf_ros.loop import PFConfig
+from pf_sim_bridge.benchmark import rows_of, Setting
+from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
+
+
+def test_random_targets_cycle_through_the_documented_families():
+    kinds = [GridWorld.for_seed('random', s).target_name for s in range(8)]
+    assert kinds == list(TARGET_KINDS) * 2
+    assert GridWorld.for_seed('corner', 5).target_name == 'corner'
+    np.testing.assert_array_equal(GridWorld.for_seed('corner', 3).w_star, GridWorld().w_star)
+    with pytest.raises(ValueError):
+        target_kind('everywhere', 0)
+
+
+@pytest.mark.parametrize('kind,marked', [('block', 4), ('single', 1), ('several', 3)])
+def test_marked_targets_never_include_the_start_and_differ_by_seed(kind, marked):
+    draws = [target_weights(kind, np.random.default_rng(s)) for s in range(30)]
+    for w in draws:
+        assert np.linalg.norm(w) == pytest.approx(1.0)
+        top = np.flatnonzero(np.isclose(w, w.max()))
+        assert len(top) == marked and 0 not in top
+    assert len({tuple(np.flatnonzero(np.isclose(w, w.max()))) for w in draws}) > 5
+    if kind == 'block':
+        rows, cols = np.divmod(np.flatnonzero(np.isclose(draws[0], draws[0].max())), 5)
+        assert np.ptp(rows) == 1 and np.ptp(cols) == 1
+
+
+def test_dense_targets_are_unit_gaussian_directions():
+    w = target_weights('dense', np.random.default_rng(1))
+    assert np.linalg.norm(w) == pytest.approx(1.0) and np.count_nonzero(w) == 25
+
+
+def _run(seed, target, qts, budget=10):
+    curve = [0.0] * budget if qts is None else [0.0] * (qts - 1) + [1.0] * (budget - qts + 1)
+    return {'setting': 's', 'seed': seed, 'target': target, 'normalised': curve,
+            'latencies': [0.01] * budget, 'user_errors': [False] * budget,
+            'queries_to_success': qts, 'error_rate': 0.0, 'competence': [0.25] * budget}
+
+
+def test_rows_pool_every_target_then_one_row_per_target_with_the_tail():
+    setting = Setting('s', 0.25, PFConfig())
+    runs = [_run(3, 'a', 2), _run(4, 'a', None), _run(5, 'b', 4), _run(6, 'b', 6)]
+    rows = rows_of('w', [setting], runs, 10, 'random', complete=False)
+    assert [r['targets'] for r in rows] == ['random', 'a', 'b']
+    pooled = rows[0]
+    assert pooled['seeds'] == 4 and pooled['first_seed'] == 3 and pooled['partial']
+    assert pooled['success_rate'] == 0.75
+    assert pooled['median_queries_to_success'] == 5.0            # (4 + 6) / 2
+    assert pooled['p90_queries_to_success'] == pytest.approx(np.percentile([2, 11, 4, 6], 90))
+    assert rows[1]['queries_to_success'] == [2, None] and rows[2]['first_seed'] == 5
+    single = rows_of('w', [setting], runs[2:], 10, 'b')
+    assert len(single) == 1 and 'partial' not in single[0]
