@@ -125,8 +125,9 @@ def _semantic(msg: Any) -> None:
                     and 0 <= a < msg.n_actions):
                 raise MessageError('out_of_range', f'triplets[{i}] = {t} outside the world')
     if isinstance(msg, (schemas.Preference, schemas.Feedback)):
-        if msg.winner not in schemas.WINNERS:
-            raise MessageError('bad_value', f'winner must be one of {schemas.WINNERS}')
+        if msg.winner not in schemas.WINNERS + (schemas.UNDO,):
+            raise MessageError('bad_value',
+                               f'winner must be one of {schemas.WINNERS + (schemas.UNDO,)}')
     if isinstance(msg, schemas.Preference):
         if msg.source not in schemas.SOURCES:
             raise MessageError('bad_value', f'source must be one of {schemas.SOURCES}')

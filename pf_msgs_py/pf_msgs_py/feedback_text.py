@@ -1,6 +1,7 @@
 """Lenient parsing of a person's answer as typed on ``/pf/feedback``.
 
-Accepted (case and surrounding punctuation ignored): ``new``, ``best``, ``tie``, ``skip``, and
+Accepted (case and surrounding punctuation ignored): ``new``, ``best``, ``tie``, ``skip``,
+``undo`` (retract the last answer), and
 ``1`` (= new), ``0`` (= best), a few synonyms (``n``/``b``/``t``/``s``, ``yes``/``no``,
 ``=``, ``equal``, ``pass``), optionally with a query id as ``#12``, ``12`` after the word, or
 ``query 12``. A JSON ``pf_msgs/Preference`` or ``{"winner": ..., "query_id": ...}`` object is
@@ -17,6 +18,7 @@ SYNONYMS = {
     'best': 'best', 'b': 'best', '0': 'best', 'no': 'best', 'old': 'best', 'worse': 'best',
     'tie': 'tie', 't': 'tie', '=': 'tie', 'equal': 'tie', 'same': 'tie',
     'skip': 'skip', 's': 'skip', 'pass': 'skip', '?': 'skip',
+    'undo': 'undo', 'u': 'undo', 'retract': 'undo',
 }
 _WORD = r'(?P<word>[a-z]+|[01]|=|\?)'
 _ID = r'(?:#\s*|query\s*#?\s*|q\s*#?\s*)?(?P<qid>\d+)'
@@ -55,7 +57,7 @@ def parse_feedback(text: str) -> Feedback:
             qid = m.group('qid')
             return Feedback(winner=winner, query_id=int(qid) if qid is not None else None)
     raise MessageError('bad_feedback',
-                       f'cannot read {raw[:40]!r}; answer new, best, tie or skip (or 1/0), '
+                       f'cannot read {raw[:40]!r}; answer new, best, tie, skip (or 1/0) or undo, '
                        'optionally followed by #<query id>')
 
 
@@ -63,5 +65,5 @@ def _word(word: str) -> str:
     try:
         return SYNONYMS[word]
     except KeyError:
-        raise MessageError('bad_feedback', f'unknown answer {word!r}; use new, best, tie, skip'
-                           ) from None
+        raise MessageError('bad_feedback', f'unknown answer {word!r}; use new, best, tie, skip '
+                           'or undo') from None

@@ -9,6 +9,8 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 WINNERS = ('new', 'best', 'tie', 'skip')
+#: A Preference with this winner retracts the answer to its query (the last one given).
+UNDO = 'undo'
 SOURCES = ('human', 'scripted')
 COMMANDS = ('reset', 'save', 'replay_best', 'stop')
 POLICY_KINDS = ('tabular', 'vector')
