@@ -162,3 +162,31 @@ def test_journal_sees_each_validated_event_before_the_loop_changes():
 def test_config_refuses_an_unknown_prior():
     with pytest.raises(ValueError, match='prior'):
         PFConfig(prior='bogus')
+
+
+def test_undo_returns_exactly_to_the_belief_before_the_last_answer():
+    world, rng, loop = _loop(5)
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.on_answer(q.query_id, 'best')
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    before = _snapshot(loop)
+    c = loop.on_answer(q.query_id, 'new')
+    assert loop.best_policy_id == q.new_policy_id
+    with pytest.raises(PFInputError):
+        loop.undo(q.query_id - 1)                       # only the last answer
+    again = loop.undo(q.query_id)
+    assert again == q and loop.open_query == q and loop.pending is None
+    after = _snapshot(loop)
+    assert after[0] == before[0] and after[5:] == before[5:] and after[2] == before[2]
+    np.testing.assert_array_equal(after[3], before[3])
+    np.testing.assert_array_equal(after[4], before[4])   # the very same samples
+    c = loop.on_answer(q.query_id, 'best')               # answered again, differently
+    assert loop.best_policy_id == q.best_policy_id and loop.n_answers == 2
+    loop.undo(q.query_id)
+    loop.undo(q.query_id - 1)                             # further back: refitted
+    assert loop.n_answers == 0 and len(loop.posterior.diffs) == 0
+    with pytest.raises(PFInputError):
+        loop.undo(q.query_id - 1)

@@ -102,3 +102,28 @@ def test_resume_resends_the_same_pending_candidate(tmp_path):
     stale = Demonstration(policy_id=0, task='gridworld', features=demo.features)
     assert dict(fresh.on_demonstration(stale))['status'].rejected == {
         'demonstration:stale_policy': 1}
+
+
+def test_undo_is_stored_and_a_restart_asks_the_query_again(tmp_path):
+    ex = ExecutorCore(ExecutorConfig(seed=3))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
+    q1 = dict(out)['query']
+    out = _step(core, ex, core.on_preference(Preference(query_id=q1.query_id, winner='new')))
+    q2 = dict(out)['query']
+    out = dict(core.on_preference(Preference(query_id=q1.query_id, winner='undo')))
+    assert out['query'].query_id == q1.query_id and out['status'].n_answers == 0
+    store = SessionStore(str(tmp_path))
+    assert store.answers() == [] and store.retracted() == [(q1.query_id, 'new')]
+    refused = dict(core.on_preference(Preference(query_id=q2.query_id, winner='best')))
+    assert refused['status'].rejected_total == 1        # q2 was withdrawn with the answer
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    resumed = dict(fresh.on_transitions(world))['query']
+    assert (resumed.query_id, resumed.new_policy_id) == (q1.query_id, q1.new_policy_id)
+    out = dict(fresh.on_preference(Preference(query_id=q1.query_id, winner='best')))
+    assert out['status'].n_answers == 1 and fresh.loop.best_policy_id == q1.best_policy_id
+    assert SessionStore(str(tmp_path)).answers() == [(q1.query_id, q1.new_policy_id,
+                                                      q1.best_policy_id, 'best')]

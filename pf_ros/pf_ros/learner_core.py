@@ -19,6 +19,7 @@ import numpy as np
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
 )
+from pf_msgs_py.schemas import UNDO
 from pf_ros.loop import AnswerRecord, DemoRecord, PFConfig, PFInputError, PFLoop, Proposal
 from pf_ros.mdp import table_to_actions, TabularOptimiser
 from pf_ros.rejections import RejectionCounter
@@ -197,6 +198,8 @@ class LearnerCore(RejectionCounter):
         elif kind == 'answer':
             self.store.add_answer(record.query_id, record.new_policy_id, record.best_policy_id,
                                   record.answer, **self._event_info)
+        elif kind == 'undo':
+            self.store.retract(record.query_id)
 
     def _restore(self) -> None:
         demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=int),
@@ -212,7 +215,9 @@ class LearnerCore(RejectionCounter):
             expected = self.store.pending_expected()
             proposal = Proposal(pending[0], np.asarray(pending[1], dtype=int),
                                 None if expected is None else np.asarray(expected, dtype=float))
-        self.loop.restore(demos, answers, proposal)
+        reopened = self.store.get_meta('reopened')
+        self.loop.restore(demos, answers, proposal,
+                          None if reopened is None else Query(**reopened))
         self.resumed = True
 
     def on_demonstration(self, msg: Demonstration) -> Out:
@@ -234,6 +239,9 @@ class LearnerCore(RejectionCounter):
             return self.reject('preference', 'not_ready', 'no session yet')
         self._event_info = {'source': msg.source, 'latency_s': msg.latency_s}
         try:
+            if msg.winner == UNDO:
+                self.loop.undo(msg.query_id)
+                return self._progress(with_best=True)
             self.loop.on_answer(msg.query_id, msg.winner)
         except PFInputError as exc:
             return self.reject('preference', exc.code, str(exc))

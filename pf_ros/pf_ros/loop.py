@@ -67,6 +67,10 @@ class InvalidAnswer(PFInputError):
     code = 'invalid_answer'
 
 
+class NothingToUndo(PFInputError):
+    code = 'cannot_undo'
+
+
 class OutOfOrder(PFInputError):
     code = 'out_of_order'
 
@@ -101,9 +105,10 @@ class AnswerRecord:
     answer: str
 
 
-#: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord) or
-#: 'answer' (AnswerRecord): called after an event is validated and before anything changes,
-#: so a journal that raises (a full disk, a duplicate in the store) leaves the loop as it was.
+#: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord),
+#: 'answer' or 'undo' (AnswerRecord): called after an event is validated and before anything
+#: changes, so a journal that raises (a full disk, a duplicate in the store) leaves the loop as
+#: it was.
 Journal = Callable[[str, Any], None]
 
 
@@ -175,6 +180,7 @@ class PFLoop:
         self.open_query: Optional[Query] = None
         self._next_policy_id = 0
         self._next_query_id = 1
+        self._before_answer: Optional[tuple] = None  # (query id, posterior state, best id)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
         """A demonstrated policy's expected features under the optimiser's current model (it
@@ -236,9 +242,50 @@ class PFLoop:
         query = self.check_answer(query_id, answer)
         record = AnswerRecord(query.query_id, query.new_policy_id, query.best_policy_id, answer)
         self._log('answer', record)
+        self._before_answer = (record.query_id, self.posterior.state(), self.best_policy_id)
         self._apply_answer(record)
         self.open_query = None
         return self.propose()
+
+    def undo(self, query_id: int) -> Query:
+        """Retract the last answer (it must be to query_id) and ask that query again.
+
+        The belief and the best so far return to what they were before that answer (exactly
+        for the answer just given, else by refitting the belief to the remaining answers);
+        demonstrations shown since stay in the archive, and the candidate or query that
+        followed the answer is withdrawn.
+        """
+        if not self.archive.answers:
+            raise NothingToUndo('no answer to undo')
+        last = self.archive.answers[-1]
+        if query_id != last.query_id:
+            raise NothingToUndo(f'only the last answer (query {last.query_id}) can be undone, '
+                                f'not query {query_id!r}')
+        self._log('undo', last)
+        self.archive.answers.pop()
+        if self._before_answer is not None and self._before_answer[0] == last.query_id:
+            _, state, best = self._before_answer
+            self.posterior.set_state(state)
+            self.best_policy_id = best
+        else:
+            self._refit()
+        self._before_answer = None
+        self.pending = None
+        self.open_query = Query(last.query_id, last.new_policy_id, last.best_policy_id,
+                                iteration=self.n_answers)
+        return self.open_query
+
+    def _refit(self) -> None:
+        """Belief and best so far from the archive's answers alone."""
+        gaps = []
+        self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
+        for rec in self.archive.answers:
+            gap = self._answer_gap(rec)
+            if gap is not None:
+                gaps.append(gap)
+            if rec.answer == 'new':
+                self.best_policy_id = rec.new_policy_id
+        self.posterior.rebuild(np.array(gaps).reshape(-1, self.dim))
 
     def recommend(self) -> Any:
         """The policy optimal for the posterior-mean utility (the paper's final output)."""
@@ -328,12 +375,13 @@ class PFLoop:
         self.archive.answers.append(record)
 
     def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
-                pending: Optional[Proposal] = None) -> None:
+                pending: Optional[Proposal] = None, reopened: Optional[Query] = None) -> None:
         """Rebuild the learner from a stored archive (a restarted session resumes here).
 
-        Checked in full before anything changes (PFInputError otherwise). A demonstration
-        without an answer is kept as the open query if it is the last shown; otherwise a
-        pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
+        Checked in full before anything changes (PFInputError otherwise). `reopened`: a query
+        whose answer was undone and not yet given again, which is asked again. Otherwise a
+        demonstration without an answer is kept as the open query if it is the last shown,
+        and a pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
         """
         records = {}
         for d in sorted(demos, key=lambda r: r.policy_id):
@@ -344,29 +392,29 @@ class PFLoop:
         for rec in answers:
             if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')
+        if reopened is not None and (
+                {reopened.new_policy_id, reopened.best_policy_id} - set(records)
+                or any(a.query_id == reopened.query_id for a in answers)):
+            reopened = None  # answered again since, or not of this archive
         if pending is not None and pending.policy_id in records:
             pending = None  # demonstrated after it was stored as pending
-        self.archive = Archive(records, [])
-        self.best_policy_id = min(records) if records else None
+        self.archive = Archive(records, list(answers))
         for rec in records.values():
             if len(rec.transitions) and self.config.learn_moves:
                 self.optimiser.observe_transitions(rec.transitions)
-        gaps = []
-        for rec in answers:
-            gap = self._answer_gap(rec)
-            if gap is not None:
-                gaps.append(gap)
-            if rec.answer == 'new':
-                self.best_policy_id = rec.new_policy_id
-        self.archive.answers = list(answers)
-        self.posterior.rebuild(np.array(gaps).reshape(-1, self.dim))
+        self._refit()
+        self._before_answer = None
         self.pending = None
         self._next_policy_id = max(records) + 1 if records else 0
-        self._next_query_id = max((a.query_id for a in answers), default=0) + 1
+        self._next_query_id = max([a.query_id for a in answers]
+                                  + [reopened.query_id if reopened else 0]) + 1
         answered = {a.new_policy_id for a in answers}
         last = max(records) if records else None
         self.open_query = None
-        if last is not None and last != self.best_policy_id and last not in answered:
+        if reopened is not None:
+            self.open_query = Query(reopened.query_id, reopened.new_policy_id,
+                                    reopened.best_policy_id, iteration=self.n_answers)
+        elif last is not None and last != self.best_policy_id and last not in answered:
             self.open_query = Query(self._next_query_id, last, self.best_policy_id,
                                     iteration=self.n_answers)
             self._next_query_id += 1

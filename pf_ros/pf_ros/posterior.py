@@ -143,6 +143,19 @@ class Posterior:
         w = w / w.sum(axis=0)
         return w.T if w.ndim == 2 else w
 
+    # -- snapshots -----------------------------------------------------------------------
+    _STATE = ('_latent', 'samples', 'b_index', 'm_index', 'log_weights', 'diffs', 'step_size')
+
+    def state(self) -> dict:
+        """A copy of everything the belief is (to go back to it exactly, e.g. on an undo)."""
+        return {k: np.copy(getattr(self, k)) for k in self._STATE}
+
+    def set_state(self, state: dict) -> None:
+        """Return to a state taken by state()."""
+        for k in self._STATE:
+            value = np.copy(state[k])
+            setattr(self, k, float(value) if k == 'step_size' else value)
+
     # -- learning ------------------------------------------------------------------------
     def observe(self, diff: np.ndarray) -> None:
         """Condition on one answer: the winner's features minus the loser's."""

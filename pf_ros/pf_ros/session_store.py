@@ -20,6 +20,10 @@ CREATE TABLE IF NOT EXISTS answers (
     query_id INTEGER PRIMARY KEY, new_policy_id INTEGER NOT NULL,
     best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL, source TEXT NOT NULL,
     latency_s REAL NOT NULL, t REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS retracted (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, query_id INTEGER NOT NULL,
+    new_policy_id INTEGER NOT NULL, best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL,
+    source TEXT NOT NULL, latency_s REAL NOT NULL, t REAL NOT NULL, retracted_t REAL NOT NULL);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, kind TEXT NOT NULL, body TEXT NOT NULL, t REAL NOT NULL);
 """
@@ -86,6 +90,28 @@ class SessionStore:
             self._db.execute('INSERT INTO answers VALUES (?, ?, ?, ?, ?, ?, ?)',
                              (int(query_id), int(new_policy_id), int(best_policy_id), answer,
                               source, float(latency_s), time.time()))
+            self._db.execute("DELETE FROM meta WHERE key = 'reopened'")
+
+    def retract(self, query_id: int) -> None:
+        """Undo an answer: it moves to the retracted table (both facts are kept) and its query
+        is remembered as re-opened, so a restart asks it again."""
+        with self._db:
+            row = self._db.execute('SELECT * FROM answers WHERE query_id = ?',
+                                   (int(query_id),)).fetchone()
+            if row is None:
+                raise KeyError(f'no stored answer to query {query_id}')
+            self._db.execute('INSERT INTO retracted (query_id, new_policy_id, best_policy_id, '
+                             'answer, source, latency_s, t, retracted_t) VALUES '
+                             '(?, ?, ?, ?, ?, ?, ?, ?)', tuple(row) + (time.time(),))
+            self._db.execute('DELETE FROM answers WHERE query_id = ?', (int(query_id),))
+            self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)', (
+                'reopened', json.dumps({'query_id': row[0], 'new_policy_id': row[1],
+                                        'best_policy_id': row[2]})))
+
+    def retracted(self) -> List[Tuple[int, str]]:
+        """The undone answers as (query id, answer), oldest first."""
+        rows = self._db.execute('SELECT query_id, answer FROM retracted ORDER BY id')
+        return [(int(q), str(a)) for q, a in rows]
 
     def set_pending(self, policy_id: int, policy: List[Any],
                     expected: Optional[List[float]] = None) -> None:
@@ -139,7 +165,7 @@ class SessionStore:
     def reset(self) -> None:
         """Forget the session (a new one starts in the same folder)."""
         with self._db:
-            for table in ('meta', 'demonstrations', 'answers'):
+            for table in ('meta', 'demonstrations', 'answers', 'retracted'):
                 self._db.execute(f'DELETE FROM {table}')
         self.log_event('reset', {})
 
