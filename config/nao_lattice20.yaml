@@ -16,6 +16,7 @@ learner:
     learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
+    override_session: false  # resume a stored session although its parameters differ
 executor:
   ros__parameters:
     task: nao_lattice20    # gridworld | nao_lattice13 | nao_lattice20

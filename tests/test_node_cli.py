@@ -18,6 +18,8 @@ CASES = [
      'target must be one of'),
     ('pf_ros.learner_node', ['--transport', 'local', '--ros-args', '--params-file',
                              '{bad_yaml}'], 'not valid YAML'),
+    ('pf_ros.learner_node', ['--transport', 'local', '--ros-args', '-p', 'prior:=bogus'],
+     'prior must be one of'),
 ]
 
 

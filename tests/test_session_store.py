@@ -127,3 +127,17 @@ def test_undo_is_stored_and_a_restart_asks_the_query_again(tmp_path):
     assert out['status'].n_answers == 1 and fresh.loop.best_policy_id == q1.best_policy_id
     assert SessionStore(str(tmp_path)).answers() == [(q1.query_id, q1.new_policy_id,
                                                       q1.best_policy_id, 'best')]
+
+
+def test_a_session_resumes_only_with_its_own_parameters(tmp_path):
+    ex = ExecutorCore(ExecutorConfig(seed=4))
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    _step(core, ex, core.on_transitions(ex.describe()))
+    other = dict(FAST, restarts=5)
+    with pytest.raises(ValueError, match=r'restarts: 2 -> 5'):
+        LearnerCore(LearnerConfig(session_dir=str(tmp_path), **other), SessionStore(str(tmp_path)))
+    LearnerCore(LearnerConfig(session_dir=str(tmp_path), override_session=True, **other),
+                SessionStore(str(tmp_path)))
+    LearnerCore(LearnerConfig(session_dir=str(tmp_path), **other),   # now bound to the new ones
+                SessionStore(str(tmp_path)))

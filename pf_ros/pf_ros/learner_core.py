@@ -41,6 +41,7 @@ class LearnerConfig(PFConfig):
     task: str = 'gridworld'
     seed: int = 0
     session_dir: str = ''
+    override_session: bool = False  # resume a stored session with other parameters
 
     def __post_init__(self):
         if self.competence is not None and self.competence <= 0:
@@ -67,6 +68,11 @@ class LearnerConfig(PFConfig):
         return cls(**{name: coerce(given[name], default, name)
                       for name, default in defaults.items() if name in given})
 
+    def session_parameters(self) -> Dict[str, Any]:
+        """What a session is bound to: every parameter but where it lives."""
+        return {k: v for k, v in self.parameters().items()
+                if k not in ('session_dir', 'override_session')}
+
     def pf_config(self) -> PFConfig:
         """The algorithm's configuration."""
         return PFConfig(**{f.name: getattr(self, f.name) for f in fields(PFConfig)})
@@ -90,8 +96,28 @@ class LearnerCore(RejectionCounter):
             self.session = uuid.uuid4().hex[:12]
             if store is not None:
                 store.set_meta('session', self.session)
+        if store is not None:
+            self._bind_parameters(store)
         self.resumed = False
         self._event_info: Dict[str, Any] = {}
+
+    def _bind_parameters(self, store: SessionStore) -> None:
+        """A session resumes only with the parameters it was started with (or when told to
+        override them, which the store records); ValueError says which differ."""
+        current = self.config.session_parameters()
+        stored = store.get_meta('parameters')
+        if stored is not None and not store.is_empty():
+            changed = sorted(k for k in set(stored) | set(current)
+                             if stored.get(k) != current.get(k))
+            if changed and not self.config.override_session:
+                diff = ', '.join(f'{k}: {stored.get(k)!r} -> {current.get(k)!r}'
+                                 for k in changed)
+                raise ValueError(f'session {store.folder} was started with other parameters '
+                                 f'({diff}); restart with the same ones, or set '
+                                 f'override_session:=true to go on with the new ones')
+            if changed:
+                store.log_event('parameters_overridden', {'from': stored, 'to': current})
+        store.set_meta('parameters', current)
 
     # -- helpers -------------------------------------------------------------------------
     @property
