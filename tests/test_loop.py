@@ -129,3 +129,64 @@ def test_scripted_session_on_the_gridworld_learns_the_target():
                for seed in range(3)]
     # every run heads for the target region (0 is a random policy, 1 the optimum)
     assert min(reached) > 0.85, reached
+
+
+def test_journal_sees_each_validated_event_before_the_loop_changes():
+    world, rng, _ = _loop()
+    seen = []
+
+    def journal(kind, record):
+        seen.append((kind, record))
+        if kind == 'answer' and record.answer == 'tie':
+            raise OSError('disk full')
+
+    loop = PFLoop(tabular_optimiser(world, rng), SMALL, rng, journal=journal)
+    c = loop.propose()
+    demo = world.run(c.policy, rng)
+    loop.on_demonstration(c.policy_id, demo.y, demo.triplets)
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    assert [k for k, _ in seen] == ['proposal', 'demonstration', 'proposal', 'demonstration']
+    np.testing.assert_array_equal(seen[1][1].transitions, demo.triplets)
+    with pytest.raises(InvalidAnswer):
+        loop.on_answer(q.query_id, 'maybe')      # refused before the journal hears of it
+    assert len(seen) == 4
+    before = _snapshot(loop)
+    with pytest.raises(OSError):
+        loop.on_answer(q.query_id, 'tie')        # the journal failed: nothing changed
+    _assert_same(before, _snapshot(loop))
+    loop.on_answer(q.query_id, 'new')
+    assert seen[-2][0] == 'answer' and seen[-1][0] == 'proposal' and loop.n_answers == 1
+
+
+def test_config_refuses_an_unknown_prior():
+    with pytest.raises(ValueError, match='prior'):
+        PFConfig(prior='bogus')
+
+
+def test_undo_returns_exactly_to_the_belief_before_the_last_answer():
+    world, rng, loop = _loop(5)
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.on_answer(q.query_id, 'best')
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    before = _snapshot(loop)
+    c = loop.on_answer(q.query_id, 'new')
+    assert loop.best_policy_id == q.new_policy_id
+    with pytest.raises(PFInputError):
+        loop.undo(q.query_id - 1)                       # only the last answer
+    again = loop.undo(q.query_id)
+    assert again == q and loop.open_query == q and loop.pending is None
+    after = _snapshot(loop)
+    assert after[0] == before[0] and after[5:] == before[5:] and after[2] == before[2]
+    np.testing.assert_array_equal(after[3], before[3])
+    np.testing.assert_array_equal(after[4], before[4])   # the very same samples
+    c = loop.on_answer(q.query_id, 'best')               # answered again, differently
+    assert loop.best_policy_id == q.best_policy_id and loop.n_answers == 2
+    loop.undo(q.query_id)
+    loop.undo(q.query_id - 1)                             # further back: refitted
+    assert loop.n_answers == 0 and len(loop.posterior.diffs) == 0
+    with pytest.raises(PFInputError):
+        loop.undo(q.query_id - 1)

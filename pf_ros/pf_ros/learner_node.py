@@ -41,9 +41,13 @@ PARAMS = {
     'max_steps': ParamSpec(_D['max_steps'], 'steps per query sequence', low=1, high=10_000),
     'pool': ParamSpec(_D['pool'], 'utilities drawn from the posterior whose optimal policies '
                       'seed the query search (0: off)', low=0, high=1_000_000),
+    'learn_moves': ParamSpec(_D['learn_moves'], "every demonstration's (s, a, s') moves "
+                             "refine the learner's model"),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
                              'empty: in memory'),
+    'override_session': ParamSpec(_D['override_session'], 'resume a stored session although '
+                                  'its parameters differ (recorded in the store)'),
 }
 assert set(PARAMS) == set(_D) - {'competence_grid'}, 'a LearnerConfig field without a spec'
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
