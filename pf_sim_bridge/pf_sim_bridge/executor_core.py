@@ -182,10 +182,8 @@ class ExecutorCore(RejectionCounter):
         frames_path = ''
         if self.config.render_dir and hasattr(self.world, 'robot'):
             run, frames_path = self._rendered_run(policy, msg.policy_id, errors)
-        elif self.recorder is not None and hasattr(self.world, 'robot'):
-            run = self.world.run(policy, self.demo_rng, recorder=self.recorder)
         else:
-            run = self.world.run(policy, self.demo_rng)
+            run = self._run(policy)
         if getattr(run, 'error', None):  # the humanoid reports what went wrong during the run
             errors.append(str(run.error))
         if getattr(run, 'falls', 0):
@@ -244,11 +242,17 @@ class ExecutorCore(RejectionCounter):
                                 success=norm >= 1.0 - self.config.success_tolerance,
                                 session=msg.session))]
 
+    def _run(self, policy: np.ndarray) -> Any:
+        """Run a policy once; on a robot the shell's recorder watches every control tick."""
+        if self.recorder is not None and hasattr(self.world, 'robot'):
+            return self.world.run(policy, self.demo_rng, recorder=self.recorder)
+        return self.world.run(policy, self.demo_rng)
+
     def replay_best(self) -> Tuple[bool, str]:
         """Run the current recommendation once more (GUI/rendering shows it when enabled)."""
         if self.last_best is None:
             return False, 'no best policy received yet'
-        run = self.world.run(self.last_best_table, self.demo_rng)
+        run = self._run(self.last_best_table)
         return True, (f'replayed recommendation of iteration {self.last_best.iteration}: '
                       f'true utility {run.utility:.4f}')
 
