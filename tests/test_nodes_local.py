@@ -226,6 +226,8 @@ def test_live_competence_reaches_the_posterior():
     assert learner.status().noise_estimate == pytest.approx(0.5)
     ok, why = rts['learner'].set_parameter('prior', 'sphere')
     assert not ok and 'read-only' in why
+    assert learner.rejected == {'parameter:refused': 1}  # counted, in /pf/status
+    assert 'read-only' in learner.last_rejection
     assert rts['feedback'].set_parameter('competence', 2.0) == (True, '')
     assert nodes['feedback'].core.user.competence == 2.0
     assert rts['executor'].set_parameter('render_dir', '/tmp/x') == (True, '')

@@ -46,6 +46,7 @@ class FeedbackNode(NodeShell):
             threading.Thread(target=self._read_stdin, daemon=True).start()
             rt.create_timer(0.05, self._on_lines)
         rt.add_on_set_parameter(self._on_parameter)
+        self.count_refused_parameters(self.core.reject)
         self.publish('status', self.core.status())
         rt.logger.info(f'feedback ready: mode={p["mode"]} backend={rt.backend}')
 

@@ -71,6 +71,7 @@ class LearnerNode(NodeShell):
         for name, command in SERVICES['learner']:
             rt.create_service(name, lambda c=command: self._trigger(c))
         rt.add_on_set_parameter(self._on_parameter)
+        self.count_refused_parameters(self.core.reject)
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')

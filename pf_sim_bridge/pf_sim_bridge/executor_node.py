@@ -85,6 +85,7 @@ class ExecutorNode(NodeShell):
         self.subscribe('command', Command, self._on_command, self.core.reject)
         rt.create_service('~/replay_best', self._replay)
         rt.add_on_set_parameter(self._on_parameter)
+        self.count_refused_parameters(self.core.reject)
         self.publish_all(self.core.start())
         self._collector = rt.create_timer(0.01, self._collect)
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')

@@ -266,8 +266,6 @@ class ParameterServices:
         results: List[SetParametersResult] = []
         for p in req.parameters:
             ok, reason = self.rt.set_parameter(p.name, from_value(p.value))
-            if not ok:
-                self.rt.logger.warning(f'refused to set {p.name}: {reason}')
             results.append(SetParametersResult(successful=ok, reason=reason))
         return {'results': results}
 

@@ -114,6 +114,7 @@ class Runtime(abc.ABC):
         self._params: Dict[str, Any] = {}
         self._specs: Dict[str, ParamSpec] = {}
         self._on_set: List[Callable[[str, Any], Optional[str]]] = []
+        self._on_refused: List[Callable[[str, str], None]] = []
         self._timers: List[Timer] = []
         self._stopped = False
         self.logger = Logger(node_name)
@@ -149,23 +150,40 @@ class Runtime(abc.ABC):
         self._on_set.append(callback)
 
     def set_parameter(self, name: str, value: Any) -> Tuple[bool, str]:
-        """Change a parameter while the node runs (``ros2 param set``): (success, reason)."""
+        """Change a parameter while the node runs (``ros2 param set``): (success, reason).
+
+        A refusal is logged and handed to the ``add_on_refused_parameter`` callbacks.
+        """
+        reason = self._apply(name, value)
+        if reason:
+            self.logger.warning(f'refused to set parameter {name}: {reason}')
+            for callback in self._on_refused:
+                callback(name, reason)
+            return False, reason
+        self.logger.info(f'parameter {name} set to {self._params[name]!r}')
+        return True, ''
+
+    def add_on_refused_parameter(self, callback: Callable[[str, str], None]) -> None:
+        """``callback(name, reason)`` for every refused set (the node counts them)."""
+        self._on_refused.append(callback)
+
+    def _apply(self, name: str, value: Any) -> str:
+        """Check and apply a live change; return why it is refused ('' when applied)."""
         spec = self._specs.get(name)
         if spec is None:
-            return False, f'parameter {name} is not declared'
+            return f'parameter {name} is not declared'
         if spec.read_only:
-            return False, f'parameter {name} is read-only: it is used at start-up only'
+            return f'parameter {name} is read-only: it is used at start-up only'
         try:
             value = parameters.check(name, value, spec)
         except ValueError as exc:
-            return False, str(exc)
+            return str(exc)
         for callback in self._on_set:
             reason = callback(name, value)
             if reason:
-                return False, reason
+                return reason
         self._params[name] = value
-        self.logger.info(f'parameter {name} set to {value!r}')
-        return True, ''
+        return ''
 
     # names --------------------------------------------------------------------------
     def resolve_topic_name(self, name: str) -> str:
