@@ -150,7 +150,8 @@ class Runtime(abc.ABC):
         self._on_set.append(callback)
 
     def set_parameter(self, name: str, value: Any) -> Tuple[bool, str]:
-        """Change a parameter while the node runs (``ros2 param set``): (success, reason).
+        """
+        Change a parameter while the node runs (``ros2 param set``): (success, reason).
 
         A refusal is logged and handed to the ``add_on_refused_parameter`` callbacks.
         """
