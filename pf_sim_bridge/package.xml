@@ -15,7 +15,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>python3-pil</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <!-- matplotlib and tqdm serve the benchmark scripts only (pip extra [bench]). -->
   <!-- cma (pycma) has no rosdep key: README tells ROS users to pip install it. -->
 
   <test_depend>ament_flake8</test_depend>
