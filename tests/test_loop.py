@@ -156,7 +156,8 @@ def test_journal_sees_each_validated_event_before_the_loop_changes():
         loop.on_answer(q.query_id, 'tie')        # the journal failed: nothing changed
     _assert_same(before, _snapshot(loop))
     loop.on_answer(q.query_id, 'new')
-    assert seen[-2][0] == 'answer' and seen[-1][0] == 'proposal' and loop.n_answers == 1
+    assert [k for k, _ in seen[-3:]] == ['answer', 'belief', 'proposal']
+    assert seen[-2][1].n_answers == loop.n_answers == 1
 
 
 def test_config_refuses_an_unknown_prior():

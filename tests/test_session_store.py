@@ -141,3 +141,29 @@ def test_a_session_resumes_only_with_its_own_parameters(tmp_path):
                 SessionStore(str(tmp_path)))
     LearnerCore(LearnerConfig(session_dir=str(tmp_path), **other),   # now bound to the new ones
                 SessionStore(str(tmp_path)))
+
+
+def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
+    """The belief and random state are stored with every answer: killed after an answer is
+    committed but before its next candidate is, a restarted learner proposes the same one."""
+    ex = ExecutorCore(ExecutorConfig(seed=5))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
+    for winner in ('new', 'best', 'new'):
+        query = dict(out)['query']
+        out = core.on_preference(Preference(query_id=query.query_id, winner=winner))
+        nxt = dict(out)['candidate']
+        out = _step(core, ex, out)
+    store = SessionStore(str(tmp_path))
+    with store._db:                      # as if the learner died before storing `nxt`
+        store._db.execute("DELETE FROM meta WHERE key = 'pending'")
+        store._db.execute('DELETE FROM demonstrations WHERE policy_id = ?', (nxt.policy_id,))
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    again = dict(fresh.on_transitions(world))['candidate']
+    assert (again.policy_id, again.actions, again.steps) == \
+        (nxt.policy_id, nxt.actions, nxt.steps)
+    np.testing.assert_array_equal(fresh.loop.posterior.samples,
+                                  core.loop.posterior.samples)

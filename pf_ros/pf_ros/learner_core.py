@@ -20,7 +20,8 @@ from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
 )
 from pf_msgs_py.schemas import UNDO
-from pf_ros.loop import AnswerRecord, DemoRecord, PFConfig, PFInputError, PFLoop, Proposal
+from pf_ros.loop import AnswerRecord, Belief, DemoRecord, PFConfig, PFInputError, PFLoop
+from pf_ros.loop import Proposal
 from pf_ros.mdp import table_to_actions, TabularOptimiser
 from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime.params import load_params_file
@@ -226,6 +227,9 @@ class LearnerCore(RejectionCounter):
                                   record.answer, **self._event_info)
         elif kind == 'undo':
             self.store.retract(record.query_id)
+        elif kind == 'belief':
+            self.store.set_belief(record.n_answers, record.best_policy_id, record.posterior,
+                                  record.rng_state)
 
     def _restore(self) -> None:
         demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=int),
@@ -242,8 +246,10 @@ class LearnerCore(RejectionCounter):
             proposal = Proposal(pending[0], np.asarray(pending[1], dtype=int),
                                 None if expected is None else np.asarray(expected, dtype=float))
         reopened = self.store.get_meta('reopened')
+        stored = self.store.belief()
+        belief = None if stored is None else Belief(**stored)
         self.loop.restore(demos, answers, proposal,
-                          None if reopened is None else Query(**reopened))
+                          None if reopened is None else Query(**reopened), belief)
         self.resumed = True
 
     def on_demonstration(self, msg: Demonstration) -> Out:

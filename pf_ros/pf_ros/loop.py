@@ -105,10 +105,22 @@ class AnswerRecord:
     answer: str
 
 
+@dataclass(frozen=True)
+class Belief:
+    """The learner's belief after `n_answers` answers and its random state: what a restarted
+    learner needs to go on exactly as if it had never stopped."""
+
+    n_answers: int
+    posterior: Dict[str, np.ndarray]
+    best_policy_id: Optional[int]
+    rng_state: Dict[str, Any]
+
+
 #: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord),
 #: 'answer' or 'undo' (AnswerRecord): called after an event is validated and before anything
 #: changes, so a journal that raises (a full disk, a duplicate in the store) leaves the loop as
-#: it was.
+#: it was. After an answer or an undo has changed the belief, journal('belief', Belief) lets a
+#: store keep it, so a restart need not refit it.
 Journal = Callable[[str, Any], None]
 
 
@@ -245,7 +257,13 @@ class PFLoop:
         self._before_answer = (record.query_id, self.posterior.state(), self.best_policy_id)
         self._apply_answer(record)
         self.open_query = None
+        self._log('belief', self.belief())
         return self.propose()
+
+    def belief(self) -> Belief:
+        """The current belief and random state (see Belief)."""
+        return Belief(self.n_answers, self.posterior.state(), self.best_policy_id,
+                      self.rng.bit_generator.state)
 
     def undo(self, query_id: int) -> Query:
         """Retract the last answer (it must be to query_id) and ask that query again.
@@ -265,7 +283,7 @@ class PFLoop:
         self.archive.answers.pop()
         if self._before_answer is not None and self._before_answer[0] == last.query_id:
             _, state, best = self._before_answer
-            self.posterior.set_state(state)
+            self.posterior.set_state(state, self._gaps(self.archive.answers))
             self.best_policy_id = best
         else:
             self._refit()
@@ -273,19 +291,31 @@ class PFLoop:
         self.pending = None
         self.open_query = Query(last.query_id, last.new_policy_id, last.best_policy_id,
                                 iteration=self.n_answers)
+        self._log('belief', self.belief())
         return self.open_query
 
-    def _refit(self) -> None:
-        """Belief and best so far from the archive's answers alone."""
-        gaps = []
+    def _gaps(self, answers: Sequence[AnswerRecord]) -> np.ndarray:
+        """The posterior's archive: winner minus loser for each decisive answer."""
+        gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
+        return np.array(gaps).reshape(-1, self.dim)
+
+    def _refit(self, belief: Optional[Belief] = None) -> None:
+        """Belief and best so far from the archive's answers: the stored belief when it is of
+        these answers (exact, and fast), else refitted from the prior."""
         self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
         for rec in self.archive.answers:
-            gap = self._answer_gap(rec)
-            if gap is not None:
-                gaps.append(gap)
             if rec.answer == 'new':
                 self.best_policy_id = rec.new_policy_id
-        self.posterior.rebuild(np.array(gaps).reshape(-1, self.dim))
+        gaps = self._gaps(self.archive.answers)
+        if belief is not None and belief.n_answers == self.n_answers and \
+                belief.best_policy_id == self.best_policy_id:
+            try:
+                self.posterior.set_state(belief.posterior, gaps)
+                self.rng.bit_generator.state = belief.rng_state
+                return
+            except (ValueError, TypeError, KeyError):
+                pass  # a belief of another configuration: refit
+        self.posterior.rebuild(gaps)
 
     def recommend(self) -> Any:
         """The policy optimal for the posterior-mean utility (the paper's final output)."""
@@ -375,13 +405,16 @@ class PFLoop:
         self.archive.answers.append(record)
 
     def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
-                pending: Optional[Proposal] = None, reopened: Optional[Query] = None) -> None:
+                pending: Optional[Proposal] = None, reopened: Optional[Query] = None,
+                belief: Optional[Belief] = None) -> None:
         """Rebuild the learner from a stored archive (a restarted session resumes here).
 
         Checked in full before anything changes (PFInputError otherwise). `reopened`: a query
         whose answer was undone and not yet given again, which is asked again. Otherwise a
         demonstration without an answer is kept as the open query if it is the last shown,
         and a pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
+        `belief`: the last stored belief; when it is of these answers the learner goes on
+        exactly as it would have (same samples, same random state), else it refits.
         """
         records = {}
         for d in sorted(demos, key=lambda r: r.policy_id):
@@ -402,7 +435,7 @@ class PFLoop:
         for rec in records.values():
             if len(rec.transitions) and self.config.learn_moves:
                 self.optimiser.observe_transitions(rec.transitions)
-        self._refit()
+        self._refit(belief)
         self._before_answer = None
         self.pending = None
         self._next_policy_id = max(records) + 1 if records else 0

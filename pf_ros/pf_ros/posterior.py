@@ -144,17 +144,29 @@ class Posterior:
         return w.T if w.ndim == 2 else w
 
     # -- snapshots -----------------------------------------------------------------------
-    _STATE = ('_latent', 'samples', 'b_index', 'm_index', 'log_weights', 'diffs', 'step_size')
+    _STATE = ('_latent', 'samples', 'b_index', 'm_index', 'log_weights', 'step_size')
 
     def state(self) -> dict:
-        """A copy of everything the belief is (to go back to it exactly, e.g. on an undo)."""
+        """A copy of everything the belief is but its archive of answer gaps (to go back to
+        it exactly: an undo, a restarted learner)."""
         return {k: np.copy(getattr(self, k)) for k in self._STATE}
 
-    def set_state(self, state: dict) -> None:
-        """Return to a state taken by state()."""
-        for k in self._STATE:
-            value = np.copy(state[k])
+    def set_state(self, state: dict, diffs: np.ndarray) -> None:
+        """Return to a state taken by state(), given the answer gaps it had seen.
+
+        ValueError (nothing changes) when the state does not fit this posterior.
+        """
+        shapes = {'_latent': self._latent.shape, 'samples': self.samples.shape,
+                  'b_index': self.b_index.shape, 'm_index': self.m_index.shape,
+                  'log_weights': self.log_weights.shape, 'step_size': ()}
+        values = {k: np.array(state[k]) for k in self._STATE}
+        bad = [k for k in self._STATE if values[k].shape != shapes[k]]
+        diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
+        if bad or not all(np.all(np.isfinite(v)) for v in values.values()):
+            raise ValueError(f'belief state does not fit this posterior ({bad or "not finite"})')
+        for k, value in values.items():
             setattr(self, k, float(value) if k == 'step_size' else value)
+        self.diffs = diffs
 
     # -- learning ------------------------------------------------------------------------
     def observe(self, diff: np.ndarray) -> None:

@@ -5,11 +5,14 @@ the event is on disk: the learner node stores an answer before it acknowledges i
 restarted on the same folder reads back the world, demonstrations, answers, the pending
 candidate and the parameters, and resumes.
 """
+import io
 import json
 import os
 import sqlite3
 import time
 from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -24,6 +27,9 @@ CREATE TABLE IF NOT EXISTS retracted (
     id INTEGER PRIMARY KEY AUTOINCREMENT, query_id INTEGER NOT NULL,
     new_policy_id INTEGER NOT NULL, best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL,
     source TEXT NOT NULL, latency_s REAL NOT NULL, t REAL NOT NULL, retracted_t REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS belief (
+    id INTEGER PRIMARY KEY CHECK (id = 0), n_answers INTEGER NOT NULL, best_policy_id INTEGER,
+    posterior BLOB NOT NULL, rng TEXT NOT NULL, t REAL NOT NULL);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, kind TEXT NOT NULL, body TEXT NOT NULL, t REAL NOT NULL);
 """
@@ -108,6 +114,27 @@ class SessionStore:
                 'reopened', json.dumps({'query_id': row[0], 'new_policy_id': row[1],
                                         'best_policy_id': row[2]})))
 
+    def set_belief(self, n_answers: int, best_policy_id: Optional[int],
+                   posterior: Dict[str, np.ndarray], rng_state: Dict[str, Any]) -> None:
+        """Keep the learner's latest belief (one row, replaced), so a restart need not refit."""
+        buf = io.BytesIO()
+        np.savez(buf, **posterior)
+        with self._db:
+            self._db.execute('INSERT OR REPLACE INTO belief VALUES (0, ?, ?, ?, ?, ?)',
+                             (int(n_answers), best_policy_id, buf.getvalue(),
+                              json.dumps(rng_state), time.time()))
+
+    def belief(self) -> Optional[Dict[str, Any]]:
+        """The stored belief: n_answers, best_policy_id, posterior (arrays), rng_state."""
+        row = self._db.execute('SELECT n_answers, best_policy_id, posterior, rng FROM belief'
+                               ).fetchone()
+        if row is None:
+            return None
+        with np.load(io.BytesIO(row[2])) as arrays:
+            posterior = {k: arrays[k] for k in arrays.files}
+        return {'n_answers': int(row[0]), 'best_policy_id': row[1], 'posterior': posterior,
+                'rng_state': json.loads(row[3])}
+
     def retracted(self) -> List[Tuple[int, str]]:
         """The undone answers as (query id, answer), oldest first."""
         rows = self._db.execute('SELECT query_id, answer FROM retracted ORDER BY id')
@@ -165,7 +192,7 @@ class SessionStore:
     def reset(self) -> None:
         """Forget the session (a new one starts in the same folder)."""
         with self._db:
-            for table in ('meta', 'demonstrations', 'answers', 'retracted'):
+            for table in ('meta', 'demonstrations', 'answers', 'retracted', 'belief'):
                 self._db.execute(f'DELETE FROM {table}')
         self.log_event('reset', {})
 
