@@ -9,13 +9,13 @@
 
   <exec_depend>pf_msgs_py</exec_depend>
   <exec_depend>pf_ros</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- matplotlib and tqdm serve the benchmark scripts only (pip extra [bench]). -->
+  <!-- rclpy, std_msgs, std_srvs come with pf_ros, whose runtime imports them. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

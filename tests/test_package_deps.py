@@ -24,6 +24,9 @@ ROSDEP = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'PIL': 'python3-pil'
 #: modules with no rosdep key, and why
 NO_KEY = {'cyclonedds': 'the dds backend, used only without ROS (pip extra [dds])',
           'cma': 'pycma has no rosdep key (pip install cma)'}
+#: modules imported only by code a node never runs, and why they are no exec_depend
+OPTIONAL = {'pf_sim_bridge': {'matplotlib': 'benchmark plots only (pip extra [bench])',
+                              'tqdm': 'benchmark progress bars only (pip extra [bench])'}}
 TEST_DEPENDS = {'ament_copyright', 'ament_flake8', 'ament_pep257', 'python3-pytest'}
 
 
@@ -46,7 +49,8 @@ def imported(pkg):
 @pytest.mark.parametrize('pkg', PACKAGES)
 def test_exec_depends_are_exactly_the_imports(pkg):
     declared = {d.name for d in parse_package(str(ROOT / pkg)).exec_depends}
-    wanted = {ROSDEP.get(m, m) for m in imported(pkg) if m not in NO_KEY}
+    wanted = {ROSDEP.get(m, m) for m in imported(pkg)
+              if m not in NO_KEY and m not in OPTIONAL.get(pkg, {})}
     assert declared == wanted, {'missing': sorted(wanted - declared),
                                 'not imported': sorted(declared - wanted)}
 
