@@ -131,3 +131,12 @@ def test_lenient_coerce_for_benchmarks():
     for bad in ('0.0, 4.0', 4.0):
         with pytest.raises(ValueError):
             coerce(bad, [0.0], 'smoothness')
+
+
+def test_every_node_parameter_has_a_descriptor():
+    from pf_ros.feedback_node import PARAMS as FEEDBACK
+    from pf_ros.learner_node import PARAMS as LEARNER
+    from pf_sim_bridge.executor_node import PARAMS as EXECUTOR
+    for node, params in (('learner', LEARNER), ('executor', EXECUTOR), ('feedback', FEEDBACK)):
+        bare = sorted(name for name, spec in params.items() if not spec.description)
+        assert not bare, f'{node}: parameters without a ParamSpec (description, range): {bare}'

@@ -20,7 +20,7 @@ from pf_ros.session_store import SessionStore
 
 _D = LearnerConfig().parameters()
 #: Declared parameters (LearnerConfig's but the competence grid) and their descriptors.
-PARAMS = {
+_SPECS = {
     'task': ParamSpec(_D['task'], "the world the session learns in; must match the executor's"),
     'competence': ParamSpec(
         _D['competence'], 'M_A, the user competence the learner assumes; live: applies from '
@@ -49,7 +49,10 @@ PARAMS = {
     'override_session': ParamSpec(_D['override_session'], 'resume a stored session although '
                                   'its parameters differ (recorded in the store)'),
 }
-assert set(PARAMS) == set(_D) - {'competence_grid'}, 'a LearnerConfig field without a spec'
+#: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
+#: spec (tests/test_runtime_params.py checks that none is missing)
+PARAMS = {name: _SPECS.get(name, ParamSpec(default)) for name, default in _D.items()
+          if name != 'competence_grid'}
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 

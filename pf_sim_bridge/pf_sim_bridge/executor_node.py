@@ -22,7 +22,7 @@ from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, TASKS
 JOINT_STATE_RATE_HZ = 30.0
 _D = ExecutorConfig()
 #: Declared parameters (ExecutorConfig's fields) and their descriptors.
-PARAMS = {
+_SPECS = {
     'task': ParamSpec(_D.task, 'the world the executor runs', choices=tuple(sorted(TASKS))),
     'target': ParamSpec(_D.target, 'lattices: the target posture (empty: right_hand_up); the '
                         'gridworld has one target (empty)'),
@@ -36,7 +36,10 @@ PARAMS = {
     'render_dir': ParamSpec(_D.render_dir, 'humanoid tasks: write each demonstration as '
                             'render_dir/policy_<id>.gif (empty: off); live', read_only=False),
 }
-assert set(PARAMS) == {f.name for f in fields(ExecutorConfig)}
+#: every ExecutorConfig field is declared; one missing above gets a bare, read-only spec
+#: (tests/test_runtime_params.py checks that none is missing)
+PARAMS = {f.name: _SPECS.get(f.name, ParamSpec(getattr(_D, f.name)))
+          for f in fields(ExecutorConfig)}
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
