@@ -101,3 +101,15 @@ def test_memory_is_bounded_and_bad_gaps_change_nothing():
             post.observe(bad)
     np.testing.assert_array_equal(before[0], post.samples)
     np.testing.assert_array_equal(before[1], post.diffs)
+
+
+def test_rejuvenation_work_is_bounded_as_the_archive_grows():
+    post = Posterior(25, np.random.default_rng(0), n_samples=500, mcmc_budget=5e6)
+    steps = []
+    for n in (1, 50, 400, 4000):
+        post.diffs = np.zeros((n, 25))
+        steps.append(post.rejuvenation_steps())
+    assert steps[0] == post.mcmc_steps and steps == sorted(steps, reverse=True)
+    assert steps[-1] == 2 and 500 * 400 * steps[2] <= 5e6
+    with pytest.raises(ValueError):
+        Posterior(3, np.random.default_rng(0), mcmc_budget=0)

@@ -138,6 +138,7 @@ class PFConfig:
     competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID
     n_samples: int = 2000
     mcmc_steps: int = 20
+    mcmc_budget: float = 4e7
     lapse: float = 0.01
     restarts: int = 3
     max_steps: int = 10
@@ -184,7 +185,8 @@ class PFLoop:
             bases = diffusion_bases(graph(), c.smoothness)
         self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
                                    competence=c.competence, competence_grid=c.competence_grid,
-                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps, prior=c.prior,
+                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps,
+                                   mcmc_budget=c.mcmc_budget, prior=c.prior,
                                    bases=bases)
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None

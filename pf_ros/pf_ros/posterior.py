@@ -33,7 +33,8 @@ class Posterior:
     def __init__(self, dim: int, rng: np.random.Generator, n_samples: int = 2000,
                  competence: Optional[float] = 0.25,
                  competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
-                 lapse: float = 0.01, mcmc_steps: int = 20, ess_fraction: float = 0.5,
+                 lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 4e7,
+                 ess_fraction: float = 0.5,
                  prior: str = 'sphere', bases: Optional[np.ndarray] = None):
         if dim < 1 or n_samples < 2:
             raise ValueError('need dim >= 1 and n_samples >= 2')
@@ -43,6 +44,9 @@ class Posterior:
         self.rng = rng
         self.lapse = float(lapse)
         self.mcmc_steps = int(mcmc_steps)
+        if not mcmc_budget > 0:
+            raise ValueError(f'mcmc_budget must be positive, got {mcmc_budget!r}')
+        self.mcmc_budget = float(mcmc_budget)
         self.ess_fraction = float(ess_fraction)
         self.learn_competence = competence is None
         grid = np.asarray(competence_grid if competence is None else [competence], dtype=float)
@@ -197,12 +201,20 @@ class Posterior:
         self.b_index = self.b_index[idx]
         self.log_weights = np.zeros(self.n_samples)
         loglik = self.log_likelihood(self.samples, self.competences)
-        for _ in range(self.mcmc_steps if steps is None else steps):
+        for _ in range(self.rejuvenation_steps() if steps is None else steps):
             loglik = self._move_w(loglik)
             if self.learn_competence:
                 loglik = self._gibbs_competence()
             if self.bases is not None and len(self.bases) > 1:
                 loglik = self._gibbs_basis()
+
+    def rejuvenation_steps(self) -> int:
+        """MCMC steps of one rejuvenation: mcmc_steps, fewer once a step would cost more than
+        mcmc_budget / mcmc_steps answer likelihoods (a long session's posterior is narrow and
+        moves little per answer, and an answer must never wait long); at least 2."""
+        calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
+        per_step = self.n_samples * max(len(self.diffs), 1) * calls
+        return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
         """w = B v / |B v| for each sample's latent v and basis."""
