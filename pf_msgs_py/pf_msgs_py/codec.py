@@ -16,6 +16,8 @@ from pf_msgs_py.schemas import SCHEMA_NAMES, SCHEMA_VERSION, SCHEMAS
 
 T = TypeVar('T')
 MAX_TEXT = 4 * 1024 * 1024
+#: Integers travel as ROS int64.
+MAX_INT = 2 ** 63 - 1
 
 
 class MessageError(ValueError):
@@ -72,8 +74,11 @@ def _check(value: Any, tp: Any, where: str) -> Any:
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             if isinstance(value, float) and value.is_integer():
-                return int(value)
-            raise MessageError('wrong_type', f'{where} must be an integer')
+                value = int(value)
+            else:
+                raise MessageError('wrong_type', f'{where} must be an integer')
+        if not -MAX_INT <= value <= MAX_INT:
+            raise MessageError('out_of_range', f'{where} must fit in 64 bits')
         return value
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):

@@ -13,6 +13,11 @@ import re
 from pf_msgs_py.codec import MessageError
 from pf_msgs_py.schemas import Feedback
 
+#: Longest feedback text read (a person types a word and maybe a query id).
+MAX_FEEDBACK = 4096
+#: Largest query id accepted (a session never asks this many questions).
+MAX_QUERY_ID = 2 ** 31 - 1
+
 SYNONYMS = {
     'new': 'new', 'n': 'new', '1': 'new', 'yes': 'new', 'y': 'new', 'better': 'new',
     'best': 'best', 'b': 'best', '0': 'best', 'no': 'best', 'old': 'best', 'worse': 'best',
@@ -34,18 +39,24 @@ def parse_feedback(text: str) -> Feedback:
         raise MessageError('bad_feedback', 'feedback must be text')
     raw = text.strip()
     if raw.startswith('{'):
+        if len(raw) > MAX_FEEDBACK:
+            raise MessageError('too_large', f'{len(raw)} characters of feedback')
         try:
             data = json.loads(raw)
-        except ValueError:
+        except (ValueError, RecursionError):
             raise MessageError('bad_feedback', 'looks like JSON but is not') from None
         if not isinstance(data, dict) or 'winner' not in data:
             raise MessageError('bad_feedback', 'a JSON answer needs a "winner"')
         text = str(data['winner'])
         qid = data.get('query_id')
-        if qid is not None and (isinstance(qid, bool) or not isinstance(qid, int) or qid < 0):
-            raise MessageError('bad_feedback', 'query_id must be a non-negative integer')
+        if qid is not None and (isinstance(qid, bool) or not isinstance(qid, int) or qid < 0
+                                or qid > MAX_QUERY_ID):
+            raise MessageError('bad_feedback',
+                               f'query_id must be an integer in [0, {MAX_QUERY_ID}]')
         fb = _word(text.strip().lower())
         return Feedback(winner=fb, query_id=qid)
+    if len(raw) > MAX_FEEDBACK:
+        raise MessageError('too_large', f'{len(raw)} characters of feedback')
     low = raw.lower().strip(' .!\t\r\n"\'')
     if '#' in low and not low.startswith('#'):
         low = low.replace('#', ' #')
@@ -55,6 +66,8 @@ def parse_feedback(text: str) -> Feedback:
         if m:
             winner = _word(m.group('word'))
             qid = m.group('qid')
+            if qid is not None and len(qid.lstrip('0')) > len(str(MAX_QUERY_ID)):
+                raise MessageError('bad_feedback', f'query id {qid[:12]}... is too large')
             return Feedback(winner=winner, query_id=int(qid) if qid is not None else None)
     raise MessageError('bad_feedback',
                        f'cannot read {raw[:40]!r}; answer new, best, tie, skip (or 1/0) or undo, '
