@@ -24,8 +24,6 @@ PRIORS: Dict[str, Tuple[Callable, Callable]] = {
                lambda v: -0.5 * np.sum(v * v, axis=-1)),
     'heavy_tailed': (lambda rng, shape: rng.standard_cauchy(shape),
                      lambda v: -np.sum(np.log1p(v * v), axis=-1)),
-    'student_t3': (lambda rng, shape: rng.standard_t(3, shape),
-                   lambda v: -2.0 * np.sum(np.log1p(v * v / 3.0), axis=-1)),
 }
 
 
