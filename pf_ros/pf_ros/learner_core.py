@@ -70,9 +70,10 @@ class LearnerConfig(PFConfig):
                       for name, default in defaults.items() if name in given})
 
     def session_parameters(self) -> Dict[str, Any]:
-        """What a session is bound to: every parameter but where it lives."""
+        """What a session is bound to: every parameter but where it lives and the assumed
+        competence, which may change at any time (a live parameter)."""
         return {k: v for k, v in self.parameters().items()
-                if k not in ('session_dir', 'override_session')}
+                if k not in ('session_dir', 'override_session', 'competence')}
 
     def pf_config(self) -> PFConfig:
         """The algorithm's configuration."""
