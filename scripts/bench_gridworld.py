@@ -21,7 +21,7 @@ def main() -> None:
     parser.add_argument('--seeds', type=int, default=21, help='runs per setting (default 21)')
     parser.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
     parser.add_argument('--targets', default='corner', choices=TARGET_FAMILIES,
-                        help='hidden utilities: the paper\'s corner block, or random families')
+                        help="hidden utilities: the paper's corner block, or random families")
     parser.add_argument('--budget', type=int, default=60, help='queries per run (default 60)')
     parser.add_argument('--json', default='results/bench_gridworld.json', help='output JSON')
     parser.add_argument('--plots', default=None,

@@ -37,14 +37,14 @@ from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
 
 def _fingerprint(world: PostureLattice) -> str:
-    """A key of everything that shapes the physics of the lattice."""
+    """Return a key of everything that shapes the physics of the lattice."""
     text = repr((world.n_states, world.noise, world.robot.config, world.spec.postures.round(6),
                  world.reference_triplets_per_pair, world.reference_seed))
     return hashlib.sha1(text.encode()).hexdigest()[:12]
 
 
 def reference_model(world: PostureLattice, cache: Optional[str]) -> np.ndarray:
-    """The world's reference model, from the cache when present."""
+    """Return the world's reference model, from the cache when present."""
     path = None
     if cache:
         os.makedirs(cache, exist_ok=True)
@@ -61,7 +61,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def task_config(path: str) -> PFConfig:
-    """The learner's configuration in a task's parameter file (what the node would run)."""
+    """Read the learner's configuration in a task's parameter file (what the node would run)."""
     return LearnerConfig.from_params_file(path).pf_config()
 
 
@@ -221,10 +221,10 @@ def main(argv: Optional[List[str]] = None) -> int:
 def _rows(args: argparse.Namespace, size: int, setting: Setting, budget: int,
           targets: List[str], reference: np.ndarray, ref_wall: float,
           tp: Dict[str, Any]) -> List[Dict[str, Any]]:
-    """The rows of one setting on one lattice: all targets pooled, then one per target."""
-    jobs = [dict(n_states=size, target=target, reference=reference.tolist(),
-                 cache=args.cache, seed=seed, n_triplets=args.n_triplets, budget=budget,
-                 setting=setting, replay=args.replay)
+    """Return the rows of one setting on one lattice: all targets pooled, then one per target."""
+    jobs = [{'n_states': size, 'target': target, 'reference': reference.tolist(),
+             'cache': args.cache, 'seed': seed, 'n_triplets': args.n_triplets,
+             'budget': budget, 'setting': setting, 'replay': args.replay}
             for seed in range(args.first_seed, args.first_seed + args.seeds)
             for target in targets]
     t0 = time.perf_counter()

@@ -1,4 +1,5 @@
-"""The learner node's core: PFLoop + the session store + status, over message dataclasses.
+"""
+The learner node's core: PFLoop + the session store + status, over message dataclasses.
 
 Functional core of the ``learner`` node: every handler takes a decoded message and returns the
 messages to publish as ``(topic key, message)`` pairs; no middleware here. Bad input of any
@@ -33,7 +34,8 @@ Out = List[Tuple[str, Any]]
 
 @dataclass
 class LearnerConfig(PFConfig):
-    """The learner node's parameters: PFConfig's (the algorithm) and the node's own.
+    """
+    The learner node's parameters: PFConfig's (the algorithm) and the node's own.
 
     Documented in config/*.yaml. A ROS parameter cannot be None, so a competence <= 0 means
     "learn M_A online over competence_grid".
@@ -50,7 +52,7 @@ class LearnerConfig(PFConfig):
         super().__post_init__()  # a bad value stops the node at start-up, with its reason
 
     def parameters(self) -> Dict[str, Any]:
-        """The values as ROS parameters (lists for sequences, 0.0 for a learned M_A)."""
+        """Return the values as ROS parameters: lists for sequences, 0.0 for a learned M_A."""
         out = {}
         for f in fields(self):
             value = getattr(self, f.name)
@@ -63,20 +65,24 @@ class LearnerConfig(PFConfig):
 
     @classmethod
     def from_params_file(cls, path: str) -> 'LearnerConfig':
-        """The learner section of a ROS 2 parameter file, typed as the node would read it."""
+        """Read the learner section of a ROS 2 parameter file, typed as the node would."""
         given = load_params_file(path, 'learner')
         defaults = cls().parameters()
         return cls(**{name: coerce(given[name], default, name)
                       for name, default in defaults.items() if name in given})
 
     def session_parameters(self) -> Dict[str, Any]:
-        """What a session is bound to: every parameter but where it lives and the assumed
-        competence, which may change at any time (a live parameter)."""
+        """
+        Return what a session is bound to.
+
+        That is every parameter but where it lives and the assumed competence, which may
+        change at any time (a live parameter).
+        """
         return {k: v for k, v in self.parameters().items()
                 if k not in ('session_dir', 'override_session', 'competence')}
 
     def pf_config(self) -> PFConfig:
-        """The algorithm's configuration."""
+        """Return the algorithm's configuration."""
         return PFConfig(**{f.name: getattr(self, f.name) for f in fields(PFConfig)})
 
 
@@ -104,8 +110,12 @@ class LearnerCore(RejectionCounter):
         self._event_info: Dict[str, Any] = {}
 
     def _bind_parameters(self, store: SessionStore) -> None:
-        """A session resumes only with the parameters it was started with (or when told to
-        override them, which the store records); ValueError says which differ."""
+        """
+        Check that a session resumes with the parameters it was started with.
+
+        A session resumes only with those (or when told to override them, which the store
+        records); ValueError says which differ.
+        """
         current = self.config.session_parameters()
         stored = store.get_meta('parameters')
         if stored is not None and not store.is_empty():
@@ -165,7 +175,7 @@ class LearnerCore(RejectionCounter):
                      session=self.session)
 
     def best_policy(self) -> BestPolicy:
-        """The recommendation: optimal for the posterior-mean utility."""
+        """Return the recommendation: optimal for the posterior-mean utility."""
         actions, steps = table_to_actions(self.loop.recommend())
         return BestPolicy(iteration=self.loop.n_answers, task=self.config.task,
                           best_policy_id=self.loop.best_policy_id, kind='tabular',
@@ -174,8 +184,11 @@ class LearnerCore(RejectionCounter):
                           session=self.session)
 
     def _progress(self, with_best: bool = False) -> Out:
-        """What to publish for the current state (query or candidate) and the status; after
-        an answer also the new recommendation."""
+        """
+        Return what to publish for the current state (query or candidate) and the status.
+
+        After an answer, also the new recommendation.
+        """
         out: Out = []
         if self.loop.open_query is not None:
             out.append(('query', self._query()))
@@ -187,7 +200,8 @@ class LearnerCore(RejectionCounter):
         return out
 
     def set_competence(self, m: float) -> None:
-        """Assume user competence ``m`` (> 0) from the next answer on (a live parameter).
+        """
+        Assume user competence ``m`` (> 0) from the next answer on (a live parameter).
 
         Learning M_A online is chosen at start-up (competence <= 0); ValueError otherwise.
         """
@@ -225,8 +239,11 @@ class LearnerCore(RejectionCounter):
         return self._progress(with_best=self.resumed)
 
     def _journal(self, kind: str, record: Any) -> None:
-        """Commit each validated event to the store before the loop changes (and before
-        anything is acknowledged)."""
+        """
+        Commit each validated event to the store before the loop changes.
+
+        (And before anything is acknowledged.)
+        """
         if self.store is None:
             return
         if kind == 'proposal':
@@ -297,7 +314,7 @@ class LearnerCore(RejectionCounter):
         return self._progress(with_best=True)
 
     def on_command(self, msg: Command) -> Tuple[Out, Tuple[bool, str]]:
-        """reset / save; returns what to publish and a Trigger-style (success, message)."""
+        """Handle reset / save; return what to publish and a Trigger-style (success, message)."""
         if msg.target not in ('', self.node_name, 'learner'):
             return [], (True, 'not for this node')
         if msg.command == 'save':

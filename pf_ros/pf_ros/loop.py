@@ -1,4 +1,5 @@
-"""The loop of PF (the paper's Algorithm 1) as a class driven one event at a time.
+"""
+The loop of PF (the paper's Algorithm 1) as a class driven one event at a time.
 
     propose()            -> Proposal        the next policy to demonstrate
     on_demonstration()   -> Query | None    its features; a query against the best so far
@@ -107,8 +108,11 @@ class AnswerRecord:
 
 @dataclass(frozen=True)
 class Belief:
-    """The learner's belief after `n_answers` answers and its random state: what a restarted
-    learner needs to go on exactly as if it had never stopped."""
+    """
+    The learner's belief after `n_answers` answers and its random state.
+
+    What a restarted learner needs to go on exactly as if it had never stopped.
+    """
 
     n_answers: int
     posterior: Dict[str, np.ndarray]
@@ -126,7 +130,8 @@ Journal = Callable[[str, Any], None]
 
 @dataclass
 class PFConfig:
-    """Learner parameters (documented in config/*.yaml and the README).
+    """
+    Learner parameters (documented in config/*.yaml and the README).
 
     The defaults are this suite's: a heavy-tailed prior made smooth over the state graph when
     the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model that learns from
@@ -197,8 +202,11 @@ class PFLoop:
         self._before_answer: Optional[tuple] = None  # (query id, posterior state, best id)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
-        """A demonstrated policy's expected features under the optimiser's current model (it
-        may have learned since the policy was proposed)."""
+        """
+        Return a demonstrated policy's expected features under the optimiser's current model.
+
+        (It may have learned since the policy was proposed.)
+        """
         expected = getattr(self.optimiser, 'expected_features', None)
         return demo.expected if expected is None else np.asarray(expected(demo.policy))
 
@@ -208,7 +216,7 @@ class PFLoop:
 
     # -- events --------------------------------------------------------------------------
     def propose(self) -> Proposal:
-        """The next candidate: the pending one if any, else a new one chosen by EUS_NL."""
+        """Return the next candidate: the pending one if any, else a new one chosen by EUS_NL."""
         if self.pending is not None:
             return self.pending
         if self.open_query is not None:
@@ -231,7 +239,8 @@ class PFLoop:
     def on_demonstration(self, policy_id: int, features: Sequence[float],
                          transitions: Optional[Sequence[Sequence[int]]] = None
                          ) -> Optional[Query]:
-        """Record the demonstration of the pending candidate; return the query to ask, if any.
+        """
+        Record the demonstration of the pending candidate; return the query to ask, if any.
 
         `transitions`: the (s, a, s') moves the run made, which refine the optimiser's model
         when it learns one (optimiser.observe_transitions).
@@ -248,7 +257,8 @@ class PFLoop:
         return self.open_query
 
     def on_answer(self, query_id: int, answer: str) -> Proposal:
-        """Learn from the answer to the open query and return the next candidate.
+        """
+        Learn from the answer to the open query and return the next candidate.
 
         'new' / 'best' condition the posterior on that demonstration winning; 'tie' and
         'skip' are archived without moving the belief or the best so far.
@@ -263,12 +273,13 @@ class PFLoop:
         return self.propose()
 
     def belief(self) -> Belief:
-        """The current belief and random state (see Belief)."""
+        """Return the current belief and random state (see Belief)."""
         return Belief(self.n_answers, self.posterior.state(), self.best_policy_id,
                       self.rng.bit_generator.state)
 
     def undo(self, query_id: int) -> Query:
-        """Retract the last answer (it must be to query_id) and ask that query again.
+        """
+        Retract the last answer (it must be to query_id) and ask that query again.
 
         The belief and the best so far return to what they were before that answer (exactly
         for the answer just given, else by refitting the belief to the remaining answers);
@@ -297,13 +308,17 @@ class PFLoop:
         return self.open_query
 
     def _gaps(self, answers: Sequence[AnswerRecord]) -> np.ndarray:
-        """The posterior's archive: winner minus loser for each decisive answer."""
+        """Return the posterior's archive: winner minus loser for each decisive answer."""
         gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
         return np.array(gaps).reshape(-1, self.dim)
 
     def _refit(self, belief: Optional[Belief] = None) -> None:
-        """Belief and best so far from the archive's answers: the stored belief when it is of
-        these answers (exact, and fast), else refitted from the prior."""
+        """
+        Restore the belief and best so far from the archive's answers.
+
+        That is the stored belief when it is of these answers (exact, and fast), else refitted
+        from the prior.
+        """
         self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
         for rec in self.archive.answers:
             if rec.answer == 'new':
@@ -320,7 +335,7 @@ class PFLoop:
         self.posterior.rebuild(gaps)
 
     def recommend(self) -> Any:
-        """The policy optimal for the posterior-mean utility (the paper's final output)."""
+        """Return the policy optimal for the posterior-mean utility (the paper's final output)."""
         policies, _ = self.optimiser.optimise(self.posterior.mean()[None, :])
         return policies[0]
 
@@ -352,7 +367,7 @@ class PFLoop:
             return np.zeros((0, 3), dtype=int)
         check = getattr(self.optimiser, 'check_transitions', None)
         if check is None:
-            raise InvalidTransitions('this world\'s optimiser learns no transition model')
+            raise InvalidTransitions("this world's optimiser learns no transition model")
         try:
             check(transitions)
         except (TypeError, ValueError) as exc:
@@ -362,8 +377,11 @@ class PFLoop:
     def check_demonstration(self, policy_id: int, features: Sequence[float],
                             transitions: Optional[Sequence[Sequence[int]]] = None
                             ) -> DemoRecord:
-        """The archive record of a demonstration of the pending candidate, or a PFInputError
-        saying why it is refused (nothing changes)."""
+        """
+        Return the archive record of a demonstration of the pending candidate.
+
+        Otherwise raise a PFInputError saying why it is refused (nothing changes).
+        """
         if self.pending is None or policy_id != self.pending.policy_id:
             expected = None if self.pending is None else self.pending.policy_id
             error = StalePolicy if policy_id in self.archive.demos else UnknownPolicy
@@ -375,7 +393,11 @@ class PFLoop:
                           moves)
 
     def check_answer(self, query_id: int, answer: str) -> Query:
-        """The open query an answer refers to, or a PFInputError saying why it is refused."""
+        """
+        Return the open query an answer refers to.
+
+        Otherwise raise a PFInputError saying why it is refused.
+        """
         if answer not in ANSWERS:
             raise InvalidAnswer(f'answer {answer!r} is not one of {ANSWERS}')
         if any(a.query_id == query_id for a in self.archive.answers):
@@ -409,7 +431,8 @@ class PFLoop:
     def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
                 pending: Optional[Proposal] = None, reopened: Optional[Query] = None,
                 belief: Optional[Belief] = None) -> None:
-        """Rebuild the learner from a stored archive (a restarted session resumes here).
+        """
+        Rebuild the learner from a stored archive (a restarted session resumes here).
 
         Checked in full before anything changes (PFInputError otherwise). `reopened`: a query
         whose answer was undone and not yet given again, which is asked again. Otherwise a

@@ -1,4 +1,5 @@
-"""Discrete worlds on the learner's side: a transition model from counts, and its optimiser.
+"""
+Discrete worlds on the learner's side: a transition model from counts, and its optimiser.
 
 A demonstration of a discrete world visits states s_0 .. s_{H-1} (H = the world's horizon);
 its features are the discounted time in each state, mapped through per-state features and
@@ -21,7 +22,8 @@ class InvalidPolicyError(ValueError):
 
 
 def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
-    """A tabular policy as an int table (T, S); a stationary (S,) becomes (1, S).
+    """
+    Return a tabular policy as an int table (T, S); a stationary (S,) becomes (1, S).
 
     Raises InvalidPolicyError naming what is wrong, before any world is touched.
     """
@@ -47,7 +49,7 @@ def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
 
 
 def table_to_actions(policy) -> Tuple[List[int], int]:
-    """A policy table as a message's (flat actions, steps): steps = 0 for one row."""
+    """Return a policy table as a message's (flat actions, steps): steps = 0 for one row."""
     table = np.asarray(policy, dtype=int)
     table = table[None] if table.ndim == 1 else table
     return [int(a) for a in table.ravel()], (len(table) if len(table) > 1 else 0)
@@ -55,7 +57,7 @@ def table_to_actions(policy) -> Tuple[List[int], int]:
 
 def table_from_actions(actions: Sequence[int], steps: int, n_states: int,
                        n_actions: int) -> np.ndarray:
-    """A message's (flat actions, steps) as a checked policy table (T, S)."""
+    """Return a message's (flat actions, steps) as a checked policy table (T, S)."""
     rows = max(int(steps), 1)
     if len(actions) != rows * n_states:
         raise InvalidPolicyError(f'{len(actions)} actions for {rows} step(s) of {n_states} '
@@ -64,12 +66,12 @@ def table_from_actions(actions: Sequence[int], steps: int, n_states: int,
 
 
 def action_at(table: np.ndarray, step: int, state: int) -> int:
-    """The action of a policy table (T, S) at a step (rows past the last repeat it)."""
+    """Return the action of a policy table (T, S) at a step (rows past the last repeat it)."""
     return int(table[min(step, len(table) - 1), state])
 
 
 def count_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np.ndarray:
-    """Counts C[a, s, s'] of (s, a, s') triplets; ValueError for anything not a triplet."""
+    """Return counts C[a, s, s'] of (s, a, s') triplets; ValueError for anything not a triplet."""
     triplets = np.asarray(triplets)
     if triplets.size == 0:
         return np.zeros((n_actions, n_states, n_states))
@@ -77,7 +79,7 @@ def count_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np
         raise ValueError(f'triplets must have shape (n, 3), got {triplets.shape}')
     if not np.issubdtype(triplets.dtype, np.integer):
         if not np.all(np.isfinite(triplets)) or np.any(triplets != np.round(triplets)):
-            raise ValueError('triplets must hold integer (s, a, s\') indices')
+            raise ValueError("triplets must hold integer (s, a, s') indices")
         triplets = triplets.astype(int)
     s, a, s2 = triplets.T
     if np.any((s < 0) | (s >= n_states) | (s2 < 0) | (s2 >= n_states)):
@@ -90,7 +92,8 @@ def count_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np
 
 
 def transitions_from_counts(counts: np.ndarray, prior_strength: float = 0.0) -> np.ndarray:
-    """Transition model P[a, s, s'] from counts: maximum likelihood by default.
+    """
+    Transition model P[a, s, s'] from counts: maximum likelihood by default.
 
     A (state, action) pair never tried behaves like the state's other actions taken together
     (its successors pooled); a state never seen stays put. `prior_strength` > 0 adds that many
@@ -139,8 +142,10 @@ def _scale(gamma: float, horizon: Optional[int]) -> float:
 
 def occupancy(p_pi: np.ndarray, start: Union[int, np.ndarray], gamma: float,
               horizon: Optional[int] = None) -> np.ndarray:
-    """Discounted state visitation of a stationary chain over `horizon` steps (None: infinite),
-    summing to 1.
+    """
+    Return the discounted state visitation of a stationary chain over `horizon` steps.
+
+    `horizon` None means infinite; the visitation sums to 1.
 
     Solved exactly: sum_{t<H} gamma^t d_t = (I - gamma P^T)^-1 (I - (gamma P^T)^H) d_0.
     Works on one matrix (S, S) or a batch (K, S, S).
@@ -158,7 +163,8 @@ def occupancy(p_pi: np.ndarray, start: Union[int, np.ndarray], gamma: float,
 def policy_occupancy(transitions: np.ndarray, policy: np.ndarray,
                      start: Union[int, np.ndarray], gamma: float,
                      horizon: Optional[int] = None) -> np.ndarray:
-    """Discounted visitation of policy tables (T, S) or a batch (K, T, S), summing to 1.
+    """
+    Discounted visitation of policy tables (T, S) or a batch (K, T, S), summing to 1.
 
     A stationary table (T = 1) is solved in closed form; a time-dependent one by a forward
     pass d_{t+1} = d_t P_{pi_t} over the horizon (which it then needs).
@@ -192,8 +198,12 @@ def policy_occupancy(transitions: np.ndarray, policy: np.ndarray,
 def expected_features(transitions: np.ndarray, policy: np.ndarray,
                       start: Union[int, np.ndarray], features: np.ndarray, gamma: float,
                       horizon: Optional[int] = None) -> np.ndarray:
-    """E[Phi(policy)] under a model for tables (T, S) or (K, T, S); a stationary (S,) is
-    accepted for one policy. Occupancy mapped through state features (S, D)."""
+    """
+    Return E[Phi(policy)] under a model for tables (T, S) or (K, T, S).
+
+    A stationary (S,) is accepted for one policy. Occupancy mapped through state features
+    (S, D).
+    """
     table = np.asarray(policy, dtype=int)
     if table.ndim == 1:
         table = table[None]
@@ -209,7 +219,8 @@ def discounted_features(states: np.ndarray, features: np.ndarray, gamma: float) 
 
 def backward_induction(transitions: np.ndarray, reward: np.ndarray, gamma: float,
                        horizon: int) -> Tuple[np.ndarray, np.ndarray]:
-    """Optimal time-dependent policies for state rewards (K, S) over `horizon` states.
+    """
+    Optimal time-dependent policies for state rewards (K, S) over `horizon` states.
 
     Maximises E[sum_{t<H} gamma^t r(s_t)]: V_{H-1} = r, Q_t = r + gamma P V_{t+1}. Returns
     the tables (K, H-1, S) (at least one row) and the values V_0 (K, S). Ties take the lowest
@@ -230,7 +241,8 @@ def backward_induction(transitions: np.ndarray, reward: np.ndarray, gamma: float
 
 def policy_iteration(transitions: np.ndarray, reward: np.ndarray, gamma: float,
                      max_iter: int = 200) -> np.ndarray:
-    """Optimal stationary policies (infinite horizon) for rewards (S,) or a batch (K, S).
+    """
+    Optimal stationary policies (infinite horizon) for rewards (S,) or a batch (K, S).
 
     Batched: all K problems iterate in lockstep with batched linear solves. Ties keep the
     current action, so the result is deterministic.
@@ -256,15 +268,19 @@ def policy_iteration(transitions: np.ndarray, reward: np.ndarray, gamma: float,
 
 def optimal_tables(transitions: np.ndarray, reward: np.ndarray, gamma: float,
                    horizon: Optional[int]) -> np.ndarray:
-    """Optimal policy tables (K, T, S) for rewards (K, S): backward induction over a finite
-    horizon, policy iteration (T = 1) over an infinite one."""
+    """
+    Return optimal policy tables (K, T, S) for rewards (K, S).
+
+    Backward induction over a finite horizon, policy iteration (T = 1) over an infinite one.
+    """
     if horizon is None:
         return policy_iteration(transitions, np.atleast_2d(reward), gamma)[:, None, :]
     return backward_induction(transitions, reward, gamma, horizon)[0]
 
 
 class TabularOptimiser:
-    """The PF inner optimiser for a discrete world: argmax_x <w, E[Phi(x)]> on a model.
+    """
+    The PF inner optimiser for a discrete world: argmax_x <w, E[Phi(x)]> on a model.
 
     The model is re-estimated from its counts whenever transitions are observed (the random
     triplets first, then every demonstration's own moves), so it stops being wrong where the
@@ -286,7 +302,7 @@ class TabularOptimiser:
     def from_triplets(cls, triplets: np.ndarray, n_states: int, n_actions: int,
                       features: np.ndarray, start: Union[int, np.ndarray], gamma: float,
                       horizon: Optional[int] = None) -> 'TabularOptimiser':
-        """An optimiser on the maximum-likelihood model of (s, a, s') triplets."""
+        """Build an optimiser on the maximum-likelihood model of (s, a, s') triplets."""
         counts = count_transitions(triplets, n_states, n_actions)
         return cls(transitions_from_counts(counts), features, start, gamma, horizon, counts)
 
@@ -322,8 +338,11 @@ class TabularOptimiser:
         return feature_graph(self.transitions, self.features)
 
     def optimise(self, w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Policy tables (K, T, S) optimal for utility weights (K, D), with their expected
-        features (K, D)."""
+        """
+        Return policy tables (K, T, S) optimal for utility weights (K, D).
+
+        With their expected features (K, D).
+        """
         reward = np.atleast_2d(np.asarray(w, dtype=float)) @ self.features.T
         tables = optimal_tables(self.transitions, reward, self.gamma, self.horizon)
         return tables, self.expected_features(tables)

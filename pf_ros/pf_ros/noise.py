@@ -1,4 +1,5 @@
-"""The user's noise model: competence M and the probability of preferring one demonstration.
+"""
+The user's noise model: competence M and the probability of preferring one demonstration.
 
 The user prefers y to y' with a probability that ramps linearly in the utility gap
 z = <w, y - y'> over an indifference width delta; with delta uniform on [0, M] this integrates
@@ -15,7 +16,8 @@ TIE_TOLERANCE = 1e-9
 
 
 def preference_probability(z: ArrayLike, competence: ArrayLike) -> np.ndarray:
-    """P(y > y' | w) for utility gaps z under competence M (broadcasts over both).
+    """
+    P(y > y' | w) for utility gaps z under competence M (broadcasts over both).
 
     1 for z >= M, 0 for z <= -M, else 1/2 + z/(2M) (1 + ln(M/|z|)), 1/2 at z = 0.
     """
@@ -30,7 +32,8 @@ def preference_probability(z: ArrayLike, competence: ArrayLike) -> np.ndarray:
 
 
 def answer_likelihood(z: ArrayLike, competence: ArrayLike, lapse: float = 0.0) -> np.ndarray:
-    """Likelihood of an observed answer "winner beats loser" with gap z = <w, winner - loser>.
+    """
+    Likelihood of an observed answer "winner beats loser" with gap z = <w, winner - loser>.
 
     A lapse rate mixes in a uniformly random answer, so that one mistaken answer from a user
     noisier than assumed cannot make the posterior empty.
@@ -50,7 +53,8 @@ class ScriptedUser:
         self.errors = 0
 
     def prefers_new(self, u_new: float, u_best: float) -> bool:
-        """Answer "is the new demonstration better than the best so far?" from true utilities.
+        """
+        Answer "is the new demonstration better than the best so far?" from true utilities.
 
         An error is an answer for the one with strictly lower true utility; ties (gaps below
         TIE_TOLERANCE, i.e. equal up to rounding) are coin flips and never count as errors.

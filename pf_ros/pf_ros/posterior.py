@@ -1,4 +1,5 @@
-"""The posterior over the user's utility weights w on the unit sphere, from their answers.
+"""
+The posterior over the user's utility weights w on the unit sphere, from their answers.
 
 Represented by weighted samples (importance sampling with resample-move MCMC rejuvenation):
 each answer reweights the samples by its likelihood under the noise model; when the effective
@@ -25,7 +26,8 @@ DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
 
 
 class Posterior:
-    """Weighted samples of (w, M_A) given the archive of answers "winner beats loser".
+    """
+    Weighted samples of (w, M_A) given the archive of answers "winner beats loser".
 
     The default prior here is the paper's (uniform on the sphere); PFConfig picks the suite's.
     """
@@ -100,7 +102,7 @@ class Posterior:
         return float(1.0 - np.linalg.norm(self.mean()))
 
     def competence_posterior(self) -> Tuple[np.ndarray, np.ndarray]:
-        """The grid of competences and their posterior probabilities."""
+        """Return the grid of competences and their posterior probabilities."""
         probs = np.bincount(self.m_index, weights=self.weights,
                             minlength=len(self.competence_grid))
         return self.competence_grid.copy(), probs
@@ -116,13 +118,14 @@ class Posterior:
         return float(self.weights @ self.competences)
 
     def draw(self, k: int) -> np.ndarray:
-        """k samples of w drawn from the posterior."""
+        """Draw k samples of w from the posterior."""
         return self.samples[self.rng.choice(self.n_samples, size=k, p=self.weights)]
 
     # -- likelihoods ---------------------------------------------------------------------
     def likelihood(self, diff: np.ndarray, samples: Optional[np.ndarray] = None,
                    competences: Optional[np.ndarray] = None) -> np.ndarray:
-        """Per-sample likelihood of answers "a beats b" for gaps diff = y_a - y_b, (N,) or (N, K).
+        """
+        Per-sample likelihood of answers "a beats b" for gaps diff = y_a - y_b, (N,) or (N, K).
 
         diff may be one vector (D,) or a batch (K, D).
         """
@@ -138,7 +141,8 @@ class Posterior:
         return np.log(self.likelihood(self.diffs, samples, competences)).sum(axis=1)
 
     def hypothetical_weights(self, diff: np.ndarray) -> np.ndarray:
-        """Weights of the belief updated with one more, hypothetical answer (nothing stored).
+        """
+        Weights of the belief updated with one more, hypothetical answer (nothing stored).
 
         diff may be one vector (D,) -> (N,), or a batch (K, D) -> (K, N).
         """
@@ -151,12 +155,16 @@ class Posterior:
     _STATE = ('_latent', 'samples', 'b_index', 'm_index', 'log_weights', 'step_size')
 
     def state(self) -> dict:
-        """A copy of everything the belief is but its archive of answer gaps (to go back to
-        it exactly: an undo, a restarted learner)."""
+        """
+        Return a copy of everything the belief is but its archive of answer gaps.
+
+        (To go back to it exactly: an undo, a restarted learner.)
+        """
         return {k: np.copy(getattr(self, k)) for k in self._STATE}
 
     def set_state(self, state: dict, diffs: np.ndarray) -> None:
-        """Return to a state taken by state(), given the answer gaps it had seen.
+        """
+        Return to a state taken by state(), given the answer gaps it had seen.
 
         ValueError (nothing changes) when the state does not fit this posterior.
         """
@@ -209,15 +217,19 @@ class Posterior:
                 loglik = self._gibbs_basis()
 
     def rejuvenation_steps(self) -> int:
-        """MCMC steps of one rejuvenation: mcmc_steps, fewer once a step would cost more than
-        mcmc_budget / mcmc_steps answer likelihoods (a long session's posterior is narrow and
-        moves little per answer, and an answer must never wait long); at least 2."""
+        """
+        Return the MCMC steps of one rejuvenation.
+
+        That is mcmc_steps, fewer once a step would cost more than mcmc_budget / mcmc_steps
+        answer likelihoods (a long session's posterior is narrow and moves little per answer,
+        and an answer must never wait long); at least 2.
+        """
         calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
         per_step = self.n_samples * max(len(self.diffs), 1) * calls
         return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
-        """w = B v / |B v| for each sample's latent v and basis."""
+        """Return w = B v / |B v| for each sample's latent v and basis."""
         if self.bases is None:
             return direction(latent)
         return direction(np.einsum('nij,nj->ni', self.bases[b_index], latent))

@@ -1,4 +1,5 @@
-"""Priors over the user's utility weights w: the latent law, and smoothness over a graph.
+"""
+Priors over the user's utility weights w: the latent law, and smoothness over a graph.
 
 A prior sample is a latent vector v (Gaussian: uniform directions, as in the paper; Cauchy:
 a few features matter much more than the rest) mapped to the unit sphere by w = B v / |B v|.
@@ -33,7 +34,8 @@ def direction(v: np.ndarray) -> np.ndarray:
 
 
 def feature_graph(transitions: np.ndarray, features: np.ndarray) -> np.ndarray:
-    """Symmetric weighted adjacency between features from a tabular model (A, S, S).
+    """
+    Symmetric weighted adjacency between features from a tabular model (A, S, S).
 
     Two states are linked by the largest probability, over actions and both directions, of
     moving between them; features (S, D) carry the links over to features (F^T G F).
@@ -56,7 +58,8 @@ def check_scales(scales: Sequence[float]) -> None:
 
 
 def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarray:
-    """Square roots B of the unit-diagonal diffusion kernels exp(-s L), one per scale s.
+    """
+    Square roots B of the unit-diagonal diffusion kernels exp(-s L), one per scale s.
 
     L is the graph Laplacian of adjacency (D, D); scale 0 gives the identity. Returns (K, D, D).
     """

@@ -1,4 +1,5 @@
-"""Query selection: the expected utility of selection and PF's sequence of linear problems.
+"""
+Query selection: the expected utility of selection and PF's sequence of linear problems.
 
 Every query pits one new demonstration against the best so far y*. The next one maximises the
 noise-aware expected utility of selection EUS_NL(ybar(x), y*), approached by the paper's
@@ -16,7 +17,8 @@ from pf_ros.posterior import Posterior
 
 
 class LinearOptimiser(Protocol):
-    """What query selection needs from a world's policy optimiser (pycma-like: no evaluation).
+    """
+    What query selection needs from a world's policy optimiser (pycma-like: no evaluation).
 
     optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
     with their expected features ybar (K, D). An optimiser that knows which features are
@@ -67,7 +69,8 @@ class QueryChoice:
 def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                     w0: np.ndarray, max_steps: int = 10,
                     stop_without_gain: bool = True) -> Tuple[list, np.ndarray, np.ndarray, list]:
-    """Run the PF sequence from each start w0 (R, D) in lockstep.
+    """
+    Run the PF sequence from each start w0 (R, D) in lockstep.
 
     Returns every point visited, as (policies, ybar (P, D), EUS_NL (P,), traces), where
     traces[r] lists EUS_NL along restart r's sequence. With stop_without_gain a restart stops
@@ -103,7 +106,8 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
 def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                  restarts: int = 10, max_steps: int = 10,
                  exclude: Sequence[np.ndarray] = (), pool: int = 0) -> QueryChoice:
-    """The demonstration maximising EUS_NL against the best so far, over `restarts` sequences.
+    """
+    Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
 
     With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them

@@ -21,7 +21,7 @@ def draw_log(rng: np.random.Generator, log_p: np.ndarray) -> np.ndarray:
 
 
 def systematic_resample(rng: np.random.Generator, weights: np.ndarray) -> np.ndarray:
-    """Indices of a systematic resample of normalised weights (low variance)."""
+    """Return indices of a systematic resample of normalised weights (low variance)."""
     n = len(weights)
     positions = (rng.random() + np.arange(n)) / n
     idx = np.searchsorted(np.cumsum(weights), positions)

@@ -78,8 +78,11 @@ class SessionStore:
                           info: Optional[Dict[str, Any]] = None,
                           expected: Optional[List[float]] = None,
                           transitions: Optional[List[List[int]]] = None) -> None:
-        """Commit one demonstration (its policy, features, model-expected features and moves);
-        the pending candidate clears."""
+        """
+        Commit one demonstration (its policy, features, model-expected features and moves).
+
+        The pending candidate clears.
+        """
         with self._db:
             self._db.execute(
                 'INSERT INTO demonstrations (policy_id, policy, features, info, t, expected, '
@@ -100,8 +103,11 @@ class SessionStore:
             self._db.execute("DELETE FROM meta WHERE key = 'reopened'")
 
     def retract(self, query_id: int) -> None:
-        """Undo an answer: it moves to the retracted table (both facts are kept) and its query
-        is remembered as re-opened, so a restart asks it again."""
+        """
+        Undo an answer: it moves to the retracted table (both facts are kept).
+
+        Its query is remembered as re-opened, so a restart asks it again.
+        """
         with self._db:
             row = self._db.execute('SELECT * FROM answers WHERE query_id = ?',
                                    (int(query_id),)).fetchone()
@@ -126,7 +132,7 @@ class SessionStore:
                               json.dumps(rng_state), time.time()))
 
     def belief(self) -> Optional[Dict[str, Any]]:
-        """The stored belief: n_answers, best_policy_id, posterior (arrays), rng_state."""
+        """Return the stored belief: n_answers, best_policy_id, posterior (arrays), rng_state."""
         row = self._db.execute('SELECT n_answers, best_policy_id, posterior, rng FROM belief'
                                ).fetchone()
         if row is None:
@@ -137,7 +143,7 @@ class SessionStore:
                 'rng_state': json.loads(row[3])}
 
     def retracted(self) -> List[Tuple[int, str]]:
-        """The undone answers as (query id, answer), oldest first."""
+        """Return the undone answers as (query id, answer), oldest first."""
         rows = self._db.execute('SELECT query_id, answer FROM retracted ORDER BY id')
         return [(int(q), str(a)) for q, a in rows]
 
@@ -148,12 +154,12 @@ class SessionStore:
                                   'expected': expected})
 
     def pending(self) -> Optional[Tuple[int, List[Any]]]:
-        """The pending candidate as (policy id, policy), or None."""
+        """Return the pending candidate as (policy id, policy), or None."""
         p = self.get_meta('pending')
         return None if p is None else (int(p['policy_id']), list(p['policy']))
 
     def pending_expected(self) -> Optional[List[float]]:
-        """The pending candidate's model-expected features, when stored."""
+        """Return the pending candidate's model-expected features, when stored."""
         p = self.get_meta('pending')
         return None if p is None else p.get('expected')
 
@@ -164,8 +170,11 @@ class SessionStore:
 
     # reading back -----------------------------------------------------------------------
     def demonstration_records(self) -> List[Dict[str, Any]]:
-        """Every demonstration with its policy, features, expected features (None when not
-        stored) and moves, in policy-id order."""
+        """
+        Return every demonstration with its policy, features, expected features and moves.
+
+        Expected features are None when not stored; the records are in policy-id order.
+        """
         rows = self._db.execute('SELECT policy_id, policy, features, expected, transitions '
                                 'FROM demonstrations ORDER BY policy_id')
         return [{'policy_id': int(pid), 'policy': json.loads(p), 'features': json.loads(f),

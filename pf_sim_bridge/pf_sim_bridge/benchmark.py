@@ -1,4 +1,5 @@
-"""Benchmark plumbing shared by the world benchmarks: settings x seeds, table, JSON, plots.
+"""
+Benchmark plumbing shared by the world benchmarks: settings x seeds, table, JSON, plots.
 
 A row is one (world, setting) over many seeds of run_scripted_session, pooling the seeds'
 targets (rows per target may follow). Runs go to a process pool (one process per core) and
@@ -33,7 +34,8 @@ class Setting:
 
 
 def learner_config(assignments: Sequence[str], base: Optional[PFConfig] = None) -> PFConfig:
-    """PFConfig with KEY=VALUE overrides (VALUE in YAML, e.g. smoothness=[0, 4]) applied.
+    """
+    Return a PFConfig with KEY=VALUE overrides (VALUE in YAML, e.g. smoothness=[0, 4]) applied.
 
     Raises ValueError naming the bad assignment.
     """
@@ -52,7 +54,7 @@ def learner_config(assignments: Sequence[str], base: Optional[PFConfig] = None) 
 
 
 def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
-    """The paper's (M_E, M_A) grid, M_A learned online, and the paper's own set-up."""
+    """Return the paper's (M_E, M_A) grid, M_A learned online, and the paper's own set-up."""
     base = base or PFConfig()
     pairs = [(.25, .25), (.25, .5), (.25, 1.0), (.5, .5), (.5, 1.0), (1.0, 1.0)]
     settings = [Setting(f'M_E={me:g} M_A={ma:g}', me, replace(base, competence=ma))
@@ -66,7 +68,7 @@ def paper_settings(base: Optional[PFConfig] = None) -> List[Setting]:
 
 def run_record(setting: Setting, seed: int, result: SessionResult,
                target: str = '') -> Dict[str, Any]:
-    """What summarise() needs of one run, as plain data (crosses process boundaries)."""
+    """Return what summarise() needs of one run, as plain data (crosses process boundaries)."""
     return {'setting': setting.name, 'seed': seed, 'target': target,
             'normalised': result.normalised, 'latencies': result.latencies,
             'user_errors': result.user_errors, 'queries_to_success': result.queries_to_success,
@@ -86,7 +88,7 @@ def _one_run(job: tuple) -> Dict[str, Any]:
 
 
 def progress(total: int, desc: str) -> Any:
-    """A progress bar with an ETA on stderr (tqdm), silent when stderr is not a terminal."""
+    """Return a progress bar with an ETA on stderr (tqdm), silent when stderr is not a terminal."""
     from tqdm import tqdm
     return tqdm(total=total, desc=desc, file=sys.stderr, disable=not sys.stderr.isatty(),
                 smoothing=0.1)
@@ -95,7 +97,8 @@ def progress(total: int, desc: str) -> Any:
 def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc: str,
              processes: Optional[int] = None,
              spawn: bool = False) -> Tuple[List[Dict[str, Any]], bool]:
-    """Run jobs on a process pool as they finish, with a progress bar.
+    """
+    Run jobs on a process pool as they finish, with a progress bar.
 
     Returns (records, complete); an interrupt (Ctrl-C) stops the pool and returns what has
     finished, so a partial table survives. spawn: fresh worker processes (for simulators
@@ -127,9 +130,12 @@ def run_rows(world_name: str, make_world: Callable[[int], Any], settings: Sequen
              seeds: Sequence[int], budget: int, processes: Optional[int] = None,
              make_optimiser: Callable = tabular_optimiser, targets: str = '',
              ) -> Tuple[List[Dict[str, Any]], bool]:
-    """Run every setting on every seed (make_world(seed) gives that seed's world) and
-    summarise: per setting one row pooling all targets, then one row per target when there
-    are several. Returns (rows, complete)."""
+    """
+    Run every setting on every seed (make_world(seed) gives that seed's world) and summarise.
+
+    Per setting one row pooling all targets, then one row per target when there are several.
+    Returns (rows, complete).
+    """
     jobs = [(make_world, s, seed, budget, make_optimiser) for s in settings for seed in seeds]
     runs, complete = run_jobs(_one_run, jobs, world_name, processes)
     return rows_of(world_name, settings, runs, budget, targets, complete), complete
@@ -187,7 +193,7 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
 
 
 def print_table(rows: List[Dict[str, Any]], extra: Sequence[str] = ()) -> str:
-    """The rows as an aligned text table, with the definition of queries to success."""
+    """Format the rows as an aligned text table, with the definition of queries to success."""
     cols = (['world', 'setting', 'targets', 'seeds', 'median_queries_to_success',
              'p90_queries_to_success', 'success_rate']
             + [f'utility_after_{q}' for q in CHECKPOINTS]
@@ -220,7 +226,7 @@ def write_json(path: str, rows: List[Dict[str, Any]], **meta: Any) -> None:
 
 
 def plot_curves(rows: List[Dict[str, Any]], prefix: str) -> List[str]:
-    """Plots like the paper's Fig. 2(b) (true utility vs queries) and 2(c) (user error rate)."""
+    """Plot like the paper's Fig. 2(b) (true utility vs queries) and 2(c) (user error rate)."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt

@@ -1,4 +1,5 @@
-"""A scripted PF session in one process: a world, the learner and an emulated user.
+"""
+A scripted PF session in one process: a world, the learner and an emulated user.
 
 The user answers from the world's hidden utility with competence M_E; after every answer the
 learner's recommendation is scored by its true utility, normalised between a uniformly random
@@ -18,7 +19,7 @@ from pf_ros.noise import ScriptedUser
 SUCCESS_TOLERANCE = 0.05
 
 SUCCESS_DEFINITION = (
-    'queries to success = the first query after which the recommended policy\'s true utility '
+    "queries to success = the first query after which the recommended policy's true utility "
     f'stays within {SUCCESS_TOLERANCE:.0%} of the optimum for the rest of the run, on the scale '
     'where a uniformly random policy is 0 and the optimal policy is 1')
 
@@ -35,7 +36,11 @@ def queries_to_success(normalised: List[float],
 
 def tabular_optimiser(world: Any, rng: np.random.Generator,
                       n_triplets: int = 1000) -> TabularOptimiser:
-    """The learner's optimiser for a discrete world: a model estimated from random triplets."""
+    """
+    Build the learner's optimiser for a discrete world.
+
+    A model estimated from random triplets.
+    """
     return TabularOptimiser.from_triplets(world.random_triplets(n_triplets, rng),
                                           world.n_states, world.n_actions, world.features,
                                           world.start, world.gamma, world.horizon)
@@ -59,7 +64,8 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                              tabular_optimiser),
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
                          learn_moves: bool = True) -> SessionResult:
-    """Run `budget` queries of PF against `world` with a scripted user of competence M_E.
+    """
+    Run `budget` queries of PF against `world` with a scripted user of competence M_E.
 
     The world's ``run(policy, rng)`` gives each demonstration (features, true utility, moves);
     with learn_moves the moves refine the learner's model. on_query(query number, normalised

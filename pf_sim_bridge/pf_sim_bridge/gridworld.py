@@ -1,4 +1,5 @@
-"""The paper's gridworld: 25 states, 5 actions, a slippery floor and a hidden target.
+"""
+The paper's gridworld: 25 states, 5 actions, a slippery floor and a hidden target.
 
 This is the reference implementation of the discrete-world protocol the executor runs and the
 benchmarks score: n_states, n_actions, start, gamma, horizon, features, w_star, step,
@@ -30,7 +31,7 @@ TARGET_FAMILIES = ('corner', 'random')
 
 
 def marked_weights(n_states: int, marked: Iterable[int], off_target: float = -0.1) -> np.ndarray:
-    """Unit weights: 1 on the marked states, `off_target` elsewhere, normalised."""
+    """Return unit weights: 1 on the marked states, `off_target` elsewhere, normalised."""
     w = np.full(n_states, float(off_target))
     w[list(marked)] = 1.0
     return w / np.linalg.norm(w)
@@ -38,7 +39,7 @@ def marked_weights(n_states: int, marked: Iterable[int], off_target: float = -0.
 
 def target_weights(kind: str, rng: np.random.Generator, size: int = 5,
                    start: Tuple[int, int] = (0, 0)) -> np.ndarray:
-    """A hidden utility w* of one kind (TARGET_KINDS, or 'corner'), drawn with rng."""
+    """Draw a hidden utility w* of one kind (TARGET_KINDS, or 'corner') with rng."""
     n = size * size
     s0 = start[0] * size + start[1]
     if kind == 'corner':
@@ -61,7 +62,7 @@ def target_weights(kind: str, rng: np.random.Generator, size: int = 5,
 
 
 def target_kind(family: str, seed: int) -> str:
-    """The kind of target a family gives a seed ('corner', or one of TARGET_KINDS)."""
+    """Return the kind of target a family gives a seed ('corner', or one of TARGET_KINDS)."""
     if family == 'corner':
         return 'corner'
     if family == 'random':
@@ -78,8 +79,12 @@ class GridWorld:
                  horizon: int = 300, start: Tuple[int, int] = (0, 0),
                  target: Optional[Iterable[Tuple[int, int]]] = None,
                  off_target: float = -0.1, w_star: Optional[np.ndarray] = None):
-        """target: marked cells (default: the 2 x 2 block in the far corner); or w_star: any
-        hidden utility weights (S,), normalised here."""
+        """
+        Set up the grid with its hidden utility.
+
+        target: marked cells (default: the 2 x 2 block in the far corner); or w_star: any
+        hidden utility weights (S,), normalised here.
+        """
         self.size = size
         self.n_states = size * size
         self.slip = slip
@@ -104,7 +109,7 @@ class GridWorld:
 
     @classmethod
     def for_seed(cls, family: str, seed: int) -> 'GridWorld':
-        """The gridworld whose hidden utility a target family gives this seed."""
+        """Return the gridworld whose hidden utility a target family gives this seed."""
         rng = np.random.default_rng([seed, 7919])
         kind = target_kind(family, seed)
         world = cls(w_star=target_weights(kind, rng))
@@ -133,15 +138,18 @@ class GridWorld:
         return int(rng.choice(self.n_states, p=self.transitions[action, state]))
 
     def random_triplets(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """n (s, a, s') triplets from uniformly random states and actions."""
+        """Draw n (s, a, s') triplets from uniformly random states and actions."""
         s = rng.integers(self.n_states, size=n)
         a = rng.integers(self.n_actions, size=n)
         return np.stack([s, a, draw_rows(rng, self.transitions[a, s])], axis=1)
 
     def rollout(self, policy: np.ndarray,
                 rng: np.random.Generator) -> Tuple[np.ndarray, np.ndarray]:
-        """The states visited over the horizon by a policy table from the start, and the
-        actions taken."""
+        """
+        Return the states visited over the horizon by a policy table from the start.
+
+        And the actions taken.
+        """
         table = check_policy(policy, self.n_states, self.n_actions)
         draws = rng.random(self.horizon)
         states = np.empty(self.horizon, dtype=int)
@@ -156,8 +164,11 @@ class GridWorld:
         return states, actions
 
     def run(self, policy: np.ndarray, rng: np.random.Generator) -> Demo:
-        """One executed run: its features (discounted time in each state), true utility and
-        moves."""
+        """
+        Execute one run of a policy table.
+
+        Return its features (discounted time in each state), true utility and moves.
+        """
         states, actions = self.rollout(policy, rng)
         y = discounted_features(states, self.features, self.gamma)
         return Demo(y, self.true_utility(y), run_triplets(states, actions))
@@ -167,7 +178,7 @@ class GridWorld:
         return self.run(policy, rng).y
 
     def true_utility(self, y: np.ndarray) -> float:
-        """The hidden utility <w*, y> a scripted user judges by."""
+        """Return the hidden utility <w*, y> a scripted user judges by."""
         return float(self.w_star @ y)
 
     def policy_value(self, policy: np.ndarray) -> float:
@@ -177,17 +188,21 @@ class GridWorld:
             self.transitions, table, self.start, self.features, self.gamma, self.horizon))
 
     def random_policy_value(self) -> float:
-        """Expected true utility of the uniformly random policy (0 on the normalised scale)."""
+        """
+        Return the expected true utility of the uniformly random policy.
+
+        (0 on the normalised scale.)
+        """
         mu = occupancy(self.transitions.mean(axis=0), self.start, self.gamma, self.horizon)
         return self.true_utility(mu @ self.features)
 
     def optimal_policy(self) -> np.ndarray:
-        """The optimal policy table for w* in the true world (backward induction)."""
+        """Return the optimal policy table for w* in the true world (backward induction)."""
         reward = (self.features @ self.w_star)[None]
         return optimal_tables(self.transitions, reward, self.gamma, self.horizon)[0]
 
     def optimal_value(self) -> float:
-        """Expected true utility of the optimal policy (1 on the normalised scale)."""
+        """Return the expected true utility of the optimal policy (1 on the normalised scale)."""
         if self._optimal_value is None:
             self._optimal_value = self.policy_value(self.optimal_policy())
         return self._optimal_value

@@ -1,4 +1,5 @@
-"""What a world gives the executor and the benchmarks: the result of one demonstration.
+"""
+What a world gives the executor and the benchmarks: the result of one demonstration.
 
 A world runs a policy and returns a :class:`Demo`: the features y the learner sees, the hidden
 true utility a scripted user judges it by (on that user's [0, 1] or <w*, y> scale), and, for
@@ -12,7 +13,7 @@ import numpy as np
 
 
 def no_triplets() -> np.ndarray:
-    """An empty (0, 3) array of (s, a, s') moves."""
+    """Return an empty (0, 3) array of (s, a, s') moves."""
     return np.zeros((0, 3), dtype=int)
 
 
@@ -27,7 +28,7 @@ class Demo:
 
 
 def run_triplets(states: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """The moves (s_t, a_t, s_{t+1}) of a run that visited states and took actions."""
+    """Return the moves (s_t, a_t, s_{t+1}) of a run that visited states and took actions."""
     states = np.asarray(states, dtype=int)
     actions = np.asarray(actions, dtype=int)[:len(states) - 1]
     return np.stack([states[:len(actions)], actions, states[1:len(actions) + 1]], axis=1)

@@ -1,4 +1,5 @@
-"""Posture-lattice tasks on the simulated humanoid: the paper's Nao experiment in physics.
+"""
+Posture-lattice tasks on the simulated humanoid: the paper's Nao experiment in physics.
 
 The lattice itself (postures, actions, hidden utility) is defined in ``lattice_spec``.
 An action ramps the PD set-points from the current set-point to the next posture and holds
@@ -77,7 +78,8 @@ class PostureLattice:
                  sim: SimConfig = SimConfig(), reference_triplets_per_pair: int = 30,
                  reference_seed: int = 12345, utility_sharpness: float = 4.0,
                  robot: Optional[Humanoid] = None):
-        """Build the lattice and the robot (DIRECT); the reference model is built lazily.
+        """
+        Build the lattice and the robot (DIRECT); the reference model is built lazily.
 
         target: a branch end of TARGETS (the paper's kind of task), or any other posture of
         the lattice (e.g. 'ready'), where the hidden utility then peaks.
@@ -110,7 +112,7 @@ class PostureLattice:
 
     # -- physics -------------------------------------------------------------------------
     def read_state(self, q: np.ndarray) -> int:
-        """The lattice posture nearest (joint space) to measured joint angles q."""
+        """Return the lattice posture nearest (joint space) to measured joint angles q."""
         return int(np.argmin(np.linalg.norm(self.spec.postures - q, axis=1)))
 
     def _execute(self, s: int, a: int, rng: np.random.Generator,
@@ -149,7 +151,7 @@ class PostureLattice:
         return s2
 
     def random_triplets(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """n (s, a, s') triplets from uniformly random states and actions, executed in sim."""
+        """Draw n (s, a, s') triplets from uniformly random states and actions, executed in sim."""
         s = rng.integers(self.n_states, size=n)
         a = rng.integers(self.n_actions, size=n)
         s2 = np.array([self.step(int(si), int(ai), rng) for si, ai in zip(s, a)], dtype=int)
@@ -157,7 +159,8 @@ class PostureLattice:
 
     def run(self, policy, rng: np.random.Generator, perturb: Optional[Perturb] = None,
             record_joints: bool = False, recorder: Optional[Recorder] = None) -> LatticeRun:
-        """Execute a tabular policy for demo_actions from the start; never raises on physics.
+        """
+        Execute a tabular policy for demo_actions from the start; never raises on physics.
 
         ``perturb(robot, t)`` (optional) is called before action t, e.g. to push the robot;
         ``recorder(robot)`` after every control tick (see ``render.FrameRecorder``).
@@ -212,7 +215,8 @@ class PostureLattice:
         return discounted_features(np.array(states), self.features, self.gamma)
 
     def true_utility(self, y: np.ndarray) -> float:
-        """The hidden utility a scripted user judges by: <w*, y> on a [0, 1] scale.
+        """
+        Return the hidden utility a scripted user judges by: <w*, y> on a [0, 1] scale.
 
         Scaled so that the flawless shortest demonstration scores 1 (a posture far from the
         target scores 0): with the target reachable only late in a 10-action run, <w*, y>
@@ -224,7 +228,8 @@ class PostureLattice:
         return float(self.w_star @ y) / self.utility_scale
 
     def reference_model(self) -> np.ndarray:
-        """The evaluator's transition model: many simulated triplets per (s, a), fixed seed.
+        """
+        Return the evaluator's transition model: many simulated triplets per (s, a), fixed seed.
 
         Built once (cached) from ``reference_triplets_per_pair`` executions of every pair; it
         is the ground truth for ``policy_value`` only and is never shown to the learner.
@@ -250,32 +255,35 @@ class PostureLattice:
         self._optimal_value = None
 
     def policy_value(self, policy) -> float:
-        """Expected true utility of a policy under the reference model (a documented estimate:
-        the physics is not exactly Markov in the lattice state)."""
+        """
+        Return the expected true utility of a policy under the reference model.
+
+        (A documented estimate: the physics is not exactly Markov in the lattice state.)
+        """
         table = check_policy(policy, self.n_states, self.n_actions)
         return self.true_utility(expected_features(self.reference_model(), table, self.start,
                                                    self.features, self.gamma, self.horizon))
 
     def random_policy_value(self) -> float:
-        """Expected true utility of the uniformly random policy under the reference model."""
+        """Return the uniformly random policy's expected true utility under the reference model."""
         mu = occupancy(self.reference_model().mean(axis=0), self.start, self.gamma,
                        self.horizon)
         return self.true_utility(mu @ self.features)
 
     def optimal_value(self) -> float:
-        """Expected true utility of the best policy for w* under the reference model."""
+        """Return the expected true utility of the best policy for w* under the reference model."""
         if self._optimal_value is None:
             best = self.optimal_policy()
             self._optimal_value = self.policy_value(best)
         return self._optimal_value
 
     def optimal_policy(self) -> np.ndarray:
-        """The best policy table for w* on the reference model (backward induction)."""
+        """Return the best policy table for w* on the reference model (backward induction)."""
         reward = (self.features @ self.w_star)[None]
         return optimal_tables(self.reference_model(), reward, self.gamma, self.horizon)[0]
 
     def intended_policy(self) -> np.ndarray:
-        """The shortest-path policy toward the target on the intended successors."""
+        """Return the shortest-path policy toward the target on the intended successors."""
         return intended_policy(self.spec, self.target)
 
     def close(self) -> None:

@@ -1,4 +1,5 @@
-"""The posture lattices of the paper's Nao experiment: postures, actions, hidden utilities.
+"""
+The posture lattices of the paper's Nao experiment: postures, actions, hidden utilities.
 
 The robot moves on a discrete set of whole-body postures (13 or 20 states) with 3 actions.
 From the fixed start (standing, arms down) a shared *prefix* of postures leads to a *ready*
@@ -73,7 +74,7 @@ class LatticeSpec:
 
 
 def build_lattice(n_states: int = 13) -> LatticeSpec:
-    """The 13- or 20-posture lattice (see the module docstring)."""
+    """Build the 13- or 20-posture lattice (see the module docstring)."""
     if n_states not in SIZES:
         raise ValueError(f'n_states must be one of {sorted(SIZES)}, got {n_states}')
     n_prefix, n_branch = SIZES[n_states]
@@ -125,8 +126,11 @@ def successor_graph(successors: np.ndarray) -> np.ndarray:
 
 
 def graph_distances(adjacency: np.ndarray, source: int, reverse: bool = False) -> np.ndarray:
-    """Distances in moves from `source` over a directed graph (to it, with reverse);
-    -1 where unreachable. The one graph search of the lattices."""
+    """
+    Return distances in moves from `source` over a directed graph (to it, with reverse).
+
+    -1 where unreachable. The one graph search of the lattices.
+    """
     graph = np.asarray(adjacency, dtype=float) > 0
     d = shortest_path(graph.T if reverse else graph, unweighted=True, indices=source)
     return np.where(np.isfinite(d), d, -1).astype(int)
@@ -145,17 +149,20 @@ def model_shortest_path(transitions: np.ndarray, start: int, threshold: float = 
 
 
 def intended_policy(spec: LatticeSpec, target: int) -> np.ndarray:
-    """The shortest-path stationary policy toward target on the intended successors."""
+    """Return the shortest-path stationary policy toward target on the intended successors."""
     dist_to = graph_distances(successor_graph(spec.successors), target, reverse=True)
     dist_to = np.where(dist_to < 0, spec.n_states + 1, dist_to)
     return np.argmin(dist_to[spec.successors], axis=1).astype(int)
 
 
 def true_weights(spec: LatticeSpec, target: int, sharpness: float = 4.0) -> np.ndarray:
-    """Hidden utility weights: closeness c = 1 - d / d_max of each posture to the target in
-    joint space (1 at the target, 0 at the farthest posture), raised to ``sharpness`` (a
-    person cares mostly about the target itself, a little about getting close), normalised
-    to unit length."""
+    """
+    Return hidden utility weights from each posture's closeness to the target.
+
+    Closeness c = 1 - d / d_max of each posture to the target in joint space (1 at the target,
+    0 at the farthest posture), raised to ``sharpness`` (a person cares mostly about the target
+    itself, a little about getting close), normalised to unit length.
+    """
     if not sharpness > 0:
         raise ValueError('sharpness must be positive')
     d = np.linalg.norm(spec.postures - spec.postures[target], axis=1)

@@ -8,7 +8,8 @@ from pf_sim_bridge.world import Demo, run_triplets
 
 
 class ReplayLattice:
-    """A lattice whose moves are drawn from its reference model instead of the physics.
+    """
+    A lattice whose moves are drawn from its reference model instead of the physics.
 
     Fast (no simulation), for many seeds or any target: the same hidden utility and evaluator
     as the wrapped PostureLattice, with a Markov model in place of the robot. The physics is
@@ -26,7 +27,7 @@ class ReplayLattice:
         return draw_rows(rng, self.model[a, s])
 
     def random_triplets(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """n (s, a, s') triplets from uniformly random states and actions."""
+        """Draw n (s, a, s') triplets from uniformly random states and actions."""
         s = rng.integers(self.n_states, size=n)
         a = rng.integers(self.n_actions, size=n)
         return np.stack([s, a, self._next(s, a, rng)], axis=1)
