@@ -232,3 +232,23 @@ def test_live_competence_reaches_the_posterior():
     assert nodes['feedback'].core.user.competence == 2.0
     assert rts['executor'].set_parameter('render_dir', '/tmp/x') == (True, '')
     assert nodes['executor'].core.config.render_dir == '/tmp/x'
+
+
+def test_a_flood_of_bad_input_is_counted_in_full_and_logged_rate_limited(caplog):
+    from pf_ros.rejections import LOG_EVERY, LOG_FIRST
+    bus, rts, nodes = graph()
+    pub = rts['probe'].create_publisher('/pf/preference')
+    spin_all(list(rts.values()), lambda: False, timeout_s=0.2)
+    caplog.clear()
+    n = 2 * LOG_EVERY + 7
+    with caplog.at_level('WARNING'):
+        for i in range(n):
+            pub.publish('not json' if i % 2 else encode(Preference(query_id=9999, winner='new')))
+        spin_all(list(rts.values()), lambda: sum(nodes['learner'].core.rejected.values()) >= n,
+                 timeout_s=20)
+    counts = nodes['learner'].core.rejected
+    assert counts == {'preference:not_json': n // 2, 'preference:unknown_query': n - n // 2}
+    logged = [r.getMessage() for r in caplog.records if 'refused preference' in r.getMessage()]
+    assert all(any(k in line for line in logged) for k in counts)   # every kind is logged
+    expected = sum(min(c, LOG_FIRST) + c // LOG_EVERY for c in counts.values())
+    assert len(logged) == expected < n

@@ -13,6 +13,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
 from pf_msgs_py import decode, encode, MessageError, Status
 from pf_ros import standard_msgs
+from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
 from pf_ros.runtime import make_runtime, QosProfile, Runtime
 from pf_ros.runtime.parameters import ParamSpec
@@ -112,6 +113,9 @@ class NodeShell:
     def publish_all(self, out: Optional[Out]) -> None:
         for key, msg in out or []:
             self.publish(key, msg)
+        core = getattr(self, 'core', None)   # every refusal is logged (rate-limited) once
+        for line in core.take_refusal_log() if isinstance(core, RejectionCounter) else ():
+            self.rt.logger.warning(line)
 
     def subscribe(self, key: str, cls: Optional[Type], handler: Callable[[Any], Optional[Out]],
                   on_reject: Optional[Callable[[str, str, str], Optional[Out]]] = None) -> None:
@@ -126,10 +130,11 @@ class NodeShell:
             try:
                 msg = decode(data, cls)
             except MessageError as exc:
-                self.rt.logger.warning(f'rejected {topic}: {exc.reason}: {exc.detail} '
-                                       f'(payload {data[:80]!r})')
-                if on_reject is not None:
-                    self.publish_all(on_reject(key, exc.reason, exc.detail))
+                if on_reject is None:
+                    self.rt.logger.warning(f'refused {topic}: {exc.reason}: {exc.detail}')
+                else:
+                    self.publish_all(on_reject(key, exc.reason,
+                                               f'{exc.detail} (payload {data[:80]!r})'))
                 return
             self.publish_all(handler(msg))
 

@@ -1,5 +1,11 @@
 """Counting refused inputs: every node core reports them in /pf/status by topic and reason."""
-from typing import Any, Dict, List, Tuple
+from collections import deque
+from typing import Any, Deque, Dict, List, Tuple
+
+#: The first LOG_FIRST refusals of each kind are logged, then every LOG_EVERY-th (a flood of
+#: bad input must not flood the log; the counters keep every one).
+LOG_FIRST = 3
+LOG_EVERY = 100
 
 
 class RejectionCounter:
@@ -12,18 +18,30 @@ class RejectionCounter:
 
     rejected: Dict[str, int]
     last_rejection: str
+    refusal_log: Deque[str]
 
     def clear_rejections(self) -> None:
         """Start counting afresh (a new node, or a reset)."""
         self.rejected = {}
         self.last_rejection = ''
+        if not hasattr(self, 'refusal_log'):
+            self.refusal_log = deque(maxlen=100)
 
     def reject(self, topic: str, reason: str, detail: str = '') -> List[Tuple[str, Any]]:
         """Count one refused input and return the status to publish."""
         key = f'{topic}:{reason}'
-        self.rejected[key] = self.rejected.get(key, 0) + 1
+        n = self.rejected[key] = self.rejected.get(key, 0) + 1
         self.last_rejection = f'{key}: {detail}' if detail else key
+        if n <= LOG_FIRST or n % LOG_EVERY == 0:
+            more = f' ({n} so far; logging every {LOG_EVERY}th)' if n > LOG_FIRST else ''
+            self.refusal_log.append(f'refused {self.last_rejection[:300]}{more}')
         return [('status', self.status())]
+
+    def take_refusal_log(self) -> List[str]:
+        """Return the refusals to log (rate-limited per kind) and forget them."""
+        lines = list(self.refusal_log)
+        self.refusal_log.clear()
+        return lines
 
     def rejection_fields(self) -> Dict[str, Any]:
         """Return the Status fields that report refused inputs."""
