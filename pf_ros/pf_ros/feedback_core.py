@@ -6,10 +6,13 @@ Modes:
   utilities on ``/pf/score`` (the paper's experimental protocol).
 - ``topic``: a person's lenient text on ``/pf/feedback`` (``new``, ``best``, ``tie``, ``skip``,
   ``1``, ``0``, optionally ``#<query id>``) is bound to the open query.
-- ``terminal``: the same text, typed at the node's own prompt (stdin).
+- ``terminal``: single keys at the node's own terminal (``pf_ros.terminal``), or lines when
+  stdin is not a terminal.
 
 Each query is answered at most once; text that cannot be read, names an unknown or stale
-query, or arrives when no query is open is refused with a reason and counted.
+query, or arrives when no query is open is refused with a reason and counted. ``undo``
+retracts the last answer this node gave: it sends ``Preference(winner='undo')`` for that
+query, which the learner re-opens (the re-published query is then asked again).
 """
 from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Set, Tuple
@@ -17,6 +20,7 @@ from typing import Any, Dict, List, Optional, Set, Tuple
 import numpy as np
 
 from pf_msgs_py import Command, MessageError, parse_feedback, Preference, Query, Score, Status
+from pf_msgs_py.schemas import UNDO
 from pf_ros.noise import ScriptedUser
 from pf_ros.rejections import RejectionCounter
 
@@ -47,6 +51,7 @@ class FeedbackCore(RejectionCounter):
         self.asked_at = 0.0
         self.answered: Set[int] = set()
         self.seen: Set[int] = set()
+        self.history: List[int] = []  # query ids answered by this node, oldest first
         self.session = ''
         self.clear_rejections()
         self.n_answers = 0
@@ -70,6 +75,7 @@ class FeedbackCore(RejectionCounter):
         if msg.session != self.session:  # a new (or reset) session: its ids start again
             self.answered.clear()
             self.seen.clear()
+            self.history.clear()
             self.session = msg.session
         if msg.query_id in self.answered or msg.query_id in self.seen:
             return []  # a re-delivered query (latched topic): already handled
@@ -102,6 +108,8 @@ class FeedbackCore(RejectionCounter):
             fb = parse_feedback(text)
         except MessageError as exc:
             return self.reject(topic, exc.reason, exc.detail)
+        if fb.winner == UNDO:
+            return self.undo(now, fb.query_id, topic)
         q = self.open_query
         if fb.query_id is not None and fb.query_id in self.answered:
             return self.reject(topic, 'duplicate_answer', f'query {fb.query_id} was answered')
@@ -113,9 +121,36 @@ class FeedbackCore(RejectionCounter):
                                               f'#{q.query_id}')
         return self._answer(fb.winner, 'human', now)
 
+    def undo(self, now: float, query_id: Optional[int] = None, topic: str = 'feedback') -> Out:
+        """Retract the last answer this node gave (``query_id``, when given, must name it).
+
+        The query and every later one are forgotten, so that the learner's re-opened query is
+        asked again; the open query (if any) stays answerable until then.
+        """
+        if not self.history:
+            return self.reject(topic, 'nothing_to_undo', 'no answer given by this node yet')
+        last = self.history[-1]
+        if query_id is not None and query_id != last:
+            return self.reject(topic, 'not_last_answer', f'#{query_id}; only the last answer '
+                                                         f'(#{last}) can be undone')
+        self.history.pop()
+        self.forget(last, later=True)
+        pref = Preference(query_id=last, winner=UNDO, source='human', latency_s=0.0)
+        return [('preference', pref), ('status', self.status())]
+
+    def forget(self, query_id: int, later: bool = False) -> None:
+        """Make ``query_id`` (and with ``later`` every later id) askable again: after an
+        undo, or when the learner refused the answer."""
+        drop = {q for q in self.answered | self.seen if q == query_id or (later and q > query_id)}
+        self.answered -= drop
+        self.seen -= drop
+        if query_id in self.history and not later:
+            self.history.remove(query_id)
+
     def _answer(self, winner: str, source: str, now: float) -> Out:
         q = self.open_query
         self.answered.add(q.query_id)
+        self.history.append(q.query_id)
         self.open_query = None
         self.n_answers += 1
         pref = Preference(query_id=q.query_id, winner=winner, source=source,

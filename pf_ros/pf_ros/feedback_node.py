@@ -1,25 +1,36 @@
 """The ``feedback`` node: answers from a script, from /pf/feedback text, or from a terminal.
 
 Subscribes /pf/query, /pf/score (scripted mode), /pf/feedback, /pf/command; publishes
-/pf/preference and /pf/status.
+/pf/preference and /pf/status. In terminal mode (``pf_ros.terminal``) it also reads
+/pf/status, /pf/demonstration and /pf/candidate to show the person what is going on, and
+reads single keys from its tty (lines when stdin is not a tty).
 Run: ``ros2 run pf_ros feedback --ros-args -p mode:=topic`` or
 ``pf-feedback [--transport dds] --ros-args -p mode:=scripted -p competence:=0.25``.
 """
-import queue
+import json
+import os
+import subprocess
 import sys
-import threading
-from typing import List, Optional
+import tempfile
+import time
+from typing import Dict, List, Optional
 
-from pf_msgs_py import Command, Query, Score
+from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
-from pf_ros.graph import declare, NodeShell, run_node, stop_requested
+from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
+from pf_ros.terminal import TerminalUI
+from pf_ros.terminal_io import has_display, KeyReader, open_file, Screen
 
 DEFAULTS = {
     'mode': 'scripted',
     'competence': 0.25,
     'seed': 0,
+    'learner': 'learner',   # terminal mode: the node whose status acknowledges answers
+    'quit_wait_s': 15.0,    # terminal mode: how long quitting waits for a pending answer
 }
+#: terminal mode: how long a question's side-by-side GIF may take to appear before opening
+OPEN_WAIT_S = 20.0
 
 
 class FeedbackNode(NodeShell):
@@ -28,43 +39,128 @@ class FeedbackNode(NodeShell):
     def __init__(self, rt: Runtime):
         super().__init__(rt)
         p = declare(rt, DEFAULTS)
+        self.quit_wait_s = float(p.pop('quit_wait_s'))
+        learner = p.pop('learner')
         self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name)
         self.advertise('preference', 'status')
+        self.ui: Optional[TerminalUI] = None
+        if p['mode'] == 'terminal':
+            self.ui = TerminalUI(self.core, learner=learner)
+            self.screen = Screen()
+            self.keys = KeyReader().start()
+            self.candidates: Dict[int, Candidate] = {}
+            self._to_open: Dict[str, float] = {}
+            ui = self.ui
+            self.subscribe('status', Status, lambda m: self._show(ui.on_status(m, rt.now())))
+            self.subscribe('demonstration', Demonstration,
+                           lambda m: self._show(ui.on_demonstration(m)))
+            self.subscribe('candidate', Candidate, self._on_candidate)
+            rt.create_timer(0.1, self._on_tick)
+            self.screen.say('PF teaching session: the robot shows demonstrations, you say '
+                            'whether the new one is better than the best so far.\n'
+                            + ('single keys: ' if self.keys.raw else 'one word a line: ')
+                            + 'n new | b best | t tie | s skip | u undo | r replay | q quit')
         self.subscribe('query', Query, self._on_query, self.core.reject)
-        self.subscribe('score', Score, lambda m: self.core.on_score(m, rt.now()),
-                       self.core.reject)
+        self.subscribe('score', Score, self._on_score, self.core.reject)
         self.subscribe('feedback', None, lambda text: self.core.on_text(text, rt.now()))
         self.subscribe('command', Command, self._on_command, self.core.reject)
-        self._lines: 'queue.Queue[str]' = queue.Queue()
-        if p['mode'] == 'terminal':
-            threading.Thread(target=self._read_stdin, daemon=True).start()
-            rt.create_timer(0.05, self._on_lines)
         self.publish('status', self.core.status())
         rt.logger.info(f'feedback ready: mode={p["mode"]} backend={rt.backend}')
 
     def _on_query(self, msg: Query):
+        if self.ui is not None:
+            return self._show(self.ui.on_query(msg, self.rt.now()))
         out = self.core.on_query(msg, self.rt.now())
-        if self.core.config.mode == 'terminal' and self.core.open_query is not None:
-            print(self.core.prompt(), end='', flush=True)
-        elif self.core.config.mode == 'topic' and self.core.open_query is not None:
+        if self.core.config.mode == 'topic' and self.core.open_query is not None:
             self.rt.logger.info(self.core.prompt() + '(answer: pf-say new|best|tie|skip)')
         return out
+
+    def _on_score(self, msg: Score):
+        if self.ui is not None:
+            self.ui.on_score(msg)
+        return self.core.on_score(msg, self.rt.now())
+
+    def _on_candidate(self, msg: Candidate):
+        self.candidates[msg.policy_id] = msg
+        return self._show(self.ui.on_candidate(msg, self.rt.now()))
+
+    # -- terminal mode: the effects of the UI core --------------------------------------
+    def _show(self, out: Out) -> Out:
+        """Carry out the UI's effects; return what is to be published."""
+        publish = []
+        for key, value in out:
+            if key == 'say':
+                self.screen.say(value)
+            elif key == 'open':
+                self._to_open[value] = time.monotonic() + OPEN_WAIT_S
+            elif key == 'replay':
+                self._replay(*value)
+            elif key == 'quit':
+                self.rt.request_shutdown()
+            else:
+                publish.append((key, value))
+        return publish
+
+    def _on_tick(self) -> None:
+        now = self.rt.now()
+        for key in self.keys.take():
+            self.publish_all(self._show(self.ui.on_key(key, now)))
+        if self.keys.closed and not self.keys.raw and not self.ui.quitting:
+            self.publish_all(self._show(self.ui.on_key('q', now)))  # end of piped input
+        self.publish_all(self._show(self.ui.tick(now)))
+        for path, deadline in list(self._to_open.items()):
+            if os.path.exists(path) or time.monotonic() > deadline:
+                del self._to_open[path]
+                open_file(path)
+        self.screen.status(self.ui.status_line(now))
+
+    def _replay(self, new_id: int, best_id: int) -> None:
+        """A live replay of both demonstrations in the PyBullet GUI, when there is a display."""
+        chosen = [self.candidates.get(i) for i in (new_id, best_id)]
+        if not has_display() or None in chosen:
+            why = 'no display' if not has_display() else 'policies not seen by this node'
+            self.screen.say(f'no live replay ({why}); the side-by-side GIF shows both')
+            return
+        fd, path = tempfile.mkstemp(prefix='pf_replay_', suffix='.json')
+        with os.fdopen(fd, 'w', encoding='utf-8') as fh:
+            json.dump([to_dict(c) for c in chosen], fh)
+        try:
+            subprocess.Popen([sys.executable, '-m', 'pf_sim_bridge.humanoid.live_replay', path],
+                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, start_new_session=True)
+        except OSError as exc:
+            self.screen.say(f'no live replay: {exc}')
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):
             return []
         return self.core.on_command(msg)
 
-    def _read_stdin(self) -> None:
-        for line in sys.stdin:
-            self._lines.put(line)
-
-    def _on_lines(self) -> None:
-        while not self._lines.empty():
-            out = self.core.on_text(self._lines.get(), self.rt.now(), topic='terminal')
-            self.publish_all(out)
-            if self.core.last_rejection and out and out[0][0] == 'status':
-                print(f'not taken: {self.core.last_rejection}', flush=True)
+    def close(self) -> None:
+        """Terminal mode: an answer sent but not yet taken is waited for (Ctrl-C or q never
+        loses one), then the terminal is given back."""
+        if self.ui is None:
+            return
+        try:
+            if self.ui.pending is not None:
+                self.ui.quitting = True
+                self.screen.say('waiting for the learner to store your last answer '
+                                '(Ctrl-C again quits without waiting)')
+                deadline = time.monotonic() + self.quit_wait_s
+                while self.ui.pending is not None and time.monotonic() < deadline:
+                    self.rt.spin_once(0.05)
+                    time.sleep(0.02)
+                if self.ui.pending is not None:
+                    self.screen.say('the learner did not confirm your last answer: it may be '
+                                    'missing from the session')
+            self.screen.end()
+            st = self.ui.statuses.get(self.ui.learner)
+            self.screen.say(f'session left with {st.n_answers if st else "?"} answers stored'
+                            ' (start again on the same folder to resume)')
+        except KeyboardInterrupt:
+            pass
+        finally:
+            self.keys.restore()
 
 
 def main(args: Optional[List[str]] = None) -> int:

@@ -14,7 +14,9 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from pf_msgs_py import BestPolicy, Candidate, Command, Demonstration, Score, Status, Transitions
+from pf_msgs_py import (
+    BestPolicy, Candidate, Command, Demonstration, Query, Score, Status, Transitions,
+)
 from pf_ros.mdp import InvalidPolicyError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
@@ -173,6 +175,24 @@ class ExecutorCore(RejectionCounter):
         except (OSError, ValueError) as exc:
             errors.append(f'rendering failed: {exc}')
             return run, ''
+
+    def on_query(self, msg: Query) -> Out:
+        """Rendering on: write the query's side-by-side GIF (new left, best right) beside the
+        demonstrations, as ``pair_<new>_<best>.gif``; a failure is logged, never fatal."""
+        folder = self.config.render_dir
+        if not folder:
+            return []
+        from pf_sim_bridge.humanoid.render import compose_pair
+        new, best = (os.path.join(folder, f'policy_{i}.gif')
+                     for i in (msg.new_policy_id, msg.best_policy_id))
+        out = os.path.join(folder, f'pair_{msg.new_policy_id}_{msg.best_policy_id}.gif')
+        if os.path.exists(out) or not (os.path.exists(new) and os.path.exists(best)):
+            return []
+        try:
+            compose_pair(new, best, out, msg.new_policy_id, msg.best_policy_id)
+        except (OSError, ValueError) as exc:
+            return self.reject('query', 'rendering_failed', str(exc))
+        return []
 
     def on_best_policy(self, msg: BestPolicy) -> Out:
         """Score the recommendation exactly (true world), for the session's success test."""

@@ -1,6 +1,6 @@
 """The ``executor`` node: demonstrates candidate policies in the task's world.
 
-Subscribes /pf/candidate, /pf/best_policy, /pf/command; publishes /pf/transitions,
+Subscribes /pf/candidate, /pf/best_policy, /pf/command (and /pf/query when rendering); publishes /pf/transitions,
 /pf/demonstration, /pf/score, /pf/status; Trigger service ~/replay_best.
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/executor.yaml`` or
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.
@@ -9,7 +9,7 @@ from dataclasses import fields
 import sys
 from typing import List, Optional
 
-from pf_msgs_py import BestPolicy, Candidate, Command
+from pf_msgs_py import BestPolicy, Candidate, Command, Query
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
@@ -29,6 +29,8 @@ class ExecutorNode(NodeShell):
         self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
+        if p['render_dir']:  # the side-by-side GIF of each question
+            self.subscribe('query', Query, self.core.on_query, self.core.reject)
         rt.create_service('/' + rt.node_name + '/replay_best', self._replay)
         self.publish_all(self.core.start())
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')

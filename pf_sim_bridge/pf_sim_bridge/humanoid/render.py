@@ -2,7 +2,8 @@
 
 ``FrameRecorder`` is a ``recorder`` for ``PostureLattice.run`` / ``ContinuousTask.run``: it
 grabs an RGB frame every few control ticks. ``save_frames`` writes PNGs, ``save_gif`` a GIF,
-``side_by_side`` joins two demonstrations (new vs best so far) into one labelled strip, and
+``side_by_side`` joins two demonstrations (new vs best so far) into one labelled strip,
+``compose_pair`` does it for two GIFs already written (captioned with their policy ids), and
 ``render_lattice_pair`` does all of it for two tabular policies. ``LivePacer`` slows a run
 to real time for the PyBullet GUI.
 """
@@ -95,6 +96,27 @@ def side_by_side(left: Sequence[np.ndarray], right: Sequence[np.ndarray],
         canvas[:a.shape[0], :a.shape[1]] = a
         canvas[:b.shape[0], a.shape[1] + gap:] = b
         out.append(canvas)
+    return out
+
+
+def load_gif(path: str) -> List[np.ndarray]:
+    """The RGB frames of a GIF."""
+    frames = []
+    with Image.open(path) as img:
+        for i in range(getattr(img, 'n_frames', 1)):
+            img.seek(i)
+            frames.append(np.asarray(img.convert('RGB')))
+    return frames
+
+
+def compose_pair(new_gif: str, best_gif: str, out: str, new_id: int, best_id: int) -> str:
+    """One GIF of two rendered demonstrations, new on the left and best on the right, each
+    captioned with its role and policy id; written atomically (a reader never sees half)."""
+    frames = side_by_side(load_gif(new_gif), load_gif(best_gif),
+                          labels=(f'new: policy {new_id}', f'best: policy {best_id}'))
+    tmp = out + '.tmp.gif'
+    save_gif(frames, tmp)
+    os.replace(tmp, out)
     return out
 
 
