@@ -19,7 +19,7 @@ setup(
     maintainer_email='maintainers@pf-ros.org',
     description='Programming by Feedback: the learner and feedback nodes and the PF algorithm.',
     license='Apache-2.0',
-    extras_require={'dds': ['cyclonedds==11.0.1']},
+    extras_require={'dds': ['cyclonedds==11.0.1'], 'report': ['matplotlib']},
     entry_points={
         'console_scripts': [
             'learner = pf_ros.learner_node:main',
@@ -27,6 +27,8 @@ setup(
             'pf-learner = pf_ros.learner_node:main',
             'pf-feedback = pf_ros.feedback_node:main',
             'pf-say = pf_ros.say:main',
+            'pf-status = pf_ros.status_cli:main',
+            'pf-report = pf_ros.report:main',
         ],
     },
 )

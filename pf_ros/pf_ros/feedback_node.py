@@ -28,6 +28,7 @@ DEFAULTS = {
     'seed': 0,
     'learner': 'learner',   # terminal mode: the node whose status acknowledges answers
     'quit_wait_s': 15.0,    # terminal mode: how long quitting waits for a pending answer
+    'render_dir': '',       # terminal mode: the executor's render_dir (the GIFs to show)
 }
 #: terminal mode: how long a question's side-by-side GIF may take to appear before opening
 OPEN_WAIT_S = 20.0
@@ -40,12 +41,12 @@ class FeedbackNode(NodeShell):
         super().__init__(rt)
         p = declare(rt, DEFAULTS)
         self.quit_wait_s = float(p.pop('quit_wait_s'))
-        learner = p.pop('learner')
+        learner, render_dir = p.pop('learner'), p.pop('render_dir')
         self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name)
         self.advertise('preference', 'status')
         self.ui: Optional[TerminalUI] = None
         if p['mode'] == 'terminal':
-            self.ui = TerminalUI(self.core, learner=learner)
+            self.ui = TerminalUI(self.core, learner=learner, render_dir=render_dir)
             self.screen = Screen()
             self.keys = KeyReader().start()
             self.candidates: Dict[int, Candidate] = {}
@@ -142,6 +143,9 @@ class FeedbackNode(NodeShell):
         if self.ui is None:
             return
         try:
+            now = self.rt.now()
+            for key in self.keys.take():  # keys typed before the Ctrl-C count
+                self.publish_all(self._show(self.ui.on_key(key, now)))
             if self.ui.pending is not None:
                 self.ui.quitting = True
                 self.screen.say('waiting for the learner to store your last answer '

@@ -3,6 +3,8 @@
     pf-say new            # the new demonstration is better
     pf-say best '#12'     # the best so far is better, for query 12 only
     pf-say tie | skip | 1 | 0
+    pf-say undo           # retract the last answer (the learner asks that query again)
+    pf-say --session DIR new   # reach the session scripts/teach.sh started in DIR
     pf-say --command reset|save|replay_best|stop
 
 Publishes the text on /pf/feedback (a command on /pf/command) and waits until the learner's
@@ -18,12 +20,30 @@ from typing import Dict, List, Optional
 from pf_msgs_py import Command, decode, encode, MessageError, parse_feedback, Status
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime import make_runtime
+from pf_ros.session_env import apply_session_env
+
+
+def session_option(parser: argparse.ArgumentParser, argv: List[str]) -> None:
+    """``--session DIR``: take the discovery settings of the session in DIR (its pf.env)
+    before the middleware starts; exits 2 with the reason when they cannot be read."""
+    parser.add_argument('--session', default='', metavar='DIR',
+                        help='session folder whose pf.env (domain, discovery) to use')
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument('--session', default='')
+    folder = pre.parse_known_args(argv)[0].session
+    if folder:
+        try:
+            apply_session_env(folder)
+        except ValueError as exc:
+            parser.exit(2, f'{parser.prog}: {exc}\n')
 
 
 def main(args: Optional[List[str]] = None) -> int:
     argv = sys.argv[1:] if args is None else list(args)
     parser = argparse.ArgumentParser(prog='pf-say', description=__doc__.split('\n')[0])
-    parser.add_argument('answer', nargs='*', help='new | best | tie | skip | 1 | 0 [#query]')
+    parser.add_argument('answer', nargs='*',
+                        help='new | best | tie | skip | 1 | 0 | undo [#query]')
+    session_option(parser, argv)
     parser.add_argument('--command', choices=('reset', 'save', 'replay_best', 'stop'))
     parser.add_argument('--target', default='', help='node a command is for (default: all)')
     parser.add_argument('--timeout', type=float, default=10.0)
@@ -83,6 +103,10 @@ def main(args: Optional[List[str]] = None) -> int:
     elif refused:
         print(f'refused by {refused[0].node}: {refused[0].last_rejection}')
         code = 1
+    elif acknowledged() and learner is not None and parse_feedback(text).winner == 'undo':
+        print(f'undone: the last answer is retracted; {learner.n_answers} answers stand, '
+              f'open query {learner.open_query_id}')
+        code = 0
     elif acknowledged() and learner is not None:
         print(f'taken: {text}; learner state {learner.state}, {learner.n_answers} answers')
         code = 0

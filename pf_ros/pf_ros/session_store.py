@@ -129,6 +129,26 @@ class SessionStore:
                                 'FROM answers ORDER BY query_id')
         return [(int(q), int(n), int(b), str(a)) for q, n, b, a in rows]
 
+    def answer_details(self) -> List[Dict[str, Any]]:
+        """Every stored answer with its source, latency and time, in query order."""
+        rows = self._db.execute('SELECT query_id, new_policy_id, best_policy_id, answer, source, '
+                                'latency_s, t FROM answers ORDER BY query_id')
+        keys = ('query_id', 'new_policy_id', 'best_policy_id', 'answer', 'source', 'latency_s',
+                't')
+        return [dict(zip(keys, row)) for row in rows]
+
+    def demonstration_times(self) -> List[Tuple[int, float, Dict[str, Any]]]:
+        """(policy id, time stored, info) of every demonstration, in time order."""
+        rows = self._db.execute('SELECT policy_id, t, info FROM demonstrations ORDER BY t')
+        return [(int(pid), float(t), json.loads(info)) for pid, t, info in rows]
+
+    def events(self, kind: Optional[str] = None) -> List[Dict[str, Any]]:
+        """Logged events (all, or of one kind) as {'kind', 't', 'body'}, oldest first."""
+        sql = 'SELECT kind, body, t FROM events'
+        rows = (self._db.execute(sql + ' WHERE kind = ? ORDER BY id', (kind,)) if kind
+                else self._db.execute(sql + ' ORDER BY id'))
+        return [{'kind': k, 'body': json.loads(b), 't': float(t)} for k, b, t in rows]
+
     def n_answers(self) -> int:
         return int(self._db.execute('SELECT COUNT(*) FROM answers').fetchone()[0])
 

@@ -49,8 +49,9 @@ class TerminalUI:
     """Key-driven teaching session over a :class:`FeedbackCore` in terminal mode."""
 
     def __init__(self, core: FeedbackCore, learner: str = 'learner',
-                 executor: str = 'executor'):
+                 executor: str = 'executor', render_dir: str = ''):
         self.core = core
+        self.render_dir = render_dir  # the executor's: where the GIFs are (also on resume)
         self.learner, self.executor = learner, executor
         self.statuses: Dict[str, Status] = {}
         self.frames: Dict[int, str] = {}  # policy id -> rendered GIF
@@ -87,6 +88,8 @@ class TerminalUI:
     def pair_gif(self, q: Query) -> str:
         """The side-by-side GIF of a query, when the demonstrations were rendered."""
         path = self.frames.get(q.new_policy_id) or self.frames.get(q.best_policy_id)
+        if self.render_dir:
+            path = os.path.join(self.render_dir, f'policy_{q.new_policy_id}.gif')
         return pair_gif_path(path, q.new_policy_id, q.best_policy_id) if path else ''
 
     def on_status(self, msg: Status, now: float) -> Out:
@@ -235,22 +238,22 @@ class TerminalUI:
         return f'{spin} the learner is choosing the next demonstration'
 
     def status_line(self, now: float) -> str:
-        """One line: answers, the recommendation's estimated quality, the belief, activity."""
+        """One line: answers, what is happening, the recommendation's estimated quality and
+        the learner's belief (its largest weight, with spread, and the noise estimate)."""
         self._ticks += 1
         st = self.statuses.get(self.learner)
-        parts = [f'answers {st.n_answers if st else "?"}']
+        parts = [f'{st.n_answers if st else "?"} answers', self.activity(now)]
         if self.recommendation is not None:
             parts.append(f'recommendation {self.recommendation.normalised:.2f} of optimum')
         elif st is not None and st.best_policy_id is not None:
-            parts.append(f'best so far: policy {st.best_policy_id}')
+            parts.append(f'best: policy {st.best_policy_id}')
         if st is not None and st.w_mean:
             i = max(range(len(st.w_mean)), key=lambda j: st.w_mean[j])
             spread = st.w_spread[i] if i < len(st.w_spread) else float('nan')
-            belief = f'belief: feature {i} matters most (w {st.w_mean[i]:+.2f} +- {spread:.2f})'
+            belief = f'belief: state {i} best (w {st.w_mean[i]:+.2f} +- {spread:.2f})'
             if st.noise_estimate is not None:
-                belief += f', your noise M {st.noise_estimate:.2f}'
+                belief += f', noise M {st.noise_estimate:.2f}'
             parts.append(belief)
-        parts.append(self.activity(now))
         return ' | '.join(parts)
 
     def ready_to_quit(self) -> bool:

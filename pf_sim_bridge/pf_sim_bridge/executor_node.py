@@ -1,6 +1,7 @@
 """The ``executor`` node: demonstrates candidate policies in the task's world.
 
-Subscribes /pf/candidate, /pf/best_policy, /pf/command (and /pf/query when rendering); publishes /pf/transitions,
+Subscribes /pf/candidate, /pf/best_policy, /pf/command (/pf/query when rendering: the
+side-by-side GIF of each question); publishes /pf/transitions,
 /pf/demonstration, /pf/score, /pf/status; Trigger service ~/replay_best.
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/executor.yaml`` or
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.

@@ -1,0 +1,85 @@
+# shellcheck shell=bash
+# The one launcher of scripts/session.sh and scripts/teach.sh (sourced, not run):
+#   pf_launch_init TASK TRANSPORT DIR   chooses how nodes run (`ros2 run` when ROS 2 is sourced
+#                                       and our packages are in the workspace, else the console
+#                                       scripts over dds), the discovery settings (loopback
+#                                       only, a private ROS_DOMAIN_ID unless one is set), the
+#                                       session folder, and writes DIR/pf.env for a second
+#                                       terminal (`pf-say --session DIR new`).
+#   pf_start NAME PKG EXE ARGS...       starts a node in the background, log in DIR/NAME.log
+#   pf_run PKG EXE ARGS...              runs a node in the foreground (this terminal)
+# Sets ROOT, MODE, PY, PARAMS, DIR, TRANSPORT, PIDS; on exit every started node is stopped.
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+pf_launch_init() {
+  local task="$1"
+  TRANSPORT="$2"; DIR="$3"
+  PARAMS="$ROOT/config/$task.yaml"
+  [ -f "$PARAMS" ] || { echo "$(basename "$0"): no parameter file $PARAMS" >&2; exit 2; }
+  if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix pf_ros >/dev/null 2>&1 \
+      && [ "$TRANSPORT" != "dds" ]; then
+    MODE=ros2; PY=python3
+  else
+    MODE=scripts
+    # shellcheck source=setup.sh
+    source "$ROOT/scripts/setup.sh"
+    PY="$PF_PYTHON"
+    [ "$TRANSPORT" = "auto" ] && TRANSPORT=dds
+  fi
+  export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ROOT/config/cyclonedds_loopback.xml}"
+  export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+  # A private domain per session unless ROS_DOMAIN_ID is set (set it to watch with ros2 CLI).
+  export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( RANDOM % 213 + 20 ))}"
+  DIR="${DIR:-$ROOT/sessions/$task-$(date +%Y%m%d-%H%M%S)-$$}"
+  mkdir -p "$DIR"
+  DIR="$(cd "$DIR" && pwd)"
+  {
+    echo "# discovery settings of this session: source it, or pf-say --session $DIR ..."
+    printf 'export ROS_DOMAIN_ID=%q\n' "$ROS_DOMAIN_ID"
+    printf 'export CYCLONEDDS_URI=%q\n' "$CYCLONEDDS_URI"
+    printf 'export ROS_AUTOMATIC_DISCOVERY_RANGE=%q\n' "$ROS_AUTOMATIC_DISCOVERY_RANGE"
+    [ "$MODE" = scripts ] && printf 'export PF_TRANSPORT=%q\n' "$TRANSPORT"
+  } > "$DIR/pf.env"
+  PIDS=()
+  trap pf_cleanup EXIT
+  trap 'exit 130' INT TERM
+}
+
+# what `ros2 run PKG EXE` starts, exec'ed directly so that our signals reach the node;
+# PF_DETACH=1: in a session of its own (setsid), so that a Ctrl-C in this terminal reaches only
+# the foreground node, and the background ones stay up until pf_cleanup stops them (the
+# learner must still be there to store the answer the person just gave).
+pf_exec_node() {
+  local pkg="$1" exe="$2"; shift 2
+  local pre=()
+  [ "${PF_DETACH:-0}" = 1 ] && command -v setsid >/dev/null && pre=(setsid)
+  if [ "$MODE" = ros2 ]; then
+    exec "${pre[@]}" "$(ros2 pkg prefix "$pkg")/lib/$pkg/$exe" "$@"
+  else
+    exec "${pre[@]}" "pf-$exe" --transport "$TRANSPORT" "$@"
+  fi
+}
+
+pf_start() {
+  local name="$1"; shift
+  ( PF_DETACH=1 pf_exec_node "$@" ) >"$DIR/$name.log" 2>&1 &
+  PIDS+=($!)
+  echo "${PIDS[*]}" > "$DIR/pids"
+}
+
+pf_run() {
+  ( pf_exec_node "$@" )
+}
+
+pf_cleanup() {
+  local pid
+  for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for _ in 1 2 3 4 5 6 7 8 9 10; do
+    local any=0
+    for pid in "${PIDS[@]}"; do kill -0 "$pid" 2>/dev/null && any=1; done
+    [ "$any" = 0 ] && break
+    sleep 0.2
+  done
+  for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+  for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+}
