@@ -51,6 +51,7 @@ class FeedbackNode(NodeShell):
             self.keys = KeyReader().start()
             self.candidates: Dict[int, Candidate] = {}
             self._to_open: Dict[str, float] = {}
+            self._unsent: Out = []
             ui = self.ui
             self.subscribe('status', Status, lambda m: self._show(ui.on_status(m, rt.now())))
             self.subscribe('demonstration', Demonstration,
@@ -87,10 +88,14 @@ class FeedbackNode(NodeShell):
 
     # -- terminal mode: the effects of the UI core --------------------------------------
     def _show(self, out: Out) -> Out:
-        """Carry out the UI's effects; return what is to be published."""
-        publish = []
+        """Carry out the UI's effects in order, publishing as they come (so that "sent" is
+        shown after the message left); what a Ctrl-C interrupted is sent by close()."""
+        self._unsent = [(k, v) for k, v in out if k in ('preference', 'status')]
         for key, value in out:
-            if key == 'say':
+            if key in ('preference', 'status'):
+                self.publish(key, value)
+                self._unsent.pop(0)
+            elif key == 'say':
                 self.screen.say(value)
             elif key == 'open':
                 self._to_open[value] = time.monotonic() + OPEN_WAIT_S
@@ -98,17 +103,15 @@ class FeedbackNode(NodeShell):
                 self._replay(*value)
             elif key == 'quit':
                 self.rt.request_shutdown()
-            else:
-                publish.append((key, value))
-        return publish
+        return []
 
     def _on_tick(self) -> None:
         now = self.rt.now()
         for key in self.keys.take():
-            self.publish_all(self._show(self.ui.on_key(key, now)))
+            self._show(self.ui.on_key(key, now))
         if self.keys.closed and not self.keys.raw and not self.ui.quitting:
-            self.publish_all(self._show(self.ui.on_key('q', now)))  # end of piped input
-        self.publish_all(self._show(self.ui.tick(now)))
+            self._show(self.ui.on_key('q', now))  # end of piped input
+        self._show(self.ui.tick(now))
         for path, deadline in list(self._to_open.items()):
             if os.path.exists(path) or time.monotonic() > deadline:
                 del self._to_open[path]
@@ -143,9 +146,11 @@ class FeedbackNode(NodeShell):
         if self.ui is None:
             return
         try:
+            self.publish_all(self._unsent)  # interrupted while publishing
+            self._unsent = []
             now = self.rt.now()
             for key in self.keys.take():  # keys typed before the Ctrl-C count
-                self.publish_all(self._show(self.ui.on_key(key, now)))
+                self._show(self.ui.on_key(key, now))
             if self.ui.pending is not None:
                 self.ui.quitting = True
                 self.screen.say('waiting for the learner to store your last answer '

@@ -98,7 +98,7 @@ class TerminalUI:
         if msg.node != self.learner:
             return []
         out: Out = []
-        if not self._told_resumed:
+        if not self._told_resumed and msg.state != 'waiting_world':  # the session is loaded
             self._told_resumed = True
             if msg.n_answers > 0 and not self.core.history:
                 out.append(('say', f'resumed session {msg.session}: {msg.n_answers} answers '
