@@ -102,9 +102,10 @@ def test_pf_status_screen_shows_the_graph():
 
 def test_pf_status_says_when_nothing_answers(tmp_path):
     pytest.importorskip('cyclonedds')
+    uri = 'file://' + os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'config',
+                                   'cyclonedds_loopback.xml')
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(1, 232)),
-               CYCLONEDDS_URI='file://' + os.path.join(os.path.dirname(__file__), '..',
-                                                        'config', 'cyclonedds_loopback.xml'))
+               CYCLONEDDS_URI=uri)
     code = 'import sys; from pf_ros.status_cli import main; sys.exit(main())'
     proc = subprocess.run([sys.executable, '-P', '-c', code, '--transport', 'dds',
                            '--timeout', '1'], env=env, capture_output=True, text=True,

@@ -10,10 +10,9 @@ import time
 import pytest
 
 pytest.importorskip('cyclonedds')
-
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'scripts'))
-from teach_driver import TeachDriver  # noqa: E402
+from teach_driver import TeachDriver  # noqa: E402, I100, I202
 
 TAKEN = r'taken: query #(\d+): (NEW is better|BEST stays|a tie|skipped)'
 WORD = {'NEW is better': 'new', 'BEST stays': 'best', 'a tie': 'tie', 'skipped': 'skip'}
