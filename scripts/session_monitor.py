@@ -23,14 +23,14 @@ from pf_ros.session_store import SessionStore
 
 
 def progress_bar(total: int, desc: str):
-    """A tqdm bar on stderr when it is a terminal (and tqdm is installed), else None."""
+    """The benchmarks' tqdm bar (ETA, stderr) when stderr is a terminal, else None."""
     if not sys.stderr.isatty():
         return None
     try:
-        from tqdm import tqdm
-    except ImportError:
+        from pf_sim_bridge.benchmark import progress
+        return progress(total, desc)
+    except ImportError:  # tqdm is an extra (pf_sim_bridge[bench])
         return None
-    return tqdm(total=total, desc=desc, unit='query', file=sys.stderr, leave=False)
 
 
 def alive(pid: int) -> bool:
