@@ -135,6 +135,7 @@ def main(argv: List[str]) -> int:
     rt.create_subscription(TOPICS['score'][0], on_score, reader_qos('score'))
     deadline = t0 + opts.timeout
     next_check = 0.0
+    next_news = t0 + 10.0
     if opts.record_only:
         try:
             rt.spin()
@@ -147,6 +148,11 @@ def main(argv: List[str]) -> int:
         now = time.monotonic()
         if now > deadline:
             state['code'] = 3
+        elif state['last_iteration'] == 0 and now > next_news:  # progress from the start
+            next_news = now + 15.0
+            news = ', '.join(f'{n} {st.state}' for n, st in sorted(statuses.items())) or \
+                'no node status yet'
+            say(f'waiting for the first answer ({now - t0:.0f} s): {news}')
         elif now > next_check:
             next_check = now + 0.5
             dead = [p for p in pids if not alive(p)]
