@@ -1,11 +1,15 @@
 """The executor renders humanoid demonstrations to GIFs when render_dir is set."""
+import json
 import os
+import subprocess
+import sys
 
 import numpy as np
 from PIL import Image
 import pytest
 
-from pf_msgs_py import Candidate
+from pf_msgs_py import Candidate, Query, to_dict
+from pf_ros.mdp import table_to_actions
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 
@@ -41,3 +45,38 @@ def test_an_unwritable_render_dir_is_an_error_in_the_result_not_a_crash(world, t
     demo = _demonstrate(world, str(blocker / 'frames'))
     assert demo.frames_path == '' and any('rendering failed' in e for e in demo.errors)
     assert len(demo.features) == world.n_states and not os.path.exists(blocker / 'frames')
+
+
+def test_each_query_gets_a_captioned_side_by_side_gif(world, tmp_path):
+    folder = tmp_path / 'render'
+    core = ExecutorCore(ExecutorConfig(task='nao_lattice13', seed=4, render_dir=str(folder)),
+                        world=world)
+    frames = [Image.new('RGB', (40, 30), (200, 0, 0)), Image.new('RGB', (40, 30), (0, 0, 200))]
+    folder.mkdir()
+    frames[0].save(folder / 'policy_1.gif', save_all=True, append_images=frames[1:])  # new
+    frames[1].save(folder / 'policy_0.gif')  # best: one blue frame
+    assert core.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0)) == []
+    with Image.open(folder / 'pair_1_0.gif') as gif:
+        assert gif.n_frames == 2 and gif.size[0] > 80  # both side by side, the longer's frames
+        left = np.asarray(gif.convert('RGB'))
+    assert left[25, 5, 0] > 150 and left[25, 75, 2] > 150  # new (red) left, best right
+    assert left[5, 5].min() > 200  # the caption's white box
+    # a query whose demonstrations were not rendered: nothing, no error
+    assert core.on_query(Query(query_id=2, new_policy_id=9, best_policy_id=0)) == []
+    assert not (folder / 'pair_9_0.gif').exists() and core.rejected == {}
+
+
+def test_live_replay_runs_candidates_and_refuses_a_bad_file(world, tmp_path):
+    acts, steps = table_to_actions(world.intended_policy())
+    good = tmp_path / 'c.json'
+    good.write_text(json.dumps([to_dict(Candidate(policy_id=5, task='nao_lattice13',
+                                                  actions=acts, steps=steps))]))
+    run = [sys.executable, '-P', '-m', 'pf_sim_bridge.humanoid.live_replay']
+    proc = subprocess.run(run + [str(good), '--direct'], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0 and 'policy 5: start ->' in proc.stdout, proc.stderr
+    bad = tmp_path / 'bad.json'
+    bad.write_text('[{"policy_id": 1}]')
+    proc = subprocess.run(run + [str(bad), '--direct'], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2 and 'missing_field' in proc.stderr

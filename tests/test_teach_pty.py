@@ -4,6 +4,7 @@ SQLite archive holds exactly the answers the terminal showed as taken."""
 import os
 import random
 import sqlite3
+import subprocess
 import sys
 import time
 
@@ -62,6 +63,15 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
         else:  # the learner-side undo is not on this branch: refused, with the reason
             assert 'undo' in m.group(1)
         answer(d, 't', expected)
+        d.expect(r'== query #\d+ ==', 60)
+        # a second terminal, with none of the session's settings but its folder
+        other = dict(env, ROS_DOMAIN_ID='0')
+        say = subprocess.run([sys.executable, '-P', '-m', 'pf_ros.say', '--session', str(folder),
+                              'new'], env=other, capture_output=True, text=True, timeout=60)
+        assert say.returncode == 0, say.stdout + say.stderr
+        d.expect(r'from another terminal \(pf-say\): new', 10)
+        m = d.expect(TAKEN, 30)
+        expected[int(m.group(1))] = WORD[m.group(2)]
         d.expect(r'== query #\d+ ==', 60)
         d.key('s')
         d.expect(r'sent: query #\d+: skipped', 10)

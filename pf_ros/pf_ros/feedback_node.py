@@ -15,7 +15,11 @@ import tempfile
 import time
 from typing import Dict, List, Optional
 
-from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
+from pf_msgs_py import (
+    Candidate, Command, Demonstration, MessageError, parse_feedback, Query, Score, Status,
+    to_dict,
+)
+from pf_msgs_py.schemas import UNDO
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
 from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
@@ -64,7 +68,7 @@ class FeedbackNode(NodeShell):
                             + 'n new | b best | t tie | s skip | u undo | r replay | q quit')
         self.subscribe('query', Query, self._on_query, self.core.reject)
         self.subscribe('score', Score, self._on_score, self.core.reject)
-        self.subscribe('feedback', None, lambda text: self.core.on_text(text, rt.now()))
+        self.subscribe('feedback', None, self._on_feedback_text)
         self.subscribe('command', Command, self._on_command, self.core.reject)
         self.publish('status', self.core.status())
         rt.logger.info(f'feedback ready: mode={p["mode"]} backend={rt.backend}')
@@ -76,6 +80,23 @@ class FeedbackNode(NodeShell):
         if self.core.config.mode == 'topic' and self.core.open_query is not None:
             self.rt.logger.info(self.core.prompt() + '(answer: pf-say new|best|tie|skip)')
         return out
+
+    def _on_feedback_text(self, text: str):
+        """/pf/feedback text (pf-say); in terminal mode shown and handled as the key it names,
+        so that the terminal acknowledges it like its own keys."""
+        now = self.rt.now()
+        if self.ui is None:
+            return self.core.on_text(text, now)
+        try:
+            fb = parse_feedback(text)
+        except MessageError as exc:
+            return self.core.reject('feedback', exc.reason, exc.detail)
+        q = self.core.open_query
+        other = fb.query_id is not None and (q is None or q.query_id != fb.query_id)
+        if fb.winner != UNDO and other:
+            return self.core.on_text(text, now)  # refused with the reason
+        self.screen.say(f'from another terminal (pf-say): {text.strip()[:40]}')
+        return self._show(self.ui.on_key(fb.winner, now))
 
     def _on_score(self, msg: Score):
         if self.ui is not None:
