@@ -29,3 +29,6 @@ feedback:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user
     seed: 0                # scripted user random seed
+    learner: learner       # terminal mode: the node whose status acknowledges an answer
+    quit_wait_s: 15.0      # terminal mode: how long quitting waits for an answer in flight
+    render_dir: ""         # terminal mode: the executor's render_dir (the GIFs to show)

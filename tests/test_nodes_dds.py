@@ -223,8 +223,9 @@ def test_terminal_mode_prompts_and_takes_typed_answers(env, tmp_path):
         assert probe.wait(lambda: probe.status.get('learner') is not None
                           and probe.status['learner'].state == 'waiting_answer', 60)
         qid = probe.status['learner'].open_query_id
-        prompt = term.stdout.read(len(f'query #{qid}:'))
-        assert prompt == f'query #{qid}:'
+        lines = iter(term.stdout.readline, '')
+        assert 'one word a line' in ''.join(next(lines) for _ in range(2))  # not a tty
+        assert any(f'== query #{qid} ==' in line for line in lines)
         term.stdin.write('what?\n')
         term.stdin.write(f'best #{qid}\n')
         term.stdin.flush()

@@ -15,11 +15,7 @@ import tempfile
 import time
 from typing import Dict, List, Optional
 
-from pf_msgs_py import (
-    Candidate, Command, Demonstration, MessageError, parse_feedback, Query, Score, Status,
-    to_dict,
-)
-from pf_msgs_py.schemas import UNDO
+from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
 from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
@@ -82,21 +78,12 @@ class FeedbackNode(NodeShell):
         return out
 
     def _on_feedback_text(self, text: str):
-        """/pf/feedback text (pf-say); in terminal mode shown and handled as the key it names,
-        so that the terminal acknowledges it like its own keys."""
-        now = self.rt.now()
+        """/pf/feedback text (pf-say); in terminal mode shown and handled like the person's
+        own keys, so that the terminal acknowledges it too."""
         if self.ui is None:
-            return self.core.on_text(text, now)
-        try:
-            fb = parse_feedback(text)
-        except MessageError as exc:
-            return self.core.reject('feedback', exc.reason, exc.detail)
-        q = self.core.open_query
-        other = fb.query_id is not None and (q is None or q.query_id != fb.query_id)
-        if fb.winner != UNDO and other:
-            return self.core.on_text(text, now)  # refused with the reason
+            return self.core.on_text(text, self.rt.now())
         self.screen.say(f'from another terminal (pf-say): {text.strip()[:40]}')
-        return self._show(self.ui.on_key(fb.winner, now))
+        return self._show(self.ui.on_text(text, self.rt.now(), topic='feedback'))
 
     def _on_score(self, msg: Score):
         if self.ui is not None:
@@ -129,7 +116,7 @@ class FeedbackNode(NodeShell):
     def _on_tick(self) -> None:
         now = self.rt.now()
         for key in self.keys.take():
-            self._show(self.ui.on_key(key, now))
+            self._show(self.ui.on_text(key, now))
         if self.keys.closed and not self.keys.raw and not self.ui.quitting:
             self._show(self.ui.on_key('q', now))  # end of piped input
         self._show(self.ui.tick(now))
@@ -171,7 +158,7 @@ class FeedbackNode(NodeShell):
             self._unsent = []
             now = self.rt.now()
             for key in self.keys.take():  # keys typed before the Ctrl-C count
-                self._show(self.ui.on_key(key, now))
+                self._show(self.ui.on_text(key, now))
             if self.ui.pending is not None:
                 self.ui.quitting = True
                 self.screen.say('waiting for the learner to store your last answer '

@@ -13,13 +13,18 @@ from dataclasses import dataclass
 import os
 from typing import Any, Dict, List, Optional, Tuple
 
-from pf_msgs_py import Candidate, Demonstration, Query, Score, Status
+from pf_msgs_py import (
+    Candidate, Demonstration, MessageError, parse_feedback, Query, Score, Status,
+)
 from pf_ros.feedback_core import FeedbackCore
 
 Out = List[Tuple[str, Any]]
 
 #: key -> answer word given to the feedback core
 ANSWER_KEYS = {'n': 'new', 'b': 'best', 't': 'tie', 's': 'skip'}
+#: words (line mode, pf-say) -> key
+WORD_KEYS = {'new': 'n', 'best': 'b', 'tie': 't', 'skip': 's', 'undo': 'u', 'replay': 'r',
+             'quit': 'q', 'exit': 'q', '1': 'n', '0': 'b', 'help': 'h', '?': 'h'}
 WORDS = {'new': 'NEW is better', 'best': 'BEST stays', 'tie': 'a tie', 'skip': 'skipped'}
 HELP = ('keys: n new is better | b best stays | t tie | s skip | u undo last answer | '
         'r replay | q quit')
@@ -154,11 +159,28 @@ class TerminalUI:
         return []
 
     # -- the person ----------------------------------------------------------------------
-    def on_key(self, key: str, now: float) -> Out:
-        """One key (or, without a tty, one word) from the person."""
+    def on_text(self, text: str, now: float, topic: str = 'terminal') -> Out:
+        """A line (no tty) or /pf/feedback text: a key word, or an answer as ``pf-say``
+        takes it (``best #12``); an answer naming another query is refused, with the reason."""
+        k = text.strip().lower()
+        if k in WORD_KEYS or len(k) <= 1:
+            return self.on_key(k, now, topic)
+        try:
+            fb = parse_feedback(k)
+        except MessageError as exc:
+            return self.core.reject(topic, exc.reason, exc.detail) + [
+                ('say', f'not understood: {exc.detail}')]
+        q = self.core.open_query
+        if fb.winner != 'undo' and fb.query_id is not None and (
+                q is None or q.query_id != fb.query_id):
+            out = self.core.on_text(k, now, topic)
+            return out + [('say', f'not sent: {self.core.last_rejection}')]
+        return self.on_key(WORD_KEYS[fb.winner], now, topic)
+
+    def on_key(self, key: str, now: float, topic: str = 'terminal') -> Out:
+        """One key from the person (a word too: see :meth:`on_text`)."""
         k = key.strip().lower()
-        word = {'new': 'n', 'best': 'b', 'tie': 't', 'skip': 's', 'undo': 'u', 'replay': 'r',
-                'quit': 'q', 'exit': 'q', '1': 'n', '0': 'b', 'help': 'h', '?': 'h'}.get(k, k)
+        word = WORD_KEYS.get(k, k)
         if word in ANSWER_KEYS:
             return self._answer(ANSWER_KEYS[word], now)
         if word == 'u':
@@ -178,9 +200,10 @@ class TerminalUI:
                 return [('say', 'quitting once the learner has stored your last answer '
                                 '(Ctrl-C again quits without waiting)')]
             return [('say', 'bye: every answer given is stored'), ('quit', None)]
-        if word in ('h', ''):
+        if word in ('h', '', '\n'):
             return [('say', HELP)]
-        return [('say', f'unknown key {key.strip()!r}; {HELP}')]
+        return self.core.reject(topic, 'bad_feedback', f'unknown key {key.strip()!r}') + [
+            ('say', f'unknown key {key.strip()!r}; {HELP}')]
 
     def _learner_key(self) -> Optional[Tuple[int, int, Optional[int]]]:
         st = self.statuses.get(self.learner)
