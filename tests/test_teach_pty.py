@@ -69,6 +69,12 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
         say = subprocess.run([sys.executable, '-P', '-m', 'pf_ros.say', '--session', str(folder),
                               'new'], env=other, capture_output=True, text=True, timeout=60)
         assert say.returncode == 0, say.stdout + say.stderr
+        status = subprocess.run([sys.executable, '-P', '-m', 'pf_ros.status_cli', '--session',
+                                 str(folder)], env=other, capture_output=True, text=True,
+                                timeout=60)
+        assert status.returncode == 0 and 'learner    waiting_' in status.stdout, \
+            status.stdout + status.stderr
+        assert 'executor   ready' in status.stdout and 'session:  ' in status.stdout
         d.expect(r'from another terminal \(pf-say\): new', 10)
         m = d.expect(TAKEN, 30)
         expected[int(m.group(1))] = WORD[m.group(2)]

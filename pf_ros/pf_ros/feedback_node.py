@@ -165,7 +165,12 @@ class FeedbackNode(NodeShell):
                                 '(Ctrl-C again quits without waiting)')
                 deadline = time.monotonic() + self.quit_wait_s
                 while self.ui.pending is not None and time.monotonic() < deadline:
-                    self.rt.spin_once(0.05)
+                    try:
+                        self.rt.spin_once(0.05)
+                    except KeyboardInterrupt:
+                        raise
+                    except Exception:  # noqa: B902 - a middleware already shut down (rclpy)
+                        break
                     time.sleep(0.02)
                 if self.ui.pending is not None:
                     self.screen.say('the learner did not confirm your last answer: it may be '
