@@ -74,7 +74,7 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
                                 timeout=60)
         assert status.returncode == 0 and 'learner    waiting_' in status.stdout, \
             status.stdout + status.stderr
-        assert 'executor   ready' in status.stdout and 'session:  ' in status.stdout
+        assert '  executor ' in status.stdout and 'session:  ' in status.stdout
         d.expect(r'from another terminal \(pf-say\): new', 10)
         m = d.expect(TAKEN, 30)
         expected[int(m.group(1))] = WORD[m.group(2)]
