@@ -1,6 +1,8 @@
 """The person's terminal (pf_ros.terminal) over a fake learner: keys become preferences, an
 answer is shown as taken only when the learner's status shows it, refusals re-ask, undo
 retracts the last answer and the re-opened query is asked again, quitting waits."""
+import time
+
 from pf_msgs_py import Candidate, Demonstration, Preference, Query, Score, Status
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
 from pf_ros.terminal import pair_gif_path, TerminalUI
@@ -160,3 +162,25 @@ def test_pf_say_undo_goes_to_the_last_answer_of_the_feedback_node():
     assert core.last_rejection.startswith('feedback:not_last_answer')
     (key, pref), _ = core.on_text('undo', 3.0)
     assert key == 'preference' and (pref.query_id, pref.winner) == (1, 'undo')
+
+
+def test_a_gif_opens_in_the_viewer_when_there_is_a_display(tmp_path, monkeypatch):
+    from pf_ros.terminal_io import open_file
+    fake = tmp_path / 'xdg-open'
+    fake.write_text(f'#!/bin/sh\necho "$1" > {tmp_path}/opened\n')
+    fake.chmod(0o755)
+    gif = tmp_path / 'pair_2_1.gif'
+    gif.write_bytes(b'GIF89a')
+    monkeypatch.setenv('PATH', f'{tmp_path}:/usr/bin:/bin')
+    monkeypatch.delenv('PF_NO_VIEWER', raising=False)
+    monkeypatch.delenv('DISPLAY', raising=False)
+    monkeypatch.delenv('WAYLAND_DISPLAY', raising=False)
+    assert not open_file(str(gif))  # no display: nothing to open it on, and no error
+    monkeypatch.setenv('DISPLAY', ':99')
+    assert not open_file(str(tmp_path / 'missing.gif'))
+    assert open_file(str(gif))
+    for _ in range(100):
+        if (tmp_path / 'opened').exists():
+            break
+        time.sleep(0.05)
+    assert (tmp_path / 'opened').read_text().strip() == str(gif)
