@@ -55,11 +55,14 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
         d.expect(r'== query #2 ==', 60)
         answer(d, 'b', expected)
         d.expect(r'== query #3 ==', 60)
+        before_undo = d.pos
         d.key('u')
         m = d.expect(r'undone: your answer to query #2|NOT taken by the learner: (.*)', 30)
         if m.group(0).startswith('undone'):
             del expected[2]
+            d.pos = before_undo  # the re-opened query may show before the acknowledgement
             d.expect(r'== query #2 ==', 60)  # asked again
+            d.expect(r'undone', 30)
         else:  # the learner-side undo is not on this branch: refused, with the reason
             assert 'undo' in m.group(1)
         answer(d, 't', expected)
