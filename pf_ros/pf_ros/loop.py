@@ -67,6 +67,10 @@ class InvalidAnswer(PFInputError):
     code = 'invalid_answer'
 
 
+class NothingToUndo(PFInputError):
+    code = 'cannot_undo'
+
+
 class OutOfOrder(PFInputError):
     code = 'out_of_order'
 
@@ -101,9 +105,22 @@ class AnswerRecord:
     answer: str
 
 
-#: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord) or
-#: 'answer' (AnswerRecord): called after an event is validated and before anything changes,
-#: so a journal that raises (a full disk, a duplicate in the store) leaves the loop as it was.
+@dataclass(frozen=True)
+class Belief:
+    """The learner's belief after `n_answers` answers and its random state: what a restarted
+    learner needs to go on exactly as if it had never stopped."""
+
+    n_answers: int
+    posterior: Dict[str, np.ndarray]
+    best_policy_id: Optional[int]
+    rng_state: Dict[str, Any]
+
+
+#: journal(kind, record) with kind 'proposal' (Proposal), 'demonstration' (DemoRecord),
+#: 'answer' or 'undo' (AnswerRecord): called after an event is validated and before anything
+#: changes, so a journal that raises (a full disk, a duplicate in the store) leaves the loop as
+#: it was. After an answer or an undo has changed the belief, journal('belief', Belief) lets a
+#: store keep it, so a restart need not refit it.
 Journal = Callable[[str, Any], None]
 
 
@@ -121,6 +138,7 @@ class PFConfig:
     competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID
     n_samples: int = 2000
     mcmc_steps: int = 20
+    mcmc_budget: float = 4e7
     lapse: float = 0.01
     restarts: int = 3
     max_steps: int = 10
@@ -167,7 +185,8 @@ class PFLoop:
             bases = diffusion_bases(graph(), c.smoothness)
         self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
                                    competence=c.competence, competence_grid=c.competence_grid,
-                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps, prior=c.prior,
+                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps,
+                                   mcmc_budget=c.mcmc_budget, prior=c.prior,
                                    bases=bases)
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None
@@ -175,6 +194,7 @@ class PFLoop:
         self.open_query: Optional[Query] = None
         self._next_policy_id = 0
         self._next_query_id = 1
+        self._before_answer: Optional[tuple] = None  # (query id, posterior state, best id)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
         """A demonstrated policy's expected features under the optimiser's current model (it
@@ -236,9 +256,68 @@ class PFLoop:
         query = self.check_answer(query_id, answer)
         record = AnswerRecord(query.query_id, query.new_policy_id, query.best_policy_id, answer)
         self._log('answer', record)
+        self._before_answer = (record.query_id, self.posterior.state(), self.best_policy_id)
         self._apply_answer(record)
         self.open_query = None
+        self._log('belief', self.belief())
         return self.propose()
+
+    def belief(self) -> Belief:
+        """The current belief and random state (see Belief)."""
+        return Belief(self.n_answers, self.posterior.state(), self.best_policy_id,
+                      self.rng.bit_generator.state)
+
+    def undo(self, query_id: int) -> Query:
+        """Retract the last answer (it must be to query_id) and ask that query again.
+
+        The belief and the best so far return to what they were before that answer (exactly
+        for the answer just given, else by refitting the belief to the remaining answers);
+        demonstrations shown since stay in the archive, and the candidate or query that
+        followed the answer is withdrawn.
+        """
+        if not self.archive.answers:
+            raise NothingToUndo('no answer to undo')
+        last = self.archive.answers[-1]
+        if query_id != last.query_id:
+            raise NothingToUndo(f'only the last answer (query {last.query_id}) can be undone, '
+                                f'not query {query_id!r}')
+        self._log('undo', last)
+        self.archive.answers.pop()
+        if self._before_answer is not None and self._before_answer[0] == last.query_id:
+            _, state, best = self._before_answer
+            self.posterior.set_state(state, self._gaps(self.archive.answers))
+            self.best_policy_id = best
+        else:
+            self._refit()
+        self._before_answer = None
+        self.pending = None
+        self.open_query = Query(last.query_id, last.new_policy_id, last.best_policy_id,
+                                iteration=self.n_answers)
+        self._log('belief', self.belief())
+        return self.open_query
+
+    def _gaps(self, answers: Sequence[AnswerRecord]) -> np.ndarray:
+        """The posterior's archive: winner minus loser for each decisive answer."""
+        gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
+        return np.array(gaps).reshape(-1, self.dim)
+
+    def _refit(self, belief: Optional[Belief] = None) -> None:
+        """Belief and best so far from the archive's answers: the stored belief when it is of
+        these answers (exact, and fast), else refitted from the prior."""
+        self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
+        for rec in self.archive.answers:
+            if rec.answer == 'new':
+                self.best_policy_id = rec.new_policy_id
+        gaps = self._gaps(self.archive.answers)
+        if belief is not None and belief.n_answers == self.n_answers and \
+                belief.best_policy_id == self.best_policy_id:
+            try:
+                self.posterior.set_state(belief.posterior, gaps)
+                self.rng.bit_generator.state = belief.rng_state
+                return
+            except (ValueError, TypeError, KeyError):
+                pass  # a belief of another configuration: refit
+        self.posterior.rebuild(gaps)
 
     def recommend(self) -> Any:
         """The policy optimal for the posterior-mean utility (the paper's final output)."""
@@ -328,12 +407,16 @@ class PFLoop:
         self.archive.answers.append(record)
 
     def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
-                pending: Optional[Proposal] = None) -> None:
+                pending: Optional[Proposal] = None, reopened: Optional[Query] = None,
+                belief: Optional[Belief] = None) -> None:
         """Rebuild the learner from a stored archive (a restarted session resumes here).
 
-        Checked in full before anything changes (PFInputError otherwise). A demonstration
-        without an answer is kept as the open query if it is the last shown; otherwise a
-        pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
+        Checked in full before anything changes (PFInputError otherwise). `reopened`: a query
+        whose answer was undone and not yet given again, which is asked again. Otherwise a
+        demonstration without an answer is kept as the open query if it is the last shown,
+        and a pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
+        `belief`: the last stored belief; when it is of these answers the learner goes on
+        exactly as it would have (same samples, same random state), else it refits.
         """
         records = {}
         for d in sorted(demos, key=lambda r: r.policy_id):
@@ -344,29 +427,29 @@ class PFLoop:
         for rec in answers:
             if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')
+        if reopened is not None and (
+                {reopened.new_policy_id, reopened.best_policy_id} - set(records)
+                or any(a.query_id == reopened.query_id for a in answers)):
+            reopened = None  # answered again since, or not of this archive
         if pending is not None and pending.policy_id in records:
             pending = None  # demonstrated after it was stored as pending
-        self.archive = Archive(records, [])
-        self.best_policy_id = min(records) if records else None
+        self.archive = Archive(records, list(answers))
         for rec in records.values():
             if len(rec.transitions) and self.config.learn_moves:
                 self.optimiser.observe_transitions(rec.transitions)
-        gaps = []
-        for rec in answers:
-            gap = self._answer_gap(rec)
-            if gap is not None:
-                gaps.append(gap)
-            if rec.answer == 'new':
-                self.best_policy_id = rec.new_policy_id
-        self.archive.answers = list(answers)
-        self.posterior.rebuild(np.array(gaps).reshape(-1, self.dim))
+        self._refit(belief)
+        self._before_answer = None
         self.pending = None
         self._next_policy_id = max(records) + 1 if records else 0
-        self._next_query_id = max((a.query_id for a in answers), default=0) + 1
+        self._next_query_id = max([a.query_id for a in answers]
+                                  + [reopened.query_id if reopened else 0]) + 1
         answered = {a.new_policy_id for a in answers}
         last = max(records) if records else None
         self.open_query = None
-        if last is not None and last != self.best_policy_id and last not in answered:
+        if reopened is not None:
+            self.open_query = Query(reopened.query_id, reopened.new_policy_id,
+                                    reopened.best_policy_id, iteration=self.n_answers)
+        elif last is not None and last != self.best_policy_id and last not in answered:
             self.open_query = Query(self._next_query_id, last, self.best_policy_id,
                                     iteration=self.n_answers)
             self._next_query_id += 1

@@ -33,7 +33,8 @@ class Posterior:
     def __init__(self, dim: int, rng: np.random.Generator, n_samples: int = 2000,
                  competence: Optional[float] = 0.25,
                  competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
-                 lapse: float = 0.01, mcmc_steps: int = 20, ess_fraction: float = 0.5,
+                 lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 4e7,
+                 ess_fraction: float = 0.5,
                  prior: str = 'sphere', bases: Optional[np.ndarray] = None):
         if dim < 1 or n_samples < 2:
             raise ValueError('need dim >= 1 and n_samples >= 2')
@@ -43,6 +44,9 @@ class Posterior:
         self.rng = rng
         self.lapse = float(lapse)
         self.mcmc_steps = int(mcmc_steps)
+        if not mcmc_budget > 0:
+            raise ValueError(f'mcmc_budget must be positive, got {mcmc_budget!r}')
+        self.mcmc_budget = float(mcmc_budget)
         self.ess_fraction = float(ess_fraction)
         self.learn_competence = competence is None
         grid = np.asarray(competence_grid if competence is None else [competence], dtype=float)
@@ -143,6 +147,31 @@ class Posterior:
         w = w / w.sum(axis=0)
         return w.T if w.ndim == 2 else w
 
+    # -- snapshots -----------------------------------------------------------------------
+    _STATE = ('_latent', 'samples', 'b_index', 'm_index', 'log_weights', 'step_size')
+
+    def state(self) -> dict:
+        """A copy of everything the belief is but its archive of answer gaps (to go back to
+        it exactly: an undo, a restarted learner)."""
+        return {k: np.copy(getattr(self, k)) for k in self._STATE}
+
+    def set_state(self, state: dict, diffs: np.ndarray) -> None:
+        """Return to a state taken by state(), given the answer gaps it had seen.
+
+        ValueError (nothing changes) when the state does not fit this posterior.
+        """
+        shapes = {'_latent': self._latent.shape, 'samples': self.samples.shape,
+                  'b_index': self.b_index.shape, 'm_index': self.m_index.shape,
+                  'log_weights': self.log_weights.shape, 'step_size': ()}
+        values = {k: np.array(state[k]) for k in self._STATE}
+        bad = [k for k in self._STATE if values[k].shape != shapes[k]]
+        diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
+        if bad or not all(np.all(np.isfinite(v)) for v in values.values()):
+            raise ValueError(f'belief state does not fit this posterior ({bad or "not finite"})')
+        for k, value in values.items():
+            setattr(self, k, float(value) if k == 'step_size' else value)
+        self.diffs = diffs
+
     # -- learning ------------------------------------------------------------------------
     def observe(self, diff: np.ndarray) -> None:
         """Condition on one answer: the winner's features minus the loser's."""
@@ -172,12 +201,20 @@ class Posterior:
         self.b_index = self.b_index[idx]
         self.log_weights = np.zeros(self.n_samples)
         loglik = self.log_likelihood(self.samples, self.competences)
-        for _ in range(self.mcmc_steps if steps is None else steps):
+        for _ in range(self.rejuvenation_steps() if steps is None else steps):
             loglik = self._move_w(loglik)
             if self.learn_competence:
                 loglik = self._gibbs_competence()
             if self.bases is not None and len(self.bases) > 1:
                 loglik = self._gibbs_basis()
+
+    def rejuvenation_steps(self) -> int:
+        """MCMC steps of one rejuvenation: mcmc_steps, fewer once a step would cost more than
+        mcmc_budget / mcmc_steps answer likelihoods (a long session's posterior is narrow and
+        moves little per answer, and an answer must never wait long); at least 2."""
+        calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
+        per_step = self.n_samples * max(len(self.diffs), 1) * calls
+        return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
         """w = B v / |B v| for each sample's latent v and basis."""
