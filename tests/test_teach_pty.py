@@ -58,7 +58,8 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
         before_undo = d.pos
         d.key('u')
         m = d.expect(r'undone: your answer to query #2|NOT taken by the learner: (.*)', 30)
-        if m.group(0).startswith('undone'):
+        undone = m.group(0).startswith('undone')
+        if undone:
             del expected[2]
             d.pos = before_undo  # the re-opened query may show before the acknowledgement
             d.expect(r'== query #2 ==', 60)  # asked again
@@ -92,6 +93,10 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
     finally:
         d.close()
     assert standing_answers(str(folder / 'session.sqlite')) == expected
+    if undone:  # the learner keeps the retracted answer as a fact of its own
+        db = sqlite3.connect(str(folder / 'session.sqlite'))
+        assert db.execute('SELECT query_id, answer FROM retracted').fetchall() == [(2, 'best')]
+        db.close()
 
     d = TeachDriver('gridworld', args, env=env, log=str(tmp_path / 'screen2.log'))
     try:
