@@ -21,7 +21,7 @@ except ImportError:  # pragma: no cover
 class KeyReader:
     """Keys (tty) or lines (pipe, file) from ``stream`` on a thread, into a queue."""
 
-    def __init__(self, stream: IO = None):
+    def __init__(self, stream: Optional[IO] = None):
         self.stream = stream if stream is not None else sys.stdin
         self.keys: 'queue.Queue[str]' = queue.Queue()
         self.raw = False
@@ -80,7 +80,7 @@ class KeyReader:
 class Screen:
     """Messages on their own lines, and one status line rewritten in place on a tty."""
 
-    def __init__(self, out: IO = None):
+    def __init__(self, out: Optional[IO] = None):
         self.out = out if out is not None else sys.stdout
         try:
             self.tty = os.isatty(self.out.fileno())
