@@ -14,7 +14,8 @@ setup(
     install_requires=[
         'setuptools', 'numpy', 'scipy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
     ],
-    extras_require={'bench': ['matplotlib', 'tqdm']},  # the benchmark scripts' plots, progress
+    # the benchmark scripts' plots and progress; colcon test runs pytest
+    extras_require={'bench': ['matplotlib', 'tqdm'], 'test': ['pytest']},
     zip_safe=False,
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',

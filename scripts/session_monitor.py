@@ -23,7 +23,7 @@ from pf_ros.session_store import SessionStore
 
 
 def progress_bar(total: int, desc: str):
-    """The benchmarks' tqdm bar (ETA, stderr) when stderr is a terminal, else None."""
+    """Return the benchmarks' tqdm bar (ETA, stderr) when stderr is a terminal, else None."""
     if not sys.stderr.isatty():
         return None
     try:

@@ -1,5 +1,7 @@
-"""Property-based fuzzing of every decoder: any input is decoded or refused with a
-MessageError (a reason), never another exception."""
+"""Property-based fuzzing of every decoder.
+
+Any input is decoded or refused with a MessageError (a reason), never another exception.
+"""
 import json
 
 from hypothesis import given, settings, strategies as st

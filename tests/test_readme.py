@@ -1,6 +1,10 @@
-"""Every no-ROS shell example in README.md works as printed: each names a script or console
-command that exists, parses (bash -n) and uses only options it knows; the cheap ones run.
-Sourcing scripts/setup.sh leaves the caller's shell options as they were."""
+"""
+Every no-ROS shell example in README.md works as printed.
+
+Each names a script or console command that exists, parses (bash -n) and uses only options
+it knows; the cheap ones run. Sourcing scripts/setup.sh leaves the caller's shell options as
+they were.
+"""
 import os
 import random
 import re
@@ -16,8 +20,11 @@ CONSOLE = {'pf-say': 'pf_ros.say', 'pf-status': 'pf_ros.status_cli', 'pf-report'
 
 
 def examples():
-    """(line, words) of each command in the README's ```bash blocks, outside the ROS
-    sections (the ones that need ros2 are not run here)."""
+    """
+    Return (line, words) of each command in the README's ```bash blocks.
+
+    Outside the ROS sections (the ones that need ros2 are not run here).
+    """
     text = open(os.path.join(ROOT, 'README.md'), encoding='utf-8').read()
     out = []
     for block in re.findall(r'```bash\n(.*?)```', text, re.S):

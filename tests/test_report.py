@@ -1,5 +1,9 @@
-"""pf-report: a session folder becomes an HTML page whose every image exists and decodes, and
-which headless Chromium loads with all its images; pf-status's screen and its no-answer exit."""
+"""
+pf-report: a session folder becomes an HTML page.
+
+Its every image exists and decodes, and headless Chromium loads it with all its images;
+pf-status's screen and its no-answer exit.
+"""
 import os
 import random
 import re
@@ -73,7 +77,7 @@ def test_report_of_a_folder_without_a_session_says_so(tmp_path, capsys):
 def test_headless_chromium_loads_the_report_with_all_its_images(tmp_path):
     browser = shutil.which('chromium') or shutil.which('chromium-browser')
     if browser is None:
-        pytest.skip('no chromium (scripts/test.sh installs Debian\'s chromium where it can)')
+        pytest.skip("no chromium (scripts/test.sh installs Debian's chromium where it can)")
     make_session(tmp_path)
     assert report_main([str(tmp_path)]) == 0
     check = tmp_path / 'report' / 'check.html'

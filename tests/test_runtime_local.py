@@ -3,7 +3,6 @@ import pytest
 
 from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
-from pf_ros.runtime.port import resolve_topic
 
 
 def test_delivery_is_asynchronous_and_latched_replays():
@@ -54,10 +53,10 @@ def test_timers_services_and_names():
     ticks = []
     rt.create_timer(0.01, lambda: ticks.append(1))
     assert spin_all([rt], lambda: len(ticks) >= 3, timeout_s=5)
-    assert rt.create_service('/n/reset', lambda: (True, 'done'))
-    assert bus.call('/n/reset') == (True, 'done') and bus.call('/nope') is None
-    assert resolve_topic('pf/x', '/robot') == '/robot/pf/x'
-    assert resolve_topic('/pf/x', '/robot') == '/pf/x'
+    assert rt.create_service('~/reset', lambda: (True, 'done'))
+    assert bus.call('/robot/n/reset') == (True, 'done') and bus.call('/nope') is None
+    assert rt.resolve_topic_name('pf/x') == '/robot/pf/x'
+    assert rt.resolve_topic_name('/pf/x') == '/pf/x'
     rt.request_shutdown()
     assert not rt.ok() and rt.spin(until=lambda: False) is False
 
@@ -86,5 +85,29 @@ def test_rclpy_backend_for_real():
         pub.publish('hello')
         assert rt.spin(until=lambda: got, timeout_s=10) and got == ['hello']
         assert rt.create_service('/pf_rclpy_probe/reset', lambda: (True, 'ok'))
+    finally:
+        rt.shutdown()
+
+
+def test_rclpy_parameters_descriptors_and_live_set():
+    """Runs only where rclpy imports: descriptors, strict overrides, live and read-only sets."""
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    from pf_ros.runtime.parameters import ParamSpec
+    from pf_ros.runtime.rclpy_backend import RclpyRuntime
+    rt = RclpyRuntime('pf_rclpy_params', ros_args=[], parameters={'fixed': 3})
+    try:
+        assert rt.declare_parameter('fixed', 1, ParamSpec(1, 'start-up only')) == 3
+        rt.declare_parameter('live', 0.5, ParamSpec(0.5, 'live', read_only=False, low=0.0,
+                                                    high=1.0))
+        seen = []
+        rt.add_on_set_parameter(lambda n, v: seen.append((n, v)))
+        assert rt.set_parameter('live', 0.75) == (True, '') and seen == [('live', 0.75)]
+        ok, why = rt.set_parameter('fixed', 4)
+        assert not ok and rt.get_parameter('fixed') == 3
+        d = rt.node.describe_parameter('live')
+        assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
+        with pytest.raises(ValueError, match='expected a double'):
+            RclpyRuntime('pf_rclpy_bad', parameters={'x': 1}).declare_parameter('x', 0.5)
     finally:
         rt.shutdown()

@@ -1,5 +1,8 @@
-"""The learner's durable session store: WAL SQLite, answers on disk before acknowledgement,
-a restarted learner resumes (same archive, same open query or pending candidate)."""
+"""The learner's durable session store.
+
+WAL SQLite, answers on disk before acknowledgement, a restarted learner resumes (same archive, same
+open query or pending candidate).
+"""
 import sqlite3
 
 import numpy as np
@@ -10,7 +13,7 @@ from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.session_store import SessionStore
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
 
-FAST = dict(n_samples=200, restarts=2, max_steps=3)
+FAST = {'n_samples': 200, 'restarts': 2, 'max_steps': 3}
 
 
 def test_store_is_wal_and_durable(tmp_path):
@@ -144,8 +147,11 @@ def test_a_session_resumes_only_with_its_own_parameters(tmp_path):
 
 
 def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
-    """The belief and random state are stored with every answer: killed after an answer is
-    committed but before its next candidate is, a restarted learner proposes the same one."""
+    """Store the belief and random state with every answer.
+
+    Killed after an answer is committed but before its next candidate is, a restarted learner
+    proposes the same one.
+    """
     ex = ExecutorCore(ExecutorConfig(seed=5))
     world = ex.describe()
     core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),

@@ -1,6 +1,9 @@
-"""scripts/teach.sh on a pseudo-terminal over real processes (gridworld, dds): a person's keys
-answer, undo, Ctrl-C while an answer is in flight, a restart resumes, and the session's
-SQLite archive holds exactly the answers the terminal showed as taken."""
+"""
+scripts/teach.sh on a pseudo-terminal over real processes (gridworld, dds).
+
+A person's keys answer, undo, Ctrl-C while an answer is in flight, a restart resumes, and
+the session's SQLite archive holds exactly the answers the terminal showed as taken.
+"""
 import os
 import random
 import sqlite3
@@ -20,8 +23,11 @@ WORD = {'NEW is better': 'new', 'BEST stays': 'best', 'a tie': 'tie', 'skipped':
 
 
 def standing_answers(db_path):
-    """query id -> answer of the answers that stand (a retracted one, if the store keeps it
-    flagged, does not)."""
+    """
+    Return query id -> answer of the answers that stand.
+
+    A retracted one, if the store keeps it flagged, does not.
+    """
     db = sqlite3.connect(db_path)
     try:
         cols = [r[1] for r in db.execute('PRAGMA table_info(answers)')]

@@ -1,6 +1,10 @@
-"""The person's terminal (pf_ros.terminal) over a fake learner: keys become preferences, an
-answer is shown as taken only when the learner's status shows it, refusals re-ask, undo
-retracts the last answer and the re-opened query is asked again, quitting waits."""
+"""
+The person's terminal (pf_ros.terminal) over a fake learner.
+
+Keys become preferences, an answer is shown as taken only when the learner's status shows
+it, refusals re-ask, undo retracts the last answer and the re-opened query is asked again,
+quitting waits.
+"""
 import time
 
 from pf_msgs_py import Candidate, Demonstration, Preference, Query, Score, Status
@@ -9,8 +13,11 @@ from pf_ros.terminal import pair_gif_path, TerminalUI
 
 
 class FakeLearner:
-    """Answers in order; 'undo' retracts the last one and re-opens its query (the
-    integrator's learner-side contract)."""
+    """
+    Answer in order; 'undo' retracts the last one and re-opens its query.
+
+    The learner-side contract of main's undo.
+    """
 
     def __init__(self):
         self.answers, self.next_id, self.rejected = [], 1, 0

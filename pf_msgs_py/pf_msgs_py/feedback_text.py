@@ -1,4 +1,5 @@
-"""Lenient parsing of a person's answer as typed on ``/pf/feedback``.
+"""
+Lenient parsing of a person's answer as typed on ``/pf/feedback``.
 
 Accepted (case and surrounding punctuation ignored): ``new``, ``best``, ``tie``, ``skip``,
 ``undo`` (retract the last answer), and

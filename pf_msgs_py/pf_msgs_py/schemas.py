@@ -1,12 +1,17 @@
-"""The suite's message schemas as plain dataclasses (no middleware import).
+"""
+The suite's message schemas as plain dataclasses (no middleware import).
 
 Every message travels as JSON inside ``std_msgs/msg/String``; ``codec.py`` adds the ``schema``
-name and ``version`` fields and validates on decode. Field types are restricted to what the
-validator understands: ``int``, ``float`` (finite), ``str``, ``bool``, ``List[...]`` of those,
-``List[List[int]]``, ``Dict[str, int]`` and ``Optional[...]`` of those.
+name and ``version`` fields and validates on decode. Each schema has its own version
+(:data:`VERSIONS`); a change bumps it and adds an upgrade from the previous version
+(:data:`UPGRADES`), so every earlier version still decodes (recorded bags stay readable).
+
+Field types are restricted to what the validator understands: ``int``, ``float`` (finite),
+``str``, ``bool``, ``List[...]`` of those, ``List[List[int]]``, ``Dict[str, int]`` and
+``Optional[...]`` of those.
 """
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 WINNERS = ('new', 'best', 'tie', 'skip')
 #: A Preference with this winner retracts the answer to its query (the last one given).
@@ -29,7 +34,9 @@ class Candidate:
     parameterisation: str = ''
     iteration: int = 0
     session: str = ''
-    steps: int = 0  # tabular over time: `actions` holds `steps` rows of n_states (0: one row)
+    #: version 2: decision steps of a time-dependent tabular policy; ``actions`` then holds
+    #: ``steps`` rows of ``n_states`` actions, row t used at step t (0: stationary, one row)
+    steps: int = 0
 
 
 @dataclass
@@ -43,14 +50,20 @@ class Demonstration:
     wall_time_s: float = 0.0
     errors: List[str] = field(default_factory=list)
     frames_path: str = ''
-    transitions: List[List[int]] = field(default_factory=list)  # observed (s, a, s') moves
+    #: version 2: the observed (s, a, s') triplets of the run (may be empty)
+    transitions: List[List[int]] = field(default_factory=list)
+    #: version 2: which executor ran it (its node name)
     executor: str = ''
 
 
 @dataclass
 class Transitions:
-    """Executor -> learner: a discrete world's description (state features, start, discount,
-    horizon) and random (s, a, s') triplets for the learner's transition model."""
+    """
+    Executor -> learner: a discrete world's description and random triplets.
+
+    State features, start, discount and horizon, and random (s, a, s') triplets for the
+    learner's transition model.
+    """
 
     task: str
     n_states: int
@@ -78,7 +91,7 @@ class Score:
 
 @dataclass
 class Query:
-    """Learner -> feedback: is the new demonstration better than the best so far?"""
+    """Learner -> feedback: ask whether the new demonstration beats the best so far."""
 
     query_id: int
     new_policy_id: int
@@ -116,12 +129,18 @@ class Status:
     rejected_total: int = 0
     last_rejection: str = ''
     session: str = ''
+    #: version 2: how far a long start-up task (the executor's triplets) is, 0..1; None: n/a
+    progress: Optional[float] = None
 
 
 @dataclass
 class BestPolicy:
-    """Learner (transient local): the policy to deploy now, optimal for the posterior-mean
-    utility (the paper's output), with the best demonstrated policy id for reference."""
+    """
+    Learner (transient local): the policy to deploy now.
+
+    Optimal for the posterior-mean utility (the paper's output), with the best demonstrated
+    policy id for reference.
+    """
 
     iteration: int
     task: str
@@ -132,7 +151,8 @@ class BestPolicy:
     parameterisation: str = ''
     w_mean: List[float] = field(default_factory=list)
     session: str = ''
-    steps: int = 0  # as Candidate.steps
+    #: version 2: as Candidate.steps
+    steps: int = 0
 
 
 @dataclass
@@ -165,4 +185,30 @@ SCHEMAS = {
     'pf_msgs/Feedback': Feedback,
 }
 SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
+#: the first version of every schema
 SCHEMA_VERSION = 1
+#: the current version of each schema (what ``encode`` writes)
+VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
+VERSIONS.update({'pf_msgs/Candidate': 2, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
+                 'pf_msgs/BestPolicy': 2})
+
+Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
+
+
+def added(**defaults: Any) -> Upgrade:
+    """Return an upgrade adding fields with their defaults (refused if the old body has them)."""
+    def upgrade(data: Dict[str, Any]) -> Dict[str, Any]:
+        for name in defaults:
+            if name in data:
+                raise KeyError(name)
+        return {**data, **defaults}
+    return upgrade
+
+
+#: (schema, version v) -> the upgrade of a version-v body to version v + 1
+UPGRADES: Dict[Tuple[str, int], Upgrade] = {
+    ('pf_msgs/Candidate', 1): added(steps=0),
+    ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
+    ('pf_msgs/Status', 1): added(progress=None),
+    ('pf_msgs/BestPolicy', 1): added(steps=0),
+}

@@ -1,4 +1,5 @@
-"""The feedback node's core: turns answers into strict ``Preference`` messages.
+"""
+The feedback node's core: turns answers into strict ``Preference`` messages.
 
 Modes:
 
@@ -63,7 +64,7 @@ class FeedbackCore(RejectionCounter):
                       session=self.session, **self.rejection_fields())
 
     def prompt(self) -> str:
-        """What a person is asked for the open query."""
+        """Return what a person is asked for the open query."""
         q = self.open_query
         if q is None:
             return 'no open query'
@@ -101,7 +102,7 @@ class FeedbackCore(RejectionCounter):
         return self._answer('new' if new else 'best', 'scripted', now)
 
     def on_text(self, text: str, now: float, topic: str = 'feedback') -> Out:
-        """A person's answer text (topic or terminal mode)."""
+        """Take a person's answer text (topic or terminal mode)."""
         if self.config.mode == 'scripted':
             return self.reject(topic, 'scripted_mode', 'this feedback node answers by script')
         try:
@@ -139,8 +140,11 @@ class FeedbackCore(RejectionCounter):
         return [('preference', pref), ('status', self.status())]
 
     def forget(self, query_id: int, later: bool = False) -> None:
-        """Make ``query_id`` (and with ``later`` every later id) askable again: after an
-        undo, or when the learner refused the answer."""
+        """
+        Make ``query_id`` (and with ``later`` every later id) askable again.
+
+        After an undo, or when the learner refused the answer.
+        """
         drop = {q for q in self.answered | self.seen if q == query_id or (later and q > query_id)}
         self.answered -= drop
         self.seen -= drop

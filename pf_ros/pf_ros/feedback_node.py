@@ -1,8 +1,9 @@
-"""The ``feedback`` node: answers from a script, from /pf/feedback text, or from a terminal.
+"""
+The ``feedback`` node: answers from a script, from pf/feedback text, or from a terminal.
 
-Subscribes /pf/query, /pf/score (scripted mode), /pf/feedback, /pf/command; publishes
-/pf/preference and /pf/status. In terminal mode (``pf_ros.terminal``) it also reads
-/pf/status, /pf/demonstration and /pf/candidate to show the person what is going on, and
+Subscribes pf/query, pf/score (scripted mode), pf/feedback, pf/command; publishes
+pf/preference and pf/status. In terminal mode (``pf_ros.terminal``) it also reads
+pf/status, pf/demonstration and pf/candidate to show the person what is going on, and
 reads single keys from its tty (lines when stdin is not a tty).
 Run: ``ros2 run pf_ros feedback --ros-args -p mode:=topic`` or
 ``pf-feedback [--transport dds] --ros-args -p mode:=scripted -p competence:=0.25``.
@@ -16,20 +17,27 @@ import time
 from typing import Dict, List, Optional
 
 from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
-from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
+from pf_ros.feedback_core import FeedbackConfig, FeedbackCore, MODES
 from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
+from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.terminal import TerminalUI
 from pf_ros.terminal_io import has_display, KeyReader, open_file, Screen
 
-DEFAULTS = {
-    'mode': 'scripted',
-    'competence': 0.25,
-    'seed': 0,
-    'learner': 'learner',   # terminal mode: the node whose status acknowledges answers
-    'quit_wait_s': 15.0,    # terminal mode: how long quitting waits for a pending answer
-    'render_dir': '',       # terminal mode: the executor's render_dir (the GIFs to show)
+#: Declared parameters and their descriptors.
+PARAMS = {
+    'mode': ParamSpec('scripted', 'where answers come from: scripted (pf/score), topic '
+                      '(pf/feedback text) or terminal (single keys at its tty)', choices=MODES),
+    'competence': ParamSpec(0.25, 'M_E of the scripted user; live', read_only=False,
+                            low=1e-6, high=100.0),
+    'seed': ParamSpec(0, 'scripted user random seed', low=0, high=2 ** 31 - 1),
+    'learner': ParamSpec('learner', 'terminal mode: the node whose status acknowledges an '
+                         'answer'),
+    'quit_wait_s': ParamSpec(15.0, 'terminal mode: seconds quitting waits for an answer in '
+                             'flight', low=0.0, high=3600.0),
+    'render_dir': ParamSpec('', "terminal mode: the executor's render_dir (the GIFs to show)"),
 }
+DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 #: terminal mode: how long a question's side-by-side GIF may take to appear before opening
 OPEN_WAIT_S = 20.0
 
@@ -39,7 +47,7 @@ class FeedbackNode(NodeShell):
 
     def __init__(self, rt: Runtime):
         super().__init__(rt)
-        p = declare(rt, DEFAULTS)
+        p = declare(rt, PARAMS)
         self.quit_wait_s = float(p.pop('quit_wait_s'))
         learner, render_dir = p.pop('learner'), p.pop('render_dir')
         self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name)
@@ -66,6 +74,8 @@ class FeedbackNode(NodeShell):
         self.subscribe('score', Score, self._on_score, self.core.reject)
         self.subscribe('feedback', None, self._on_feedback_text)
         self.subscribe('command', Command, self._on_command, self.core.reject)
+        rt.add_on_set_parameter(self._on_parameter)
+        self.count_refused_parameters(self.core.reject)
         self.publish('status', self.core.status())
         rt.logger.info(f'feedback ready: mode={p["mode"]} backend={rt.backend}')
 
@@ -78,8 +88,12 @@ class FeedbackNode(NodeShell):
         return out
 
     def _on_feedback_text(self, text: str):
-        """/pf/feedback text (pf-say); in terminal mode shown and handled like the person's
-        own keys, so that the terminal acknowledges it too."""
+        """
+        Take pf/feedback text (pf-say).
+
+        In terminal mode it is shown and handled like the person's own keys, so that the
+        terminal acknowledges it too.
+        """
         if self.ui is None:
             return self.core.on_text(text, self.rt.now())
         self.screen.say(f'from another terminal (pf-say): {text.strip()[:40]}')
@@ -96,8 +110,12 @@ class FeedbackNode(NodeShell):
 
     # -- terminal mode: the effects of the UI core --------------------------------------
     def _show(self, out: Out) -> Out:
-        """Carry out the UI's effects in order, publishing as they come (so that "sent" is
-        shown after the message left); what a Ctrl-C interrupted is sent by close()."""
+        """
+        Carry out the UI's effects in order, publishing as they come.
+
+        So "sent" is shown after the message left; what a Ctrl-C interrupted is sent by
+        close().
+        """
         self._unsent = [(k, v) for k, v in out if k in ('preference', 'status')]
         for key, value in out:
             if key in ('preference', 'status'):
@@ -127,7 +145,7 @@ class FeedbackNode(NodeShell):
         self.screen.status(self.ui.status_line(now))
 
     def _replay(self, new_id: int, best_id: int) -> None:
-        """A live replay of both demonstrations in the PyBullet GUI, when there is a display."""
+        """Replay both demonstrations live in the PyBullet GUI, when there is a display."""
         chosen = [self.candidates.get(i) for i in (new_id, best_id)]
         if not has_display() or None in chosen:
             why = 'no display' if not has_display() else 'policies not seen by this node'
@@ -143,14 +161,24 @@ class FeedbackNode(NodeShell):
         except OSError as exc:
             self.screen.say(f'no live replay: {exc}')
 
+    def _on_parameter(self, name: str, value) -> Optional[str]:
+        """Apply a live parameter change (the scripted user's competence)."""
+        if name == 'competence':
+            self.core.config.competence = value
+            self.core.user.competence = float(value)
+        return None
+
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):
             return []
         return self.core.on_command(msg)
 
     def close(self) -> None:
-        """Terminal mode: an answer sent but not yet taken is waited for (Ctrl-C or q never
-        loses one), then the terminal is given back."""
+        """
+        Wait for an answer sent but not yet taken, then give the terminal back.
+
+        Terminal mode only: Ctrl-C or q never loses an answer.
+        """
         if self.ui is None:
             return
         try:

@@ -1,29 +1,49 @@
-"""The suite's node graph: topic names, their QoS, and the shell base class of every node.
+"""
+The suite's node graph: topic names, their QoS, and the shell base class of every node.
 
+Names are relative, as in ROS: ``pf/status`` is ``/pf/status`` at the root and
+``/robot2/pf/status`` under ``-r __ns:=/robot2``; services are private (``~/save`` is
+``/learner/save``); the runtime resolves and remaps them (``-r from:=to``) as rcl does.
 Everything travels as JSON in std_msgs/msg/String. State topics are transient local so a late
-joiner (or a restarted node) gets the latest sample; ``/pf/feedback`` and ``/pf/command`` are
+joiner (or a restarted node) gets the latest sample; ``pf/feedback`` and ``pf/command`` are
 volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
 """
 import sys
 from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
-from pf_msgs_py import decode, encode, MessageError
+from pf_msgs_py import decode, encode, MessageError, Status
+from pf_ros import standard_msgs
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
 from pf_ros.runtime import make_runtime, QosProfile, Runtime
+from pf_ros.runtime.parameters import ParamSpec
+from pf_ros.runtime.port import STRING
 
 #: key -> (topic name, QoS)
 TOPICS: Dict[str, Tuple[str, QosProfile]] = {
-    'candidate': ('/pf/candidate', LATCHED_QOS),
-    'demonstration': ('/pf/demonstration', LATCHED_QOS),
-    'transitions': ('/pf/transitions', LATCHED_QOS),
-    'score': ('/pf/score', latched(500)),
-    'query': ('/pf/query', LATCHED_QOS),
-    'feedback': ('/pf/feedback', DEFAULT_QOS),
-    'preference': ('/pf/preference', LATCHED_QOS),
-    'status': ('/pf/status', latched(1)),
-    'best_policy': ('/pf/best_policy', LATCHED_QOS),
-    'command': ('/pf/command', DEFAULT_QOS),
+    'candidate': ('pf/candidate', LATCHED_QOS),
+    'demonstration': ('pf/demonstration', LATCHED_QOS),
+    'transitions': ('pf/transitions', LATCHED_QOS),
+    'score': ('pf/score', latched(500)),
+    'query': ('pf/query', LATCHED_QOS),
+    'feedback': ('pf/feedback', DEFAULT_QOS),
+    'preference': ('pf/preference', LATCHED_QOS),
+    'status': ('pf/status', latched(1)),
+    'best_policy': ('pf/best_policy', LATCHED_QOS),
+    'command': ('pf/command', DEFAULT_QOS),
+    # standard interfaces, for ROS tools (RViz, rqt, PlotJuggler, Foxglove)
+    'diagnostics': ('/diagnostics', DEFAULT_QOS),
+    'utility': ('pf/utility', LATCHED_QOS),
+    'robot_description': ('robot_description', LATCHED_QOS),
+    'joint_states': ('joint_states', DEFAULT_QOS),
 }
+#: message type of the topics that do not carry the JSON protocol (std_msgs/String)
+TYPES = {
+    'diagnostics': standard_msgs.DIAGNOSTIC_ARRAY,
+    'utility': standard_msgs.FLOAT64_MULTI_ARRAY,
+    'joint_states': standard_msgs.JOINT_STATE,
+}
+#: seconds between two DiagnosticArrays of a node (and one at every status change)
+DIAGNOSTICS_PERIOD_S = 1.0
 #: readers keep at least 10 samples so that a burst is not lost between two takes
 READER_DEPTH = {'status': 20, 'score': 500}
 MIN_READER_DEPTH = 10
@@ -43,24 +63,51 @@ def reader_qos(key: str) -> QosProfile:
 
 
 class NodeShell:
-    """Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
+    """
+    Imperative shell shared by the nodes: publishers by key, decoding subscriptions.
 
     A payload that fails to decode is logged with its reason and handed to ``on_reject``;
-    the handler is never called with it.
+    the handler is never called with it. Advertising ``status`` also advertises
+    ``/diagnostics`` (published with every status and every DIAGNOSTICS_PERIOD_S); a node that
+    advertises ``utility`` publishes the posterior's mean and spread with every status.
     """
 
     def __init__(self, rt: Runtime):
         self.rt = rt
         self._pubs: Dict[str, Any] = {}
         self.received = 0
+        self.last_status: Optional[Status] = None
 
     def advertise(self, *keys: str) -> None:
-        for key in keys:
+        for key in keys + (('diagnostics',) if 'status' in keys else ()):
             topic, qos = TOPICS[key]
-            self._pubs[key] = self.rt.create_publisher(topic, qos)
+            self._pubs[key] = self.rt.create_publisher(topic, qos, TYPES.get(key, STRING))
+        if 'status' in keys:
+            self.rt.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
 
     def publish(self, key: str, msg: Any) -> None:
+        if key in TYPES:
+            self._pubs[key].publish(msg)
+            return
         self._pubs[key].publish(msg if isinstance(msg, str) else encode(msg))
+        if key == 'status' and isinstance(msg, Status):
+            self.last_status = msg
+            self._publish_diagnostics()
+            if 'utility' in self._pubs:
+                estimate = standard_msgs.utility_estimate(msg.w_mean, msg.w_spread)
+                if estimate is not None:
+                    self._pubs['utility'].publish(estimate)
+
+    def count_refused_parameters(self, reject: Callable[[str, str, str], Optional[Out]]) -> None:
+        """Count each refused parameter set as ``parameter:refused`` (the core's ``reject``)."""
+        self.rt.add_on_refused_parameter(
+            lambda name, reason: self.publish_all(reject('parameter', 'refused', reason)))
+
+    def _publish_diagnostics(self) -> None:
+        if self.last_status is not None:
+            fqn = self.rt.resolve_topic_name('~')
+            self._pubs['diagnostics'].publish(
+                standard_msgs.diagnostics(self.last_status, fqn, self.rt.now()))
 
     def publish_all(self, out: Optional[Out]) -> None:
         for key, msg in out or []:
@@ -94,7 +141,8 @@ class NodeShell:
 
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
              args: Optional[List[str]] = None) -> int:
-    """The main() of every node: runtime from the command line, spin, clean shutdown.
+    """
+    Run a node (the main() of every node): runtime from the command line, spin, shut down.
 
     A bad command line, parameter or parameter file ends the node with its reason on stderr
     and exit status 2, not a traceback.
@@ -121,9 +169,9 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
     return 0
 
 
-def declare(rt: Runtime, defaults: Dict[str, Any]) -> Dict[str, Any]:
-    """Declare every parameter with its default; return the values."""
-    return {name: rt.declare_parameter(name, value) for name, value in defaults.items()}
+def declare(rt: Runtime, specs: Dict[str, ParamSpec]) -> Dict[str, Any]:
+    """Declare every parameter with its default and descriptor; return the values."""
+    return {name: rt.declare_parameter(name, spec.default, spec) for name, spec in specs.items()}
 
 
 def stop_requested(rt: Runtime, msg: Any) -> bool:

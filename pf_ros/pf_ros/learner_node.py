@@ -1,7 +1,9 @@
-"""The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
+"""
+The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
 
-Subscribes /pf/transitions, /pf/demonstration, /pf/preference, /pf/command; publishes
-/pf/candidate, /pf/query, /pf/status, /pf/best_policy; Trigger services ~/reset and ~/save.
+Subscribes pf/transitions, pf/demonstration, pf/preference, pf/command; publishes
+pf/candidate, pf/query, pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiArray),
+/diagnostics; Trigger services ~/reset and ~/save.
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
@@ -9,13 +11,51 @@ import sys
 from typing import List, Optional
 
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
-from pf_ros.graph import declare, NodeShell, run_node, stop_requested
+from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
+from pf_ros.prior import PRIORS
 from pf_ros.runtime import Runtime
+from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.session_store import SessionStore
 
-#: Declared parameters and their defaults: LearnerConfig's fields but the competence grid.
-DEFAULTS = {k: v for k, v in LearnerConfig().parameters().items() if k != 'competence_grid'}
+_D = LearnerConfig().parameters()
+#: Declared parameters (LearnerConfig's but the competence grid) and their descriptors.
+_SPECS = {
+    'task': ParamSpec(_D['task'], "the world the session learns in; must match the executor's"),
+    'competence': ParamSpec(
+        _D['competence'], 'M_A, the user competence the learner assumes; live: applies from '
+        'the next answer. 0 = learn it online (chosen at start-up only)',
+        read_only=False, low=0.0, high=100.0),
+    'prior': ParamSpec(_D['prior'], 'latent law of w', choices=tuple(sorted(PRIORS))),
+    'smoothness': ParamSpec(_D['smoothness'], 'diffusion-kernel scales over the state graph, '
+                            'learned from the answers',
+                            constraints='each >= 0; [0.0] turns smoothing off'),
+    'n_samples': ParamSpec(_D['n_samples'], 'weighted posterior samples of w', low=10,
+                           high=10_000_000),
+    'mcmc_steps': ParamSpec(_D['mcmc_steps'], 'Metropolis moves per rejuvenation', low=0,
+                            high=100_000),
+    'mcmc_budget': ParamSpec(_D['mcmc_budget'], 'answer likelihoods per rejuvenation; past '
+                             'it, fewer Metropolis moves (at least 2)', low=0.0, high=1e15),
+    'lapse': ParamSpec(_D['lapse'], 'probability that an answer is a random slip', low=0.0,
+                       high=0.5),
+    'restarts': ParamSpec(_D['restarts'], 'EUS_NL query-sequence restarts', low=1,
+                          high=10_000),
+    'max_steps': ParamSpec(_D['max_steps'], 'steps per query sequence', low=1, high=10_000),
+    'pool': ParamSpec(_D['pool'], 'utilities drawn from the posterior whose optimal policies '
+                      'seed the query search (0: off)', low=0, high=1_000_000),
+    'learn_moves': ParamSpec(_D['learn_moves'], "every demonstration's (s, a, s') moves "
+                             "refine the learner's model"),
+    'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
+    'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
+                             'empty: in memory'),
+    'override_session': ParamSpec(_D['override_session'], 'resume a stored session although '
+                                  'its parameters differ (recorded in the store)'),
+}
+#: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
+#: spec (tests/test_runtime_params.py checks that none is missing)
+PARAMS = {name: _SPECS.get(name, ParamSpec(default)) for name, default in _D.items()
+          if name != 'competence_grid'}
+DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
 class LearnerNode(NodeShell):
@@ -23,19 +63,20 @@ class LearnerNode(NodeShell):
 
     def __init__(self, rt: Runtime):
         super().__init__(rt)
-        p = declare(rt, DEFAULTS)
+        p = declare(rt, PARAMS)
         config = LearnerConfig(**p)
         store = SessionStore(p['session_dir']) if p['session_dir'] else None
         self.core = LearnerCore(config, store, node_name=rt.node_name)
-        self.advertise('candidate', 'query', 'status', 'best_policy')
+        self.advertise('candidate', 'query', 'status', 'best_policy', 'utility')
         self.subscribe('transitions', Transitions, self.core.on_transitions, self.core.reject)
         self.subscribe('demonstration', Demonstration, self.core.on_demonstration,
                        self.core.reject)
         self.subscribe('preference', Preference, self.core.on_preference, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
-        for name, command in (('~/reset', 'reset'), ('~/save', 'save')):
-            rt.create_service(name.replace('~', '/' + rt.node_name),
-                              lambda c=command: self._trigger(c))
+        for name, command in SERVICES['learner']:
+            rt.create_service(name, lambda c=command: self._trigger(c))
+        rt.add_on_set_parameter(self._on_parameter)
+        self.count_refused_parameters(self.core.reject)
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
@@ -46,6 +87,16 @@ class LearnerNode(NodeShell):
         out, (ok, text) = self.core.on_command(msg)
         self.rt.logger.info(f'command {msg.command}: {text}')
         return out + [('status', self.core.status())]
+
+    def _on_parameter(self, name: str, value) -> Optional[str]:
+        """Apply a live parameter change (competence); return why it is refused, if it is."""
+        if name == 'competence':
+            try:
+                self.core.set_competence(value)
+            except ValueError as exc:
+                return str(exc)
+            self.publish('status', self.core.status())
+        return None
 
     def _trigger(self, command: str):
         out, result = self.core.on_command(Command(command=command))

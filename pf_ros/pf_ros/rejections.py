@@ -3,7 +3,8 @@ from typing import Any, Dict, List, Tuple
 
 
 class RejectionCounter:
-    """Mixin for node cores: count refused inputs as 'topic:reason' and report them.
+    """
+    Mixin for node cores: count refused inputs as 'topic:reason' and report them.
 
     The core provides ``status()``; ``reject()`` is the error callback its shell gives the
     runtime for undecodable messages, and what its own handlers return on refused input.
@@ -25,7 +26,7 @@ class RejectionCounter:
         return [('status', self.status())]
 
     def rejection_fields(self) -> Dict[str, Any]:
-        """The Status fields that report refused inputs."""
+        """Return the Status fields that report refused inputs."""
         return {'rejected': dict(self.rejected), 'rejected_total': sum(self.rejected.values()),
                 'last_rejection': self.last_rejection}
 

@@ -1,4 +1,5 @@
-"""``pf-say``: answer the open query (or send a command) from the command line, once.
+"""
+``pf-say``: answer the open query (or send a command) from the command line, once.
 
     pf-say new            # the new demonstration is better
     pf-say best '#12'     # the best so far is better, for query 12 only
@@ -24,8 +25,12 @@ from pf_ros.session_env import apply_session_env
 
 
 def session_option(parser: argparse.ArgumentParser, argv: List[str]) -> None:
-    """``--session DIR``: take the discovery settings of the session in DIR (its pf.env)
-    before the middleware starts; exits 2 with the reason when they cannot be read."""
+    """
+    Add ``--session DIR``: the discovery settings of the session in DIR (its pf.env).
+
+    They are applied before the middleware starts; exits 2 with the reason when they cannot
+    be read.
+    """
     parser.add_argument('--session', default='', metavar='DIR',
                         help='session folder whose pf.env (domain, discovery) to use')
     pre = argparse.ArgumentParser(add_help=False)

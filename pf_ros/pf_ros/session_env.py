@@ -13,7 +13,7 @@ FILE = 'pf.env'
 
 
 def read_session_env(folder: str) -> Dict[str, str]:
-    """The variables of ``folder/pf.env``; ValueError with a clear reason when unreadable."""
+    """Return the variables of ``folder/pf.env``; ValueError with the reason if unreadable."""
     path = os.path.join(folder, FILE)
     try:
         with open(path, encoding='utf-8') as fh:

@@ -21,7 +21,7 @@ from pf_ros.say import session_option
 
 
 def render(statuses: Dict[str, Status], learner: str = 'learner', top: int = 5) -> str:
-    """The one-screen text for the latest status of each node."""
+    """Return the one-screen text for the latest status of each node."""
     lines = ['nodes:']
     for name in sorted(statuses):
         st = statuses[name]

@@ -70,7 +70,7 @@ class TerminalUI:
 
     # -- messages ------------------------------------------------------------------------
     def on_query(self, msg: Query, now: float) -> Out:
-        """A query from the learner: ask it (once per opening)."""
+        """Ask a query from the learner (once per opening)."""
         before = self.core.open_query
         out = self.core.on_query(msg, now)
         q = self.core.open_query
@@ -91,7 +91,7 @@ class TerminalUI:
         return [('say', '\n'.join(lines))] + out
 
     def pair_gif(self, q: Query) -> str:
-        """The side-by-side GIF of a query, when the demonstrations were rendered."""
+        """Return the side-by-side GIF of a query, when the demonstrations were rendered."""
         path = self.frames.get(q.new_policy_id) or self.frames.get(q.best_policy_id)
         if self.render_dir:
             path = os.path.join(self.render_dir, f'policy_{q.new_policy_id}.gif')
@@ -160,8 +160,12 @@ class TerminalUI:
 
     # -- the person ----------------------------------------------------------------------
     def on_text(self, text: str, now: float, topic: str = 'terminal') -> Out:
-        """A line (no tty) or /pf/feedback text: a key word, or an answer as ``pf-say``
-        takes it (``best #12``); an answer naming another query is refused, with the reason."""
+        """
+        Take a line (no tty) or pf/feedback text.
+
+        A key word, or an answer as ``pf-say`` takes it (``best #12``); an answer naming
+        another query is refused, with the reason.
+        """
         k = text.strip().lower()
         if k in WORD_KEYS or len(k) <= 1:
             return self.on_key(k, now, topic)
@@ -242,7 +246,7 @@ class TerminalUI:
         return []
 
     def activity(self, now: float) -> str:
-        """What is happening right now, in a few words."""
+        """Say what is happening right now, in a few words."""
         spin = SPINNER[self._ticks % len(SPINNER)]
         learner = self.statuses.get(self.learner)
         executor = self.statuses.get(self.executor)
@@ -261,8 +265,12 @@ class TerminalUI:
         return f'{spin} the learner is choosing the next demonstration'
 
     def status_line(self, now: float) -> str:
-        """One line: answers, what is happening, the recommendation's estimated quality and
-        the learner's belief (its largest weight, with spread, and the noise estimate)."""
+        """
+        Return the one status line.
+
+        Answers, what is happening, the recommendation's estimated quality and the learner's
+        belief (its largest weight, with spread, and the noise estimate).
+        """
         self._ticks += 1
         st = self.statuses.get(self.learner)
         parts = [f'{st.n_answers if st else "?"} answers', self.activity(now)]

@@ -117,8 +117,7 @@ def has_display() -> bool:
 
 
 def viewer() -> Optional[str]:
-    """A program that opens a file in the desktop's viewer, when there is one (and
-    PF_NO_VIEWER is not set)."""
+    """Return the program that opens files on the desktop; None without one or PF_NO_VIEWER."""
     if os.environ.get('PF_NO_VIEWER'):
         return None
     if sys.platform == 'darwin':

@@ -1,11 +1,14 @@
-"""The executor node's core: runs candidate policies in a world and reports their features.
+"""
+The executor node's core: runs candidate policies in a world and reports their features.
 
-Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). On
-start the core describes the world to the learner (``Transitions``: state features, start,
-discount, horizon and random triplets). For every candidate it publishes the demonstration's
+Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). After
+start-up the core collects random triplets in chunks (``collect``, called by the shell's timer,
+so the node answers status and commands meanwhile; ``Status.state`` is ``collecting`` with its
+``progress``), then describes the world to the learner (``Transitions``: state features, start,
+discount, horizon and the triplets). For every candidate it publishes the demonstration's
 features and, for scripted feedback only, the hidden true utility (``Score``). For every
-recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is
-how a session knows it has succeeded.
+recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is how
+a session knows it has succeeded.
 """
 from dataclasses import dataclass
 import os
@@ -21,6 +24,8 @@ from pf_ros.mdp import InvalidPolicyError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
+#: seconds of triplet collection per call of ``collect`` (between two, the node answers)
+COLLECT_BUDGET_S = 0.2
 
 
 def _gridworld(target: str = '') -> Any:
@@ -46,7 +51,7 @@ TASKS: Dict[str, Callable[[str], Any]] = {
 
 
 def make_world(task: str, target: str = '') -> Any:
-    """The world of a task name and target; ValueError names the known tasks or targets."""
+    """Return the world of a task name and target; ValueError names the known tasks or targets."""
     try:
         factory = TASKS[task]
     except KeyError:
@@ -83,15 +88,26 @@ class ExecutorCore(RejectionCounter):
         self.n_demonstrations = 0
         self._low: Optional[float] = None
         self._high: Optional[float] = None
+        #: the shell's hook called with the robot at every control tick of a humanoid run
+        self.recorder: Optional[Callable[[Any], None]] = None
+        self.collecting = False
+        self._n_collected = 0
+        self._chunks: List[np.ndarray] = []
 
     def status(self) -> Status:
-        return Status(node=self.node_name, state='ready', task=self.config.task,
-                      iteration=self.n_demonstrations, **self.rejection_fields())
+        n = self.config.n_triplets
+        return Status(node=self.node_name, state='collecting' if self.collecting else 'ready',
+                      task=self.config.task, iteration=self.n_demonstrations,
+                      progress=min(1.0, self._n_collected / n) if n else 1.0,
+                      **self.rejection_fields())
 
     def describe(self) -> Transitions:
-        """The world for the learner: features, start, discount, horizon, random triplets."""
+        """Describe the world for the learner: features, start, discount, horizon, triplets."""
+        trip = self.world.random_triplets(self.config.n_triplets, self.triplet_rng)
+        return self._transitions(np.asarray(trip, dtype=int))
+
+    def _transitions(self, trip: np.ndarray) -> Transitions:
         w = self.world
-        trip = np.asarray(w.random_triplets(self.config.n_triplets, self.triplet_rng), dtype=int)
         return Transitions(task=self.config.task, n_states=int(w.n_states),
                            n_actions=int(w.n_actions), triplets=trip.tolist(),
                            state_features=np.asarray(w.features, dtype=float).tolist(),
@@ -99,11 +115,41 @@ class ExecutorCore(RejectionCounter):
                            horizon=int(w.horizon or 0))
 
     def start(self) -> Out:
-        return [('transitions', self.describe()), ('status', self.status())]
+        """Begin collecting the triplets (see :meth:`collect`)."""
+        self._chunks = []
+        self.collecting = True
+        return [('status', self.status())]
+
+    def collect(self, budget_s: float = COLLECT_BUDGET_S) -> Out:
+        """
+        Collect triplets for about ``budget_s``; the Transitions once all are in.
+
+        A simulated robot (about 50 ms a triplet) collects one triplet at a time until the
+        budget is spent; a cheap world draws them all at once (the same draw as
+        :meth:`describe`).
+        """
+        if not self.collecting:
+            return []
+        n = self.config.n_triplets
+        slow = getattr(self.world, 'robot', None) is not None
+        t0 = time.perf_counter()
+        while self._n_collected < n:
+            k = 1 if slow else n - self._n_collected
+            chunk = np.asarray(self.world.random_triplets(k, self.triplet_rng), dtype=int)
+            self._chunks.append(chunk.reshape(-1, 3))
+            self._n_collected += len(self._chunks[-1])
+            if time.perf_counter() - t0 >= budget_s:
+                break
+        if self._n_collected < n:
+            return [('status', self.status())]
+        self.collecting = False
+        trip = np.concatenate(self._chunks) if self._chunks else np.zeros((0, 3), dtype=int)
+        self._chunks = []
+        return [('transitions', self._transitions(trip)), ('status', self.status())]
 
     def _policy(self, topic: str, task: str, kind: str, actions: List[int],
                 steps: int) -> Tuple[Optional[np.ndarray], Out]:
-        """The policy table of a message, or None and the rejection saying why."""
+        """Return the policy table of a message, or None and the rejection saying why."""
         if task != self.config.task:
             return None, self.reject(topic, 'wrong_task', f'{task!r}, this executor runs '
                                                           f'{self.config.task!r}')
@@ -139,7 +185,7 @@ class ExecutorCore(RejectionCounter):
         if self.config.render_dir and hasattr(self.world, 'robot'):
             run, frames_path = self._rendered_run(policy, msg.policy_id, errors)
         else:
-            run = self.world.run(policy, self.demo_rng)
+            run = self._run(policy)
         if getattr(run, 'error', None):  # the humanoid reports what went wrong during the run
             errors.append(str(run.error))
         if getattr(run, 'falls', 0):
@@ -160,14 +206,21 @@ class ExecutorCore(RejectionCounter):
 
     def _rendered_run(self, policy: np.ndarray, policy_id: int,
                       errors: List[str]) -> Tuple[Any, str]:
-        """Run a policy while recording frames offscreen; write them as a GIF.
+        """
+        Run a policy while recording frames offscreen; write them as a GIF.
 
         The run (and its random draws) is the one demonstrate() would make; a failure to write
         the GIF is reported in the demonstration's errors, never fatal.
         """
         from pf_sim_bridge.humanoid.render import FrameRecorder, save_gif
         recorder = FrameRecorder()
-        run = self.world.run(policy, self.demo_rng, recorder=recorder)
+
+        def both(robot: Any) -> None:
+            recorder(robot)
+            if self.recorder is not None:
+                self.recorder(robot)
+
+        run = self.world.run(policy, self.demo_rng, recorder=both)
         path = os.path.join(self.config.render_dir, f'policy_{policy_id}.gif')
         try:
             os.makedirs(self.config.render_dir, exist_ok=True)
@@ -177,8 +230,12 @@ class ExecutorCore(RejectionCounter):
             return run, ''
 
     def on_query(self, msg: Query) -> Out:
-        """Rendering on: write the query's side-by-side GIF (new left, best right) beside the
-        demonstrations, as ``pair_<new>_<best>.gif``; a failure is logged, never fatal."""
+        """
+        Write the query's side-by-side GIF (new left, best right) when rendering.
+
+        Beside the demonstrations, as ``pair_<new>_<best>.gif``; a failure is counted, never
+        fatal.
+        """
         folder = self.config.render_dir
         if not folder:
             return []
@@ -209,11 +266,17 @@ class ExecutorCore(RejectionCounter):
                                 success=norm >= 1.0 - self.config.success_tolerance,
                                 session=msg.session))]
 
+    def _run(self, policy: np.ndarray) -> Any:
+        """Run a policy once; on a robot the shell's recorder watches every control tick."""
+        if self.recorder is not None and hasattr(self.world, 'robot'):
+            return self.world.run(policy, self.demo_rng, recorder=self.recorder)
+        return self.world.run(policy, self.demo_rng)
+
     def replay_best(self) -> Tuple[bool, str]:
         """Run the current recommendation once more (GUI/rendering shows it when enabled)."""
         if self.last_best is None:
             return False, 'no best policy received yet'
-        run = self.world.run(self.last_best_table, self.demo_rng)
+        run = self._run(self.last_best_table)
         return True, (f'replayed recommendation of iteration {self.last_best.iteration}: '
                       f'true utility {run.utility:.4f}')
 

@@ -3,6 +3,7 @@ import os
 import signal
 from typing import Optional, Sequence, Tuple
 
+from pf_ros.runtime import names
 from pf_ros.runtime.params import parse_args, resolve_parameters, RosArgs
 from pf_ros.runtime.port import (
     DEFAULT_QOS, latched, LATCHED_QOS, Publisher, QosProfile, Runtime,
@@ -15,7 +16,7 @@ __all__ = [
 
 
 def rclpy_available() -> bool:
-    """True when rclpy (and std_msgs, std_srvs) import."""
+    """Return True when rclpy (and std_msgs, std_srvs) import."""
     try:
         import rclpy  # noqa: F401
         from std_msgs.msg import String  # noqa: F401
@@ -27,7 +28,8 @@ def rclpy_available() -> bool:
 
 def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
                  bus: object = None) -> Tuple[Runtime, RosArgs]:
-    """The runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
+    """
+    Return the runtime a node's ``main`` asks for on its command line (and PF_TRANSPORT).
 
     ``auto`` takes rclpy when it imports, else dds. Returns the runtime and the parsed args
     (``rest`` holds what neither ROS nor ``--transport`` claimed).
@@ -36,18 +38,19 @@ def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
     transport = ros.transport
     if transport == 'auto':
         transport = 'rclpy' if rclpy_available() else 'dds'
-    name = ros.node_name or node_name
-    namespace = ros.namespace or os.environ.get('PF_NAMESPACE', '/') or '/'
+    name = names.node_name(ros.remaps, node_name)
+    namespace = names.node_namespace(ros.remaps, name,
+                                     os.environ.get('PF_NAMESPACE', '/') or '/')
+    params = resolve_parameters(ros, name, namespace)  # also checks files: same errors
     if transport == 'rclpy':
         from pf_ros.runtime.rclpy_backend import RclpyRuntime
-        return RclpyRuntime(node_name, ros_args=ros.ros_args), ros
-    params = resolve_parameters(ros, name, namespace)
+        return RclpyRuntime(node_name, ros_args=ros.ros_args, parameters=params), ros
     if transport == 'dds':
         from pf_ros.runtime.dds import DdsRuntime
-        rt: Runtime = DdsRuntime(name, namespace, params)
+        rt: Runtime = DdsRuntime(name, namespace, params, remaps=ros.remaps)
     else:
         from pf_ros.runtime.local import LocalRuntime
-        rt = LocalRuntime(name, bus, namespace, params)
+        rt = LocalRuntime(name, bus, namespace, params, remaps=ros.remaps)
     return rt, ros
 
 

@@ -1,19 +1,21 @@
-"""ROS 2-compatible backend over the PyPI ``cyclonedds`` package (no ROS install needed).
+"""
+ROS 2-compatible backend over the PyPI ``cyclonedds`` package (no ROS install needed).
 
 Follows ROS 2 Jazzy's wire conventions (see shared/reference/ros2_dds_mapping.md): topic
 ``/x`` is DDS topic ``rt/x`` of type ``std_msgs::msg::dds_::String_`` in XCDR1 (little
 endian), QoS as rclpy's (RELIABLE, VOLATILE, KEEP_LAST 10; latched = TRANSIENT_LOCAL), the
 RIHS01 type hash in endpoint USER_DATA, ``ROS_DOMAIN_ID`` as the domain, participant USER_DATA
 ``enclave=/;`` and a ``ros_discovery_info`` publication so that ``ros2 node list`` shows the
-node. Trigger services follow rmw_cyclonedds' request/reply layout (``rq/<name>Request``,
-``rr/<name>Reply``, a ``{uint64 guid; int64 seq}`` header in the payload).
+node. Services follow rmw_cyclonedds' request/reply layout (``rq/<name>Request``,
+``rr/<name>Reply``, a ``{uint64 guid; int64 seq}`` header in the payload): std_srvs/Trigger
+and the parameter services of ``dds_parameters.py``.
 
 Note: no ``from __future__ import annotations`` here (cyclonedds-python issue 305).
 """
 from dataclasses import dataclass
 import os
 import time
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
     GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
@@ -26,8 +28,10 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from pf_ros.runtime import dds_types
+from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, STRING, TriggerCallback,
 )
 from pf_ros.runtime.typehash import (
     PARTICIPANT_ENTITIES_INFO_HASH, STRING_HASH, TRIGGER_REQUEST_HASH, TRIGGER_RESPONSE_HASH,
@@ -81,8 +85,18 @@ class TriggerResponse(idl.IdlStruct, typename='std_srvs::srv::dds_::Trigger_Resp
     message: str
 
 
+def message_type(msg_type: str) -> Tuple[type, str]:
+    """Return the IdlStruct class and type hash of a ROS message type name."""
+    if msg_type == STRING:
+        return String, STRING_HASH
+    try:
+        return dds_types.TYPES[msg_type]
+    except KeyError:
+        raise ValueError(f'unknown message type {msg_type!r}') from None
+
+
 def string_payload(data: str) -> bytes:
-    """The serialized sample (encapsulation header + XCDR1 body) we put on the wire."""
+    """Return the serialized sample (encapsulation header + XCDR1 body) we put on the wire."""
     return String(data=data).serialize()
 
 
@@ -93,7 +107,7 @@ def domain_id_from_env() -> int:
 
 
 def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
-    """The cyclonedds QoS that an rclpy endpoint with ``profile`` would use."""
+    """Return the cyclonedds QoS that an rclpy endpoint with ``profile`` would use."""
     policies = [
         Policy.Reliability.Reliable(duration(seconds=1)) if profile.reliable
         else Policy.Reliability.BestEffort,
@@ -117,14 +131,20 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
 
 
 class _DdsPub(Publisher):
-    def __init__(self, writer: DataWriter, topic: str):
+    """A DataWriter of one ROS topic."""
+
+    def __init__(self, writer: DataWriter, topic: str, cls: type = String):
         self.writer = writer
         self.topic = topic
+        self.cls = cls
 
-    def publish(self, data: str) -> None:
-        if not isinstance(data, str):
-            raise TypeError('std_msgs/String data must be str')
-        self.writer.write(String(data=data))
+    def publish(self, data: Any) -> None:
+        if self.cls is String:
+            if not isinstance(data, str):
+                raise TypeError('std_msgs/String data must be str')
+            self.writer.write(String(data=data))
+        else:
+            self.writer.write(dds_types.to_struct(self.cls, data))
 
     def matched(self) -> int:
         return len(self.writer.get_matched_subscriptions())
@@ -136,8 +156,9 @@ class DdsRuntime(Runtime):
     backend = 'dds'
 
     def __init__(self, node_name: str, namespace: str = '/', parameters: Optional[Dict] = None,
-                 domain_id: Optional[int] = None):
-        super().__init__(node_name, namespace, parameters)
+                 domain_id: Optional[int] = None, remaps: Sequence[RemapRule] = (),
+                 parameter_services: bool = True):
+        super().__init__(node_name, namespace, parameters, remaps)
         self.domain_id = domain_id_from_env() if domain_id is None else domain_id
         self.participant = DomainParticipant(self.domain_id,
                                              qos=Qos(Policy.Userdata(b'enclave=/;')))
@@ -155,6 +176,9 @@ class DdsRuntime(Runtime):
             Topic(self.participant, 'ros_discovery_info', ParticipantEntitiesInfo),
             qos=info_qos)
         self._announce()
+        if parameter_services:
+            from pf_ros.runtime.dds_parameters import ParameterServices
+            ParameterServices(self)
 
     # graph ----------------------------------------------------------------------------
     def _announce(self) -> None:
@@ -176,20 +200,26 @@ class DdsRuntime(Runtime):
         return self._topics[key]
 
     # endpoints ------------------------------------------------------------------------
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        name = resolve_topic(topic, self.namespace)
-        writer = DataWriter(self.participant, self._topic('rt' + name, String),
-                            qos=ros_qos(qos, STRING_HASH, writer=True))
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        name = self.resolve_topic_name(topic)
+        cls, type_hash = message_type(msg_type)
+        writer = DataWriter(self.participant, self._topic('rt' + name, cls),
+                            qos=ros_qos(qos, type_hash, writer=True))
         self._writer_gids.append(writer.guid.bytes)
         self._announce()
-        return _DdsPub(writer, name)
+        return _DdsPub(writer, name, cls)
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> DataReader:
-        name = resolve_topic(topic, self.namespace)
-        reader = DataReader(self.participant, self._topic('rt' + name, String),
-                            qos=ros_qos(qos, STRING_HASH, writer=False))
-        self._attach(reader, lambda s: callback(s.data), String)
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> DataReader:
+        name = self.resolve_topic_name(topic)
+        cls, type_hash = message_type(msg_type)
+        reader = DataReader(self.participant, self._topic('rt' + name, cls),
+                            qos=ros_qos(qos, type_hash, writer=False))
+        if cls is String:
+            self._attach(reader, lambda s: callback(s.data), String)
+        else:
+            self._attach(reader, lambda s: callback(dds_types.to_dict(s)), cls)
         return reader
 
     def _attach(self, reader: DataReader, on_sample: Callable, cls: type) -> None:
@@ -200,25 +230,42 @@ class DdsRuntime(Runtime):
         self._announce()
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
-        """A std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
-        with Cyclone) can call."""
-        svc = resolve_topic(name, self.namespace)
-        req_qos = ros_qos(QosProfile(), TRIGGER_REQUEST_HASH, writer=False)
-        rep_qos = ros_qos(QosProfile(), TRIGGER_RESPONSE_HASH, writer=True)
-        reader = DataReader(self.participant,
-                            self._topic('rq' + svc + 'Request', TriggerRequest), qos=req_qos)
-        writer = DataWriter(self.participant,
-                            self._topic('rr' + svc + 'Reply', TriggerResponse), qos=rep_qos)
+        """
+        Offer a std_srvs/Trigger service.
+
+        Return a std_srvs/Trigger server that rmw_cyclonedds clients (``ros2 service call``
+        with Cyclone) can call.
+        """
+        def handle(req: TriggerRequest) -> Dict:
+            ok, message = callback()
+            return {'success': bool(ok), 'message': str(message)}
+
+        self.serve(name, TriggerRequest, TriggerResponse, TRIGGER_REQUEST_HASH,
+                   TRIGGER_RESPONSE_HASH, handle)
+        return True
+
+    def serve(self, name: str, req_cls: type, rep_cls: type, req_hash: str, rep_hash: str,
+              handler: Callable[[object], Dict]) -> None:
+        """
+        Serve ``name`` in rmw_cyclonedds' request/reply layout.
+
+        Serve ``name`` in rmw_cyclonedds' layout: ``handler(request)`` gives the reply's
+        body fields; the ``{guid, seq}`` header is echoed. A handler that fails is logged
+        and counted (no reply, as a crashed ROS service would not answer either).
+        """
+        svc = self.resolve_service_name(name)
+        reader = DataReader(self.participant, self._topic('rq' + svc + 'Request', req_cls),
+                            qos=ros_qos(QosProfile(), req_hash, writer=False))
+        writer = DataWriter(self.participant, self._topic('rr' + svc + 'Reply', rep_cls),
+                            qos=ros_qos(QosProfile(), rep_hash, writer=True))
         self._writer_gids.append(writer.guid.bytes)
 
-        def on_request(req: TriggerRequest) -> None:
-            ok, message = callback()
-            writer.write(TriggerResponse(client_guid=req.client_guid & U64,
-                                         sequence=req.sequence, success=bool(ok),
-                                         message=str(message)))
+        def on_request(req: object) -> None:
+            body = handler(req)
+            writer.write(rep_cls(client_guid=req.client_guid & U64, sequence=req.sequence,
+                                 **body))
 
-        self._attach(reader, on_request, TriggerRequest)
-        return True
+        self._attach(reader, on_request, req_cls)
 
     # execution ------------------------------------------------------------------------
     def request_shutdown(self) -> None:

@@ -1,4 +1,5 @@
-"""In-process backend: a deterministic bus for fast tests of node wiring.
+"""
+In-process backend: a deterministic bus for fast tests of node wiring.
 
 Delivery is asynchronous like DDS (a publish queues the sample; the receiving runtime's
 ``spin_once`` runs the callback) and transient-local publishers replay their last ``depth``
@@ -6,10 +7,11 @@ samples to late subscriptions. Trigger services are plain calls through the bus.
 """
 import collections
 import time
-from typing import Callable, Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Deque, Dict, List, Optional, Sequence, Tuple
 
+from pf_ros.runtime.names import RemapRule
 from pf_ros.runtime.port import (
-    DEFAULT_QOS, Publisher, QosProfile, resolve_topic, Runtime, TriggerCallback,
+    DEFAULT_QOS, MESSAGE_TYPES, Publisher, QosProfile, Runtime, STRING, TriggerCallback,
 )
 
 
@@ -35,13 +37,19 @@ class _LocalSub:
 
 
 class _LocalPub(Publisher):
-    def __init__(self, bus: LocalBus, topic: str, qos: QosProfile):
-        self.bus, self.topic, self.qos = bus, topic, qos
+    """A publisher on the in-process bus (transient local: keeps its last samples)."""
+
+    def __init__(self, bus: LocalBus, topic: str, qos: QosProfile, msg_type: str = STRING):
+        if msg_type not in MESSAGE_TYPES:
+            raise ValueError(f'unknown message type {msg_type!r}')
+        self.bus, self.topic, self.qos, self.msg_type = bus, topic, qos, msg_type
         self.history: Deque[str] = collections.deque(maxlen=max(1, qos.depth))
 
-    def publish(self, data: str) -> None:
-        if not isinstance(data, str):
+    def publish(self, data: Any) -> None:
+        if self.msg_type == STRING and not isinstance(data, str):
             raise TypeError('std_msgs/String data must be str')
+        if self.msg_type != STRING and not isinstance(data, dict):
+            raise TypeError(f'{self.msg_type} data must be a dict')
         if self.qos.transient_local:
             self.history.append(data)
         for sub in list(self.bus.subs[self.topic]):
@@ -58,22 +66,23 @@ class LocalRuntime(Runtime):
     backend = 'local'
 
     def __init__(self, node_name: str, bus: Optional[LocalBus] = None, namespace: str = '/',
-                 parameters: Optional[Dict] = None):
-        super().__init__(node_name, namespace, parameters)
+                 parameters: Optional[Dict] = None, remaps: Sequence[RemapRule] = ()):
+        super().__init__(node_name, namespace, parameters, remaps)
         self.bus = bus if bus is not None else LocalBus()
         self._inbox: Deque[Tuple[_LocalSub, str]] = collections.deque()
         self._mine: List[object] = []
 
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        name = resolve_topic(topic, self.namespace)
-        pub = _LocalPub(self.bus, name, qos)
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        name = self.resolve_topic_name(topic)
+        pub = _LocalPub(self.bus, name, qos, msg_type)
         self.bus.pubs[name].append(pub)
         self._mine.append(pub)
         return pub
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> _LocalSub:
-        name = resolve_topic(topic, self.namespace)
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> _LocalSub:
+        name = self.resolve_topic_name(topic)
         sub = _LocalSub(self, name, callback, qos)
         self.bus.subs[name].append(sub)
         self._mine.append(sub)
@@ -85,7 +94,7 @@ class LocalRuntime(Runtime):
         return sub
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
-        self.bus.services[resolve_topic(name, self.namespace)] = callback
+        self.bus.services[self.resolve_service_name(name)] = callback
         return True
 
     def pending(self) -> int:

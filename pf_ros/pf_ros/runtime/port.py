@@ -1,8 +1,11 @@
-"""The runtime port: what a node shell needs from a middleware, whatever the backend.
+"""
+The runtime port: what a node shell needs from a middleware, whatever the backend.
 
-Payloads are the ``data`` of ``std_msgs/msg/String`` (text); the shells encode and decode the
-suite's JSON messages. Callbacks run on the thread that spins. An exception raised by a
-callback is logged and swallowed by the backend, so bad input never kills a node.
+Payloads are the ``data`` of ``std_msgs/msg/String`` (text) by default, in which the shells
+encode and decode the suite's JSON messages; other common_interfaces types (``msg_type``,
+e.g. ``sensor_msgs/msg/JointState``) travel as dicts shaped like the ROS message. Callbacks
+run on the thread that spins. An exception raised by a callback is logged and swallowed by
+the backend, so bad input never kills a node.
 """
 import abc
 from collections.abc import Sequence
@@ -11,9 +14,17 @@ import logging
 import sys
 import time
 import traceback
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence as Seq, Tuple
+
+from pf_ros.runtime import names, parameters
+from pf_ros.runtime.parameters import ParamSpec
 
 TriggerCallback = Callable[[], Tuple[bool, str]]
+#: the default message type: the JSON protocol's carrier
+STRING = 'std_msgs/msg/String'
+#: the other types a node may publish (each backend knows them)
+MESSAGE_TYPES = (STRING, 'std_msgs/msg/Float64MultiArray', 'sensor_msgs/msg/JointState',
+                 'diagnostic_msgs/msg/DiagnosticArray')
 
 
 @dataclass(frozen=True)
@@ -34,16 +45,6 @@ LATCHED_QOS = QosProfile(transient_local=True, depth=1)
 def latched(depth: int) -> QosProfile:
     """Transient-local profile keeping ``depth`` samples for late joiners."""
     return QosProfile(transient_local=True, depth=depth)
-
-
-def resolve_topic(name: str, namespace: str = '/') -> str:
-    """Fully qualified ROS name of ``name`` in ``namespace`` (absolute names stay)."""
-    if name.startswith('/'):
-        return name
-    ns = namespace if namespace.endswith('/') else namespace + '/'
-    if not ns.startswith('/'):
-        ns = '/' + ns
-    return ns + name
 
 
 class Logger:
@@ -77,11 +78,11 @@ class Publisher(abc.ABC):
     topic: str
 
     @abc.abstractmethod
-    def publish(self, data: str) -> None:
-        """Send ``data`` as a std_msgs/String."""
+    def publish(self, data: Any) -> None:
+        """Send ``data``: text for std_msgs/String, a message dict for the other types."""
 
     def matched(self) -> int:
-        """Number of matched subscriptions (-1 when the backend cannot tell)."""
+        """Return the number of matched subscriptions (-1 when the backend cannot tell)."""
         return -1
 
 
@@ -104,22 +105,32 @@ class Runtime(abc.ABC):
     backend = 'abstract'
 
     def __init__(self, node_name: str, namespace: str = '/',
-                 parameters: Optional[Dict[str, Any]] = None):
-        self.node_name = node_name
-        self.namespace = namespace or '/'
+                 parameters: Optional[Dict[str, Any]] = None,
+                 remaps: Seq[names.RemapRule] = ()):
+        self.node_name = names.validate_node_name(node_name)
+        self.namespace = names.validate_namespace(namespace or '/')
+        self.remaps = list(remaps)
         self._overrides: Dict[str, Any] = dict(parameters or {})
         self._params: Dict[str, Any] = {}
+        self._specs: Dict[str, ParamSpec] = {}
+        self._on_set: List[Callable[[str, Any], Optional[str]]] = []
+        self._on_refused: List[Callable[[str, str], None]] = []
         self._timers: List[Timer] = []
         self._stopped = False
         self.logger = Logger(node_name)
         self.callback_errors = 0
 
     # parameters -----------------------------------------------------------------------
-    def declare_parameter(self, name: str, default: Any) -> Any:
-        """Declare a parameter with a default; return its value (override wins)."""
-        value = self._overrides.get(name, default)
-        if default is not None and value is not None:
-            value = coerce(value, default, name)
+    def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
+        """
+        Declare a parameter with its default and descriptor; return its value.
+
+        An override (``-p``, parameter file) wins; a value of the wrong type, out of range or
+        not among the choices raises ValueError with the reason, as rclpy refuses it.
+        """
+        spec = spec if spec is not None else ParamSpec(default)
+        value = parameters.check(name, self._overrides.get(name, default), spec)
+        self._specs[name] = spec
         self._params[name] = value
         return value
 
@@ -130,15 +141,70 @@ class Runtime(abc.ABC):
         """All declared parameters and their values."""
         return dict(self._params)
 
+    def describe_parameter(self, name: str) -> ParamSpec:
+        """Return the descriptor a parameter was declared with (KeyError when undeclared)."""
+        return self._specs[name]
+
+    def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
+        """``callback(name, value)`` applies a live change, or returns why it refuses it."""
+        self._on_set.append(callback)
+
+    def set_parameter(self, name: str, value: Any) -> Tuple[bool, str]:
+        """
+        Change a parameter while the node runs (``ros2 param set``): (success, reason).
+
+        A refusal is logged and handed to the ``add_on_refused_parameter`` callbacks.
+        """
+        reason = self._apply(name, value)
+        if reason:
+            self.logger.warning(f'refused to set parameter {name}: {reason}')
+            for callback in self._on_refused:
+                callback(name, reason)
+            return False, reason
+        self.logger.info(f'parameter {name} set to {self._params[name]!r}')
+        return True, ''
+
+    def add_on_refused_parameter(self, callback: Callable[[str, str], None]) -> None:
+        """``callback(name, reason)`` for every refused set (the node counts them)."""
+        self._on_refused.append(callback)
+
+    def _apply(self, name: str, value: Any) -> str:
+        """Check and apply a live change; return why it is refused ('' when applied)."""
+        spec = self._specs.get(name)
+        if spec is None:
+            return f'parameter {name} is not declared'
+        if spec.read_only:
+            return f'parameter {name} is read-only: it is used at start-up only'
+        try:
+            value = parameters.check(name, value, spec)
+        except ValueError as exc:
+            return str(exc)
+        for callback in self._on_set:
+            reason = callback(name, value)
+            if reason:
+                return reason
+        self._params[name] = value
+        return ''
+
+    # names --------------------------------------------------------------------------
+    def resolve_topic_name(self, name: str) -> str:
+        """Return the fully qualified topic name after expansion and remapping (as rcl does)."""
+        return names.resolve(name, self.remaps, self.node_name, self.namespace)
+
+    def resolve_service_name(self, name: str) -> str:
+        """Return the fully qualified service name after expansion and remapping (as rcl does)."""
+        return names.resolve(name, self.remaps, self.node_name, self.namespace, service=True)
+
     # endpoints ------------------------------------------------------------------------
     @abc.abstractmethod
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        """A publisher of std_msgs/String on ``topic``."""
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        """Return a publisher of ``msg_type`` (one of MESSAGE_TYPES) on ``topic``."""
 
     @abc.abstractmethod
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> Any:
-        """Call ``callback(data)`` for every std_msgs/String on ``topic``."""
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> Any:
+        """Call ``callback(data)`` for every message on ``topic`` (text, or a dict)."""
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         """Offer a std_srvs/Trigger service; False when the backend has none."""

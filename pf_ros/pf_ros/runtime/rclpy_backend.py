@@ -1,23 +1,69 @@
-"""The rclpy backend: the real ROS 2 client library (Jazzy API), kept thin.
+"""
+The rclpy backend: the real ROS 2 client library (Jazzy API), kept thin.
 
 rclpy parses ``--ros-args`` itself (``-p``, ``--params-file``, remaps) in ``rclpy.init``;
-parameters are declared on the node with their defaults. Every call here is one of rclpy's
-documented Jazzy calls: ``rclpy.init``, ``Node(...)``, ``create_publisher``,
-``create_subscription``, ``create_service``, ``create_timer``, ``declare_parameter``,
-``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``.
+parameters are declared on the node with their defaults and ``ParameterDescriptor``s, and
+``ros2 param set`` reaches the node's live-change callbacks through
+``add_on_set_parameters_callback``. Before rclpy sees an override, the same checks as on the
+dds backend run on it (our own reading of the same command line and files), so a bad
+parameter ends start-up with the same reason and exit status 2; rclpy's own refusals
+(``ParameterException``, ``NameValidationException``, ``RCLError``) become ValueErrors too.
+Every call here is one of rclpy's documented Jazzy calls: ``rclpy.init``, ``Node(...)``,
+``create_publisher``, ``create_subscription``, ``create_service``, ``create_timer``,
+``declare_parameter``, ``add_on_set_parameters_callback``, ``set_parameters``,
+``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``; messages other than String
+through ``rosidl_runtime_py`` (``get_message``, ``set_message_fields``,
+``message_to_ordereddict``).
 """
 from typing import Any, Callable, Dict, List, Optional
 
+from rcl_interfaces.msg import (
+    FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult,
+)
 import rclpy
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosidl_runtime_py.convert import message_to_ordereddict
+from rosidl_runtime_py.set_message import set_message_fields
+from rosidl_runtime_py.utilities import get_message
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from pf_ros.runtime import parameters
+from pf_ros.runtime.parameters import DOUBLE, INTEGER, ParamSpec
 from pf_ros.runtime.port import (
-    coerce, DEFAULT_QOS, Publisher, QosProfile, Runtime, Timer, TriggerCallback,
+    DEFAULT_QOS, Publisher, QosProfile, Runtime, STRING, Timer, TriggerCallback,
 )
+
+
+def for_rclpy(data: Any) -> Any:
+    """
+    Adapt a port message dict to rosidl Python.
+
+    A ROS ``byte`` (DiagnosticStatus.level) is a 1-byte ``bytes`` there, an integer on the dds
+    wire and in the port's dicts.
+    """
+    if isinstance(data, dict) and 'status' in data and 'header' in data:
+        return dict(data, status=[dict(s, level=bytes([int(s['level'])]))
+                                  for s in data['status']])
+    return data
+
+
+def descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
+    """Return the rcl_interfaces ParameterDescriptor of a spec."""
+    d = ParameterDescriptor(name=name, type=spec.param_type, description=spec.description,
+                            additional_constraints=spec.additional_constraints(),
+                            read_only=spec.read_only)
+    if spec.param_type == DOUBLE and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high), step=0.0)]
+    if spec.param_type == INTEGER and spec.low is not None and spec.high is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                        step=1)]
+    return d
 
 
 def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
@@ -30,15 +76,21 @@ def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
 
 
 class _RclpyPub(Publisher):
-    def __init__(self, pub: Any, topic: str):
+    """An rclpy publisher of one topic."""
+
+    def __init__(self, pub: Any, topic: str, cls: type = String):
         self._pub = pub
         self.topic = topic
+        self.cls = cls
 
-    def publish(self, data: str) -> None:
+    def publish(self, data: Any) -> None:
         if not rclpy.ok():  # shutting down (SIGINT/SIGTERM): a late callback's output is moot
             return
-        msg = String()
-        msg.data = data
+        msg = self.cls()
+        if self.cls is String:
+            msg.data = data
+        else:
+            set_message_fields(msg, for_rclpy(data))
         self._pub.publish(msg)
 
     def matched(self) -> int:
@@ -46,6 +98,8 @@ class _RclpyPub(Publisher):
 
 
 class _RclpyTimer(Timer):
+    """An rclpy timer behind the port's Timer."""
+
     def __init__(self, timer: Any, period_s: float, callback: Callable[[], None]):
         super().__init__(period_s, callback, 0.0)
         self._timer = timer
@@ -62,28 +116,63 @@ class RclpyRuntime(Runtime):
 
     def __init__(self, node_name: str, ros_args: Optional[List[str]] = None,
                  parameters: Optional[Dict] = None):
-        if not rclpy.ok():
-            rclpy.init(args=['pf'] + list(ros_args or []))
-        self.node = Node(node_name)
+        """``parameters``: the overrides as we read them from the same command line."""
+        try:
+            if not rclpy.ok():
+                rclpy.init(args=['pf'] + list(ros_args or []))
+            self.node = Node(node_name)
+        except (NameValidationException, RuntimeError) as exc:  # RCLError is a RuntimeError
+            raise ValueError(f'rclpy refused the command line: {exc}') from None
         super().__init__(self.node.get_name(), self.node.get_namespace(), parameters)
         self.logger = self.node.get_logger()
+        self._callback_added = False
 
-    def declare_parameter(self, name: str, default: Any) -> Any:
-        value = self.node.declare_parameter(name, default).value
-        if name in self._overrides:  # only the non-ROS overrides given to the constructor
-            value = self._overrides[name]
-        if default is not None and value is not None:
-            value = coerce(value, default, name)
+    def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
+        spec = spec if spec is not None else ParamSpec(default)
+        if name in self._overrides:  # the same refusal, in the same words, as on dds
+            parameters.check(name, self._overrides[name], spec)
+        try:
+            value = self.node.declare_parameter(name, default, descriptor(name, spec)).value
+        except ParameterException as exc:
+            raise ValueError(str(exc)) from None
+        value = parameters.check(name, value, spec)
+        self._specs[name] = spec
         self._params[name] = value
         return value
 
-    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS) -> Publisher:
-        return _RclpyPub(self.node.create_publisher(String, topic, to_rclpy_qos(qos)), topic)
+    def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
+        super().add_on_set_parameter(callback)
+        if not self._callback_added:
+            self.node.add_on_set_parameters_callback(self._on_set_parameters)
+            self._callback_added = True
 
-    def create_subscription(self, topic: str, callback: Callable[[str], None],
-                            qos: QosProfile = DEFAULT_QOS) -> Any:
-        return self.node.create_subscription(
-            String, topic, lambda msg: self._guarded(callback, msg.data), to_rclpy_qos(qos))
+    def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
+        """Run our checks and the node's live changes (rclpy's on-set callback)."""
+        for p in params:
+            ok, reason = Runtime.set_parameter(self, p.name, p.value)
+            if not ok:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True, reason='')
+
+    def set_parameter(self, name: str, value: Any) -> tuple:
+        result = self.node.set_parameters([Parameter(name, value=value)])[0]
+        return bool(result.successful), result.reason
+
+    def create_publisher(self, topic: str, qos: QosProfile = DEFAULT_QOS,
+                         msg_type: str = STRING) -> Publisher:
+        cls = get_message(msg_type)
+        return _RclpyPub(self.node.create_publisher(cls, topic, to_rclpy_qos(qos)), topic, cls)
+
+    def create_subscription(self, topic: str, callback: Callable[[Any], None],
+                            qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> Any:
+        cls = get_message(msg_type)
+        if cls is String:
+            def on_msg(msg: Any) -> None:
+                self._guarded(callback, msg.data)
+        else:
+            def on_msg(msg: Any) -> None:
+                self._guarded(callback, message_to_ordereddict(msg))
+        return self.node.create_subscription(cls, topic, on_msg, to_rclpy_qos(qos))
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
         def handle(request: Any, response: Any) -> Any:

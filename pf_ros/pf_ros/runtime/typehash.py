@@ -1,4 +1,5 @@
-"""RIHS01 type hashes (REP 2016) of the ROS types the dds backend puts on the wire.
+"""
+RIHS01 type hashes (REP 2016) of the ROS types the dds backend puts on the wire.
 
 ``rihs01`` follows rosidl_generator_type_description: SHA-256 of the type description as JSON
 (``separators=(', ', ': ')``, default values left out). It reproduces the published Jazzy
@@ -83,3 +84,119 @@ TRIGGER_HASH = rihs01(TRIGGER, [TRIGGER_REQUEST, TRIGGER_RESPONSE, TRIGGER_EVENT
 #: (seen on a Jazzy rclpy service: the request and response message hashes)
 TRIGGER_REQUEST_HASH = rihs01(TRIGGER_REQUEST)
 TRIGGER_RESPONSE_HASH = rihs01(TRIGGER_RESPONSE)
+
+# -- rcl_interfaces: the parameter services that `ros2 param` calls -------------------------
+INT8, UINT64, DOUBLE, BYTE = 2, 9, 11, 16
+PARAMETER_VALUE = type_description('rcl_interfaces/msg/ParameterValue', [
+    field('type', UINT8), field('bool_value', BOOL), field('integer_value', INT64),
+    field('double_value', DOUBLE), field('string_value', STRING),
+    field('byte_array_value', BYTE + UNBOUNDED_SEQUENCE),
+    field('bool_array_value', BOOL + UNBOUNDED_SEQUENCE),
+    field('integer_array_value', INT64 + UNBOUNDED_SEQUENCE),
+    field('double_array_value', DOUBLE + UNBOUNDED_SEQUENCE),
+    field('string_array_value', STRING + UNBOUNDED_SEQUENCE),
+])
+PARAMETER = type_description('rcl_interfaces/msg/Parameter', [
+    field('name', STRING),
+    field('value', NESTED, nested='rcl_interfaces/msg/ParameterValue'),
+])
+FLOATING_POINT_RANGE = type_description('rcl_interfaces/msg/FloatingPointRange', [
+    field('from_value', DOUBLE), field('to_value', DOUBLE), field('step', DOUBLE)])
+INTEGER_RANGE = type_description('rcl_interfaces/msg/IntegerRange', [
+    field('from_value', INT64), field('to_value', INT64), field('step', UINT64)])
+PARAMETER_DESCRIPTOR = type_description('rcl_interfaces/msg/ParameterDescriptor', [
+    field('name', STRING), field('type', UINT8), field('description', STRING),
+    field('additional_constraints', STRING), field('read_only', BOOL),
+    field('dynamic_typing', BOOL),
+    field('floating_point_range', NESTED + BOUNDED_SEQUENCE, 1,
+          nested='rcl_interfaces/msg/FloatingPointRange'),
+    field('integer_range', NESTED + BOUNDED_SEQUENCE, 1,
+          nested='rcl_interfaces/msg/IntegerRange'),
+])
+SET_PARAMETERS_RESULT = type_description('rcl_interfaces/msg/SetParametersResult', [
+    field('successful', BOOL), field('reason', STRING)])
+LIST_PARAMETERS_RESULT = type_description('rcl_interfaces/msg/ListParametersResult', [
+    field('names', STRING + UNBOUNDED_SEQUENCE), field('prefixes', STRING + UNBOUNDED_SEQUENCE)])
+
+
+def _srv(name: str, fields: List[Dict]) -> Dict:
+    return type_description('rcl_interfaces/srv/' + name, fields)
+
+
+def _names(service: str) -> Dict:
+    return _srv(service + '_Request', [field('names', STRING + UNBOUNDED_SEQUENCE)])
+
+
+def _nested_seq(name: str, type_name: str) -> Dict:
+    return field(name, NESTED + UNBOUNDED_SEQUENCE, nested=type_name)
+
+
+#: service -> ((request description, referenced), (response description, referenced))
+PARAMETER_SERVICES = {
+    'ListParameters': (
+        (_srv('ListParameters_Request', [field('prefixes', STRING + UNBOUNDED_SEQUENCE),
+                                         field('depth', UINT64)]), []),
+        (_srv('ListParameters_Response', [
+            field('result', NESTED, nested='rcl_interfaces/msg/ListParametersResult')]),
+         [LIST_PARAMETERS_RESULT])),
+    'GetParameters': (
+        (_names('GetParameters'), []),
+        (_srv('GetParameters_Response',
+              [_nested_seq('values', 'rcl_interfaces/msg/ParameterValue')]), [PARAMETER_VALUE])),
+    'SetParameters': (
+        (_srv('SetParameters_Request',
+              [_nested_seq('parameters', 'rcl_interfaces/msg/Parameter')]),
+         [PARAMETER, PARAMETER_VALUE]),
+        (_srv('SetParameters_Response',
+              [_nested_seq('results', 'rcl_interfaces/msg/SetParametersResult')]),
+         [SET_PARAMETERS_RESULT])),
+    'DescribeParameters': (
+        (_names('DescribeParameters'), []),
+        (_srv('DescribeParameters_Response',
+              [_nested_seq('descriptors', 'rcl_interfaces/msg/ParameterDescriptor')]),
+         [PARAMETER_DESCRIPTOR, FLOATING_POINT_RANGE, INTEGER_RANGE])),
+    'GetParameterTypes': (
+        (_names('GetParameterTypes'), []),
+        (_srv('GetParameterTypes_Response', [field('types', UINT8 + UNBOUNDED_SEQUENCE)]), [])),
+}
+#: service -> (request hash, response hash): what its endpoints carry in USER_DATA
+PARAMETER_SERVICE_HASHES = {
+    name: (rihs01(*req), rihs01(*rep)) for name, (req, rep) in PARAMETER_SERVICES.items()}
+
+# -- common_interfaces types the nodes publish beside the JSON protocol -------------------
+FLOAT64 = DOUBLE
+HEADER = type_description('std_msgs/msg/Header', [
+    field('stamp', NESTED, nested='builtin_interfaces/msg/Time'), field('frame_id', STRING)])
+MULTI_ARRAY_DIMENSION = type_description('std_msgs/msg/MultiArrayDimension', [
+    field('label', STRING), field('size', UINT32), field('stride', UINT32)])
+MULTI_ARRAY_LAYOUT = type_description('std_msgs/msg/MultiArrayLayout', [
+    field('dim', NESTED + UNBOUNDED_SEQUENCE, nested='std_msgs/msg/MultiArrayDimension'),
+    field('data_offset', UINT32)])
+FLOAT64_MULTI_ARRAY = type_description('std_msgs/msg/Float64MultiArray', [
+    field('layout', NESTED, nested='std_msgs/msg/MultiArrayLayout'),
+    field('data', FLOAT64 + UNBOUNDED_SEQUENCE)])
+JOINT_STATE = type_description('sensor_msgs/msg/JointState', [
+    field('header', NESTED, nested='std_msgs/msg/Header'),
+    field('name', STRING + UNBOUNDED_SEQUENCE), field('position', FLOAT64 + UNBOUNDED_SEQUENCE),
+    field('velocity', FLOAT64 + UNBOUNDED_SEQUENCE),
+    field('effort', FLOAT64 + UNBOUNDED_SEQUENCE)])
+KEY_VALUE = type_description('diagnostic_msgs/msg/KeyValue', [
+    field('key', STRING), field('value', STRING)])
+DIAGNOSTIC_STATUS = type_description('diagnostic_msgs/msg/DiagnosticStatus', [
+    field('level', BYTE), field('name', STRING), field('message', STRING),
+    field('hardware_id', STRING),
+    field('values', NESTED + UNBOUNDED_SEQUENCE, nested='diagnostic_msgs/msg/KeyValue')])
+DIAGNOSTIC_ARRAY = type_description('diagnostic_msgs/msg/DiagnosticArray', [
+    field('header', NESTED, nested='std_msgs/msg/Header'),
+    field('status', NESTED + UNBOUNDED_SEQUENCE,
+          nested='diagnostic_msgs/msg/DiagnosticStatus')])
+
+#: ROS type name -> the RIHS01 hash its endpoints carry
+MESSAGE_HASHES = {
+    'std_msgs/msg/String': STRING_HASH,
+    'std_msgs/msg/Float64MultiArray': rihs01(FLOAT64_MULTI_ARRAY,
+                                             [MULTI_ARRAY_LAYOUT, MULTI_ARRAY_DIMENSION]),
+    'sensor_msgs/msg/JointState': rihs01(JOINT_STATE, [HEADER, TIME]),
+    'diagnostic_msgs/msg/DiagnosticArray': rihs01(DIAGNOSTIC_ARRAY, [
+        HEADER, TIME, DIAGNOSTIC_STATUS, KEY_VALUE]),
+}

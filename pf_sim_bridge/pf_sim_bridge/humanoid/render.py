@@ -1,4 +1,5 @@
-"""Offscreen rendering of demonstrations (PyBullet TinyRenderer, works in DIRECT mode).
+"""
+Offscreen rendering of demonstrations (PyBullet TinyRenderer, works in DIRECT mode).
 
 ``FrameRecorder`` is a ``recorder`` for ``PostureLattice.run`` / ``ContinuousTask.run``: it
 grabs an RGB frame every few control ticks. ``save_frames`` writes PNGs, ``save_gif`` a GIF,
@@ -45,7 +46,7 @@ class FrameRecorder:
         return rgba[:, :, :3].copy()
 
     def __call__(self, robot: Humanoid) -> None:
-        """The recorder hook: keep a frame every ``every`` ticks."""
+        """Keep a frame every ``every`` ticks (the recorder hook)."""
         if self._ticks % self.every == 0:
             self.frames.append(self.grab(robot))
         self._ticks += 1
@@ -55,7 +56,7 @@ class LivePacer:
     """A recorder that sleeps so that a GUI run plays at ``speed`` times real time."""
 
     def __init__(self, speed: float = 1.0):
-        """speed > 0: 1 = real time."""
+        """Pace a run at ``speed`` (> 0) times real time."""
         if not speed > 0:
             raise ValueError('speed must be positive')
         self.speed = speed
@@ -72,7 +73,7 @@ class LivePacer:
 
 
 def label(frame: np.ndarray, text: str) -> np.ndarray:
-    """The frame with a caption in its top-left corner."""
+    """Return the frame with a caption in its top-left corner."""
     img = Image.fromarray(frame)
     draw = ImageDraw.Draw(img)
     draw.rectangle([0, 0, 8 + 7 * len(text), 16], fill=(255, 255, 255))
@@ -100,7 +101,7 @@ def side_by_side(left: Sequence[np.ndarray], right: Sequence[np.ndarray],
 
 
 def load_gif(path: str) -> List[np.ndarray]:
-    """The RGB frames of a GIF."""
+    """Return the RGB frames of a GIF."""
     frames = []
     with Image.open(path) as img:
         for i in range(getattr(img, 'n_frames', 1)):
@@ -110,8 +111,12 @@ def load_gif(path: str) -> List[np.ndarray]:
 
 
 def compose_pair(new_gif: str, best_gif: str, out: str, new_id: int, best_id: int) -> str:
-    """One GIF of two rendered demonstrations, new on the left and best on the right, each
-    captioned with its role and policy id; written atomically (a reader never sees half)."""
+    """
+    Write one GIF of two rendered demonstrations, new on the left and best on the right.
+
+    Each is captioned with its role and policy id; written atomically (a reader never sees
+    half a file).
+    """
     frames = side_by_side(load_gif(new_gif), load_gif(best_gif),
                           labels=(f'new: policy {new_id}', f'best: policy {best_id}'))
     tmp = out + '.tmp.gif'
@@ -145,7 +150,8 @@ def save_gif(frames: Sequence[np.ndarray], path: str, fps: float = 10.0) -> str:
 def render_lattice_pair(world, new_policy, best_policy, folder: str,
                         rng: Optional[np.random.Generator] = None,
                         width: int = 200, height: int = 200, every: int = 5) -> dict:
-    """Run and render two tabular policies of a PostureLattice; write PNGs and three GIFs.
+    """
+    Run and render two tabular policies of a PostureLattice; write PNGs and three GIFs.
 
     Returns the paths and both runs (their features and errors) so that a caller can publish
     the demonstrations it showed.
@@ -165,7 +171,8 @@ def render_lattice_pair(world, new_policy, best_policy, folder: str,
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Render the shortest-path policy of a lattice next to 'hold still' (or play it live).
+    """
+    Render the shortest-path policy of a lattice next to 'hold still' (or play it live).
 
     python -m pf_sim_bridge.humanoid.render --states 13 --target crouch --out results/render
     python -m pf_sim_bridge.humanoid.render --gui   (on a desktop: a live PyBullet window)
