@@ -189,7 +189,8 @@ def test_a_feedback_process_answers_ros2_param_over_the_wire(tmp_path):
         from pf_ros.runtime.dds import domain_id_from_env
         client = Client(None, node='/pt/feedback', domain_id=domain_id_from_env())
         listed = client.call('list_parameters', prefixes=[], depth=0)
-        assert sorted(listed.result.names) == ['competence', 'mode', 'seed']
+        assert sorted(listed.result.names) == ['competence', 'learner', 'mode', 'quit_wait_s',
+                                               'render_dir', 'seed']
         rep = client.call('set_parameters', parameters=[
             D.Parameter(name='competence', value=D.to_value(0.5)),
             D.Parameter(name='mode', value=D.to_value('topic'))])

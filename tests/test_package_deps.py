@@ -26,7 +26,8 @@ NO_KEY = {'cyclonedds': 'the dds backend, used only without ROS (pip extra [dds]
           'cma': 'pycma has no rosdep key (pip install cma)'}
 #: modules imported only by code a node never runs, and why they are no exec_depend
 OPTIONAL = {'pf_sim_bridge': {'matplotlib': 'benchmark plots only (pip extra [bench])',
-                              'tqdm': 'benchmark progress bars only (pip extra [bench])'}}
+                              'tqdm': 'benchmark progress bars only (pip extra [bench])'},
+            'pf_ros': {'matplotlib': 'pf-report figures only (pip extra [report])'}}
 TEST_DEPENDS = {'ament_copyright', 'ament_flake8', 'ament_pep257', 'python3-pytest'}
 
 

@@ -154,6 +154,14 @@ def test_words_unknown_keys_progress_and_the_side_by_side_gif():
     assert 'recommendation 0.87 of optimum' in ui.status_line(9.0)
 
 
+def test_the_robots_exploration_shows_its_progress():
+    ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')))
+    ui.on_status(Status(node='learner', state='waiting_world'), 0.0)
+    ui.on_status(Status(node='executor', state='collecting', progress=0.42), 0.0)
+    assert 'exploring its moves for the learner (executor: collecting 42%)' in \
+        ui.status_line(1.0)
+
+
 def test_a_resumed_session_is_announced():
     ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')))
     st = Status(node='learner', state='waiting_answer', n_answers=4, session='abc')

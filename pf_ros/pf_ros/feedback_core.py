@@ -123,7 +123,8 @@ class FeedbackCore(RejectionCounter):
         return self._answer(fb.winner, 'human', now)
 
     def undo(self, now: float, query_id: Optional[int] = None, topic: str = 'feedback') -> Out:
-        """Retract the last answer this node gave (``query_id``, when given, must name it).
+        """
+        Retract the last answer this node gave (``query_id``, when given, must name it).
 
         The query and every later one are forgotten, so that the learner's re-opened query is
         asked again; the open query (if any) stays answerable until then.

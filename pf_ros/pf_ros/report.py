@@ -1,4 +1,5 @@
-"""``pf-report SESSION_DIR``: what a session learned, as an HTML page with PNG figures.
+"""
+``pf-report SESSION_DIR``: what a session learned, as an HTML page with PNG figures.
 
     pf-report sessions/nao_lattice13-...   # writes SESSION_DIR/report/index.html
 
@@ -168,7 +169,8 @@ def write_report(folder: str) -> str:
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    parser = argparse.ArgumentParser(prog='pf-report', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog='pf-report',
+                                     description=__doc__.strip().split('\n')[0])
     parser.add_argument('session_dir')
     opts = parser.parse_args(sys.argv[1:] if args is None else args)
     try:

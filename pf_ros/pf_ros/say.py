@@ -45,7 +45,8 @@ def session_option(parser: argparse.ArgumentParser, argv: List[str]) -> None:
 
 def main(args: Optional[List[str]] = None) -> int:
     argv = sys.argv[1:] if args is None else list(args)
-    parser = argparse.ArgumentParser(prog='pf-say', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog='pf-say',
+                                     description=__doc__.strip().split('\n')[0])
     parser.add_argument('answer', nargs='*',
                         help='new | best | tie | skip | 1 | 0 | undo [#query]')
     session_option(parser, argv)

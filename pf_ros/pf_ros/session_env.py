@@ -1,4 +1,5 @@
-"""The discovery settings of a running session, as a file a second terminal can read.
+"""
+The discovery settings of a running session, as a file a second terminal can read.
 
 ``scripts/teach.sh`` and ``scripts/session.sh`` write ``<session folder>/pf.env`` (shell
 syntax: ``export NAME='value'``); ``pf-say --session FOLDER`` and ``pf-status --session

@@ -1,4 +1,5 @@
-"""``pf-status``: the graph's state in one screen, from the nodes' latched /pf/status.
+"""
+``pf-status``: the graph's state in one screen, from the nodes' latched /pf/status.
 
     pf-status                    # this shell's ROS_DOMAIN_ID / CYCLONEDDS_URI
     pf-status --session DIR      # the session scripts/teach.sh or session.sh started in DIR
@@ -54,7 +55,8 @@ def render(statuses: Dict[str, Status], learner: str = 'learner', top: int = 5) 
 
 def main(args: Optional[List[str]] = None) -> int:
     argv = sys.argv[1:] if args is None else list(args)
-    parser = argparse.ArgumentParser(prog='pf-status', description=__doc__.split('\n')[0])
+    parser = argparse.ArgumentParser(prog='pf-status',
+                                     description=__doc__.strip().split('\n')[0])
     parser.add_argument('--timeout', type=float, default=3.0,
                         help='seconds to wait for the nodes (default 3)')
     parser.add_argument('--learner', default='learner', help='node name of the learner')

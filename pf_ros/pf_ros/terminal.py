@@ -1,4 +1,5 @@
-"""The person's terminal: single keys in, questions, acknowledgements and a status line out.
+"""
+The person's terminal: single keys in, questions, acknowledgements and a status line out.
 
 A pure class over decoded messages and keys (functional core): it returns what to publish
 as ``(topic key, message)`` pairs and what to show as ``('say', text)``, ``('open', path)``
@@ -259,6 +260,8 @@ class TerminalUI:
             return f'{spin} waiting for the learner'
         if learner.state == 'waiting_world':
             what = executor.state if executor is not None else 'not seen yet'
+            if executor is not None and executor.progress is not None:
+                what += f' {100 * executor.progress:.0f}%'
             return f'{spin} the robot is exploring its moves for the learner (executor: {what})'
         if self.core.open_query is not None:
             return 'your turn'

@@ -1,4 +1,5 @@
-"""The terminal's edge: keys read raw from a tty (line mode otherwise), a status line, a viewer.
+"""
+The terminal's edge: keys read raw from a tty (line mode otherwise), a status line, a viewer.
 
 Nothing here decides anything: ``pf_ros.terminal`` does. Raw mode is termios' cbreak (one key
 at a time, no echo, Ctrl-C still a signal) and is always restored.

@@ -1,4 +1,5 @@
-"""Replay demonstrations live in the PyBullet GUI, one after the other, at real time.
+"""
+Replay demonstrations live in the PyBullet GUI, one after the other, at real time.
 
     python -m pf_sim_bridge.humanoid.live_replay CANDIDATES.json [--direct] [--speed 1.0]
 
@@ -20,7 +21,7 @@ LATTICES = {'nao_lattice13': 13, 'nao_lattice20': 20}
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap = argparse.ArgumentParser(description=__doc__.strip().split('\n')[0])
     ap.add_argument('candidates')
     ap.add_argument('--direct', action='store_true', help='no window (for tests)')
     ap.add_argument('--speed', type=float, default=1.0, help='1 = real time')
