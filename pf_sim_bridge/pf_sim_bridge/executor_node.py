@@ -1,7 +1,8 @@
 """
 The ``executor`` node: demonstrates candidate policies in the task's world.
 
-Subscribes pf/candidate, pf/best_policy, pf/command; publishes pf/transitions,
+Subscribes pf/candidate, pf/best_policy, pf/command and pf/query (when rendering: the
+side-by-side GIF of each question); publishes pf/transitions,
 pf/demonstration, pf/score, pf/status, /diagnostics and, on the humanoid, robot_description
 (the URDF, latched) and joint_states during demonstrations; Trigger service ~/replay_best.
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/gridworld.yaml`` or
@@ -12,7 +13,7 @@ import sys
 import time
 from typing import Any, Callable, List, Optional
 
-from pf_msgs_py import BestPolicy, Candidate, Command
+from pf_msgs_py import BestPolicy, Candidate, Command, Query
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
@@ -86,6 +87,8 @@ class ExecutorNode(NodeShell):
         self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
+        # render_dir (live) on: the side-by-side GIF of each question
+        self.subscribe('query', Query, self.core.on_query, self.core.reject)
         rt.create_service('~/replay_best', self._replay)
         rt.add_on_set_parameter(self._on_parameter)
         self.count_refused_parameters(self.core.reject)
