@@ -13,7 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.xml')),
     ],
-    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'pf_msgs_py'],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'cma', 'pf_msgs_py'],
     zip_safe=True,
     maintainer='PF ROS maintainers',
     maintainer_email='maintainers@pf-ros.org',
