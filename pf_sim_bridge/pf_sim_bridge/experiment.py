@@ -6,7 +6,7 @@ policy (0) and the optimal one (1). Queries to success is defined once here for 
 """
 from dataclasses import dataclass, field
 import time
-from typing import Any, Callable, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
@@ -41,6 +41,23 @@ def tabular_optimiser(world: Any, rng: np.random.Generator,
     return TabularOptimiser(model, world.features, world.start, world.gamma, world.horizon)
 
 
+@dataclass(frozen=True)
+class Demonstration:
+    """What the scripted session reads of one demonstration: features, true utility."""
+
+    y: np.ndarray
+    utility: float
+
+
+def demonstration(world: Any, policy: Any, rng: np.random.Generator) -> Any:
+    """world.run(policy, rng) (.y, .utility); worlds with only demonstrate and true_utility
+    (features -> utility) are wrapped."""
+    if hasattr(world, 'run') and not hasattr(world, 'true_utility'):
+        return world.run(policy, rng)
+    y = world.demonstrate(policy, rng)
+    return Demonstration(y, world.true_utility(y))
+
+
 @dataclass
 class SessionResult:
     """What one scripted session measured, query by query."""
@@ -51,6 +68,7 @@ class SessionResult:
     competence_estimates: List[float] = field(default_factory=list)
     queries_to_success: Optional[int] = None
     error_rate: float = 0.0
+    counters: Dict[str, int] = field(default_factory=dict)  # the optimiser's, if it counts
 
 
 def run_scripted_session(world: Any, user_competence: float, config: PFConfig, budget: int,
@@ -72,13 +90,17 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     result = SessionResult()
 
     candidate = loop.propose()
-    loop.on_demonstration(candidate.policy_id, world.demonstrate(candidate.policy, world_rng))
+    run = demonstration(world, candidate.policy, world_rng)
+    loop.on_demonstration(candidate.policy_id, run.y)
+    best_utility = run.utility
     candidate = loop.propose()
     for q in range(1, budget + 1):
-        y = world.demonstrate(candidate.policy, world_rng)
-        query = loop.on_demonstration(candidate.policy_id, y)
+        run = demonstration(world, candidate.policy, world_rng)
+        query = loop.on_demonstration(candidate.policy_id, run.y)
         errors_before = user.errors
-        new = user.prefers_new(world.true_utility(y), world.true_utility(loop.best_features))
+        new = user.prefers_new(run.utility, best_utility)
+        if new:
+            best_utility = run.utility
         start = time.perf_counter()
         candidate = loop.on_answer(query.query_id, 'new' if new else 'best')
         result.latencies.append(time.perf_counter() - start)
@@ -90,4 +112,6 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
             on_query(q, float(score), result.latencies[-1], new)
     result.queries_to_success = queries_to_success(result.normalised)
     result.error_rate = user.error_rate
+    counters = getattr(loop.optimiser, 'counters', None)
+    result.counters = dict(counters()) if callable(counters) else {}
     return result

@@ -1,0 +1,110 @@
+"""Benchmark: PF on the paper's continuous worlds (cartpole, bicycle), queries to success.
+
+Each row is a (world, optimiser, M_E, M_A) setting over seeds first-seed, ...; the scripted
+user judges the true utility of each demonstration (cartpole: fraction of the 3,000 steps
+balanced; bicycle: 1 - mean squared tilt over 30,000 steps, normalised); the definition of
+queries to success is the shared one (pf_sim_bridge.experiment). Besides the usual columns a
+row reports the learner's rollouts (mean per run) and those its archive saved.
+"""
+import argparse
+from dataclasses import replace
+import multiprocessing as mp
+import os
+import time
+from typing import Any, Callable, Dict, List, Optional
+
+import numpy as np
+
+from pf_ros.loop import PFConfig
+from pf_sim_bridge.benchmark import print_table, run_record, Setting, summarise, write_json
+from pf_sim_bridge.experiment import run_scripted_session
+
+WORLDS = ('cartpole', 'bicycle')
+
+
+def _world(name: str) -> tuple:
+    """(world factory, {optimiser name: factory(world, rng)}, default budget in queries)."""
+    if name == 'cartpole':
+        from pf_sim_bridge import cartpole
+        return (cartpole.CartPole, {'lspi': cartpole.lspi_optimiser,
+                                    'cmaes': cartpole.cmaes_optimiser}, 20)
+    from pf_sim_bridge import bicycle
+    return bicycle.Bicycle, {'cmaes': bicycle.cmaes_optimiser}, 30
+
+
+def settings(base: PFConfig) -> List[Setting]:
+    """The paper's setting M_E = M_A = 1, and the competent user .25 / .25."""
+    return [Setting(f'M_E={m:g} M_A={m:g}', m, replace(base, competence=m)) for m in (1.0, .25)]
+
+
+def _one(job: tuple) -> Dict[str, Any]:
+    world_name, opt_name, setting, seed, budget = job
+    factory, optimisers, _ = _world(world_name)
+    make: Callable = optimisers[opt_name]
+    result = run_scripted_session(factory(), setting.user_competence, setting.config, budget,
+                                  seed, make_optimiser=make)
+    record = run_record(setting, seed, result)
+    record.update(world=world_name, optimiser=opt_name, counters=result.counters)
+    return record
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument('--seeds', type=int, default=21, help='runs per row (default 21)')
+    ap.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
+    ap.add_argument('--worlds', default='cartpole,bicycle',
+                    help=f'comma-separated, of {",".join(WORLDS)}')
+    ap.add_argument('--optimisers', default='', help='restrict to these (e.g. lspi,cmaes)')
+    ap.add_argument('--settings', default='', help='restrict to these M values (e.g. 1,0.25)')
+    ap.add_argument('--budget', type=int, default=0, help='queries per run (default per world)')
+    ap.add_argument('--json', default='results/bench_continuous.json', help='output JSON')
+    ap.add_argument('--processes', type=int, default=None, help='worker processes')
+    args = ap.parse_args(argv)
+    worlds = [w for w in args.worlds.split(',') if w]
+    if any(w not in WORLDS for w in worlds) or args.seeds < 1:
+        ap.error(f'--worlds must name some of {WORLDS}; --seeds must be positive')
+    wanted_opt = {o for o in args.optimisers.split(',') if o}
+    wanted_m = {float(m) for m in args.settings.split(',') if m}
+    rows_spec = []
+    for w in worlds:
+        _, optimisers, budget = _world(w)
+        for opt in optimisers:
+            if wanted_opt and opt not in wanted_opt:
+                continue
+            for s in settings(PFConfig()):
+                if wanted_m and s.user_competence not in wanted_m:
+                    continue
+                rows_spec.append((w, opt, s, args.budget or budget))
+    jobs = [(w, o, s, seed, b) for w, o, s, b in rows_spec
+            for seed in range(args.first_seed, args.first_seed + args.seeds)]
+    start = time.time()
+    processes = args.processes or min(os.cpu_count() or 1, len(jobs))
+    if processes > 1:
+        with mp.get_context('fork').Pool(processes) as pool:
+            runs = pool.map(_one, jobs, chunksize=1)
+    else:
+        runs = [_one(j) for j in jobs]
+    rows = []
+    for w, o, s, b in rows_spec:
+        mine = [r for r in runs if (r['world'], r['optimiser'], r['setting']) == (w, o, s.name)]
+        row = summarise(w, s, mine, b)
+        qts = np.array([r['queries_to_success'] or b + 1 for r in mine], dtype=float)
+        row.update(optimiser=o, setting=f'{o} {s.name}', first_seed=args.first_seed,
+                   p90_queries_to_success=float(np.percentile(qts, 90)))
+        for key in ('rollouts_run', 'rollouts_saved_by_archive', 'rollouts_dropped'):
+            values = [r['counters'].get(key, 0) for r in mine]
+            row[key] = float(np.mean(values))
+        row['learner_rollouts_total'] = int(sum(r['counters'].get('rollouts_run', 0)
+                                                for r in mine))
+        rows.append(row)
+    print_table(rows, extra=('p90_queries_to_success', 'rollouts_run',
+                             'rollouts_saved_by_archive'))
+    write_json(args.json, rows, command='scripts/bench_continuous.sh', seeds=args.seeds,
+               first_seed=args.first_seed, wall_time_s=time.time() - start,
+               note='rollouts_* are means per run (learner side); latency is per query')
+    print(f'\nwrote {args.json} in {time.time() - start:.0f} s')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
