@@ -10,9 +10,9 @@ A query needs many such searches (the PF sequence, its restarts), so:
   that is best for its w;
 - the searches of one optimise() call advance in lockstep, so each generation of all of them
   is one batched call of the model (vectorised over policies where the world allows);
-- optimise() spends at most `budget` rollouts; a search stops early when it cannot improve on
-  the archive's best for its w within `patience` generations, and a w already searched is
-  answered by the archive alone: the budget left unspent is counted in
+- optimise() spends at most `budget` rollouts; a search stops early when it cannot raise the
+  archive's best for its w by a fraction `min_gain` within `patience` generations, and a w
+  already searched is answered by the archive alone: the budget left unspent is counted in
   rollouts_saved_by_archive;
 - a rollout whose features are NaN, infinite or larger than `max_feature_norm` is dropped
   from the objective (its candidate ranks last) with a warning and counted; it never enters
@@ -58,6 +58,7 @@ class CMAESConfig:
     sigma0: Optional[float] = None  # the model's sigma0, else 0.3
     repeats: int = 1                # rollouts averaged per evaluated x
     patience: int = 5               # generations without gain on the archive's best
+    min_gain: float = 1e-4          # a smaller relative rise of <w, ybar> is no gain
     archive_size: int = 20000       # archived (x, ybar) entries kept at most
     max_feature_norm: float = 10.0  # larger features count as an exploded rollout
     reuse_cosine: float = 1.0 - 1e-9  # a w this aligned with one already searched reuses it
@@ -69,8 +70,8 @@ class CMAESConfig:
             raise ValueError(f'budget must allow one generation of 2, got {self.budget}')
         if self.popsize is not None and self.popsize < 2:
             raise ValueError(f'popsize must be >= 2, got {self.popsize}')
-        if self.patience < 1 or self.archive_size < 10:
-            raise ValueError('patience must be >= 1 and archive_size >= 10')
+        if self.patience < 1 or self.archive_size < 10 or not self.min_gain >= 0:
+            raise ValueError('need patience >= 1, archive_size >= 10 and min_gain >= 0')
 
 
 class RolloutArchive:
@@ -200,7 +201,7 @@ class CMAESOptimiser:
                 searches[k].tell(asked[j], fitness.tolist())
                 used[k] += cost
                 top = value[good].max() if good.any() else -np.inf
-                if top > best_value[k] + 1e-12 * max(1.0, abs(best_value[k])):
+                if top > best_value[k] + cfg.min_gain * abs(best_value[k]):
                     best_value[k], stall[k] = top, 0
                 else:
                     stall[k] += 1

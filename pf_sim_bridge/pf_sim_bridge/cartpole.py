@@ -23,7 +23,7 @@ linear feedback (CMA-ES): push right when 10 x0 alpha + 3 x1 alpha' + x2 > 0.5, 
 is < -0.5, else do nothing.
 """
 from dataclasses import dataclass
-from typing import Optional
+from typing import Dict, Optional
 
 import numpy as np
 
@@ -123,6 +123,7 @@ class CartPole:
         self.n_eval, self.eval_seed = int(n_eval), int(eval_seed)
         self.dim = N_FEATURES
         self._random_value: Optional[float] = None
+        self._values: Dict[bytes, float] = {}
 
     def starts(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n start states near the upright equilibrium."""
@@ -160,10 +161,14 @@ class CartPole:
         return self.run(policy, rng).y
 
     def policy_value(self, policy) -> float:
-        """Expected fraction balanced, over n_eval demonstrations with a fixed seed."""
-        pol = np.repeat(check_policies(policy), self.n_eval, axis=0)
-        _, balanced = self.simulate(pol, np.random.default_rng(self.eval_seed))
-        return float(np.mean(balanced)) / self.n_steps
+        """Expected fraction balanced, over n_eval demonstrations with a fixed seed (memoised)."""
+        pol = check_policies(policy)
+        key = pol.tobytes()
+        if key not in self._values:
+            _, balanced = self.simulate(np.repeat(pol, self.n_eval, axis=0),
+                                        np.random.default_rng(self.eval_seed))
+            self._values[key] = float(np.mean(balanced)) / self.n_steps
+        return self._values[key]
 
     def random_policy_value(self) -> float:
         """Expected fraction balanced by uniformly random actions (0 on the normalised scale)."""
@@ -247,4 +252,3 @@ def cmaes_optimiser(world: CartPole, rng: np.random.Generator,
     """
     config = config or CMAESConfig(budget=160, repeats=4, popsize=8)
     return CMAESOptimiser(CartPoleModel(world), rng, config)
-

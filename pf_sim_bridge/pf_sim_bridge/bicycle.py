@@ -1,0 +1,256 @@
+"""The paper's bicycle: Randlov & Alstrom (1998) balance task as in Lagoudakis & Parr (2003).
+
+Dynamics (R&A's appendix; every constant checked against it): speed v = 10 km/h, g = 9.82,
+d_CM = 0.3 m, c = 0.66 m, h = 0.94 m, l = 1.11 m, tyre radius r = 0.34 m, masses M_c = 15 kg
+(bicycle), M_d = 1.7 kg (tyre), M_p = 60 kg (cyclist), M = M_c + M_p, sigma' = v / r,
+I_bike = 13/3 M_c h^2 + M_p (h + d_CM)^2, I_dc = M_d r^2, I_dv = 3/2 M_d r^2,
+I_dl = 1/2 M_d r^2; with phi = omega + arctan((d + w) / h), w uniform in [-0.02, 0.02] m,
+
+    omega'' = (M h g sin phi - cos phi (I_dc sigma' theta'
+               + sign(theta) v^2 (M_d r (1/r_f + 1/r_b) + M h / r_CM))) / I_bike
+    theta'' = (T - I_dv sigma' omega') / I_dl
+
+1/r_f = |sin theta| / l, 1/r_b = |tan theta| / l, 1/r_CM = ((l - c)^2 + r_b^2)^-1/2 (0 when
+theta = 0); time step 0.01 s, semi-implicit Euler (velocities first, as R&A's C code); the
+handlebar stops at +-80 degrees; the bicycle has fallen when |omega| > 12 degrees. (rlpy's
+BicycleBalancing divides arctan(d + w) by h instead of arctan((d + w) / h); not copied.)
+
+State R^4 (omega, omega', theta, theta'), from upright rest; action R^2: handlebar torque
+T in [-2, 2] N m and rider displacement d in [-0.02, 0.02] m. Policy: a 4-29-2 network,
+tanh hidden and output units scaled to the action ranges, inputs scaled by (12 deg, 1 rad/s,
+80 deg, 5 rad/s): 205 weights (the paper's "about 210"). A demonstration lasts up to 30,000
+steps (5 minutes), cut at a fall.
+
+Features (D = 9, our choice): Gaussian bumps of width 0.5 over the scaled tilt and tilt rate
+(omega / 12 deg, omega' / 1 rad/s) at the grid {-0.5, 0, 0.5} x {-1, 0, 1}, averaged over
+the 30,000 steps (0 after a fall: a fall early leaves small features), times 2/3 so that y
+lies in the unit ball. True utility (the scripted user's [0, 1] scale): the mean over the
+30,000 steps of 1 - (omega / 12 deg)^2, counting 0 after a fall; 1 is the upper bound (upright
+for the whole demonstration), a random policy scores about 0.005. The centre bump is close to
+the utility's integrand near upright, so the utility is nearly, not exactly, linear in y.
+"""
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+
+import numpy as np
+
+from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
+
+V, G, D_CM, C, H, L, R = 10.0 / 3.6, 9.82, 0.3, 0.66, 0.94, 1.11, 0.34
+M_C, M_D, M_P = 15.0, 1.7, 60.0
+M = M_C + M_P
+SIGMA_DOT = V / R
+I_BIKE = 13.0 / 3.0 * M_C * H ** 2 + M_P * (H + D_CM) ** 2
+I_DC, I_DV, I_DL = M_D * R ** 2, 1.5 * M_D * R ** 2, 0.5 * M_D * R ** 2
+DT = 0.01
+OMEGA_FALL = np.pi * 12.0 / 180.0
+THETA_MAX = np.pi * 80.0 / 180.0
+T_MAX, D_MAX, NOISE = 2.0, 0.02, 0.02
+INPUT_SCALE = np.array([OMEGA_FALL, 1.0, THETA_MAX, 5.0])
+_ACTION_SCALE = np.array([T_MAX, D_MAX])
+
+N_IN, N_HIDDEN, N_OUT = 4, 29, 2
+N_PARAMS = N_HIDDEN * N_IN + N_HIDDEN + N_OUT * N_HIDDEN + N_OUT
+_TILT_CENTRES, _RATE_CENTRES = np.array([-0.5, 0.0, 0.5]), np.array([-1.0, 0.0, 1.0])
+CENTRES = np.array([(a, b) for a in _TILT_CENTRES for b in _RATE_CENTRES])
+BUMP_WIDTH, FEATURE_SCALE = 0.5, 2.0 / 3.0
+N_FEATURES = len(CENTRES)
+
+
+def unpack(params: np.ndarray) -> Tuple[np.ndarray, ...]:
+    """Network weights (W1 (N, 29, 4), b1 (N, 29), W2 (N, 2, 29), b2 (N, 2)) of params (N, 205)."""
+    n = len(params)
+    i = 0
+    out = []
+    for shape in ((N_HIDDEN, N_IN), (N_HIDDEN,), (N_OUT, N_HIDDEN), (N_OUT,)):
+        size = int(np.prod(shape))
+        out.append(params[:, i:i + size].reshape((n,) + shape))
+        i += size
+    return tuple(out)
+
+
+def check_policies(params) -> np.ndarray:
+    """Network weights as floats (N, 205), or ValueError naming the problem."""
+    try:
+        arr = np.atleast_2d(np.asarray(params, dtype=float))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f'a bicycle policy must be numbers: {exc}') from None
+    if arr.ndim != 2 or arr.shape[1] != N_PARAMS:
+        raise ValueError(f'a bicycle policy is {N_PARAMS} network weights, '
+                         f'got shape {np.shape(params)}')
+    if not np.all(np.isfinite(arr)):
+        raise ValueError('a bicycle policy holds NaN or infinite weights')
+    return arr
+
+
+def actions(net: Tuple[np.ndarray, ...], states: np.ndarray) -> np.ndarray:
+    """(T, d) of each network on its state (N, 4) -> (N, 2)."""
+    w1, b1, w2, b2 = net
+    hidden = np.tanh((w1 @ (states / INPUT_SCALE)[:, :, None])[:, :, 0] + b1)
+    out = np.tanh((w2 @ hidden[:, :, None])[:, :, 0] + b2)
+    return out * _ACTION_SCALE
+
+
+def step(states: np.ndarray, torque: np.ndarray, displacement: np.ndarray,
+         rng: np.random.Generator) -> np.ndarray:
+    """One 0.01 s step of every state (N, 4)."""
+    omega, domega, theta, dtheta = states.T
+    phi = omega + np.arctan((displacement + rng.uniform(-NOISE, NOISE, len(states))) / H)
+    sin_t = np.abs(np.sin(theta))
+    cos_t = np.abs(np.cos(theta))
+    # 1/r_f + 1/r_b = (|sin| + |tan|) / l; 1/r_CM = |sin| / sqrt((l - c)^2 sin^2 + l^2 cos^2)
+    curv = M_D * R * (sin_t + sin_t / cos_t) / L + M * H * sin_t / np.sqrt(
+        ((L - C) * sin_t) ** 2 + (L * cos_t) ** 2)
+    ddomega = (M * H * G * np.sin(phi) - np.cos(phi) * (
+        I_DC * SIGMA_DOT * dtheta + np.sign(theta) * V ** 2 * curv)) / I_BIKE
+    ddtheta = (torque - I_DV * SIGMA_DOT * domega) / I_DL
+    out = np.empty_like(states)
+    out[:, 1] = domega + DT * ddomega
+    out[:, 0] = omega + DT * out[:, 1]
+    out[:, 3] = dtheta + DT * ddtheta
+    out[:, 2] = theta + DT * out[:, 3]
+    stop = np.abs(out[:, 2]) > THETA_MAX
+    if stop.any():
+        out[stop, 2] = np.sign(out[stop, 2]) * THETA_MAX
+        out[stop, 3] = 0.0
+    return out
+
+
+def bumps(states: np.ndarray) -> np.ndarray:
+    """The 9 per-step features of each state (N, 4) -> (N, 9), before averaging."""
+    k = -0.5 / BUMP_WIDTH ** 2
+    tilt = np.exp(k * (states[:, :1] / OMEGA_FALL - _TILT_CENTRES) ** 2)    # (N, 3)
+    rate = np.exp(k * (states[:, 1:2] - _RATE_CENTRES) ** 2)                # (N, 3)
+    return FEATURE_SCALE * (tilt[:, :, None] * rate[:, None, :]).reshape(len(states), -1)
+
+
+@dataclass
+class BicycleRun:
+    """One demonstration: features, true utility, steps ridden before a fall."""
+
+    y: np.ndarray
+    utility: float
+    steps: int
+    error: Optional[str] = None
+
+
+class Bicycle:
+    """The world: batched simulation, demonstrations, true utilities and the optimum."""
+
+    def __init__(self, n_steps: int = 30000, n_eval: int = 4, eval_seed: int = 19980724):
+        self.n_steps, self.n_eval, self.eval_seed = int(n_steps), int(n_eval), int(eval_seed)
+        self.dim = N_FEATURES
+        self.n_params = N_PARAMS
+        self._random_value: Optional[float] = None
+        self._values: Dict[bytes, float] = {}
+
+    def simulate(self, params, rng: np.random.Generator, n_steps: Optional[int] = None,
+                 controller=None):
+        """Ride every policy (N, 205) in parallel from upright rest, cut at its fall.
+
+        Returns the per-step sums of the features (N, 9) and of 1 - (omega / 12 deg)^2 (N,)
+        and the steps ridden (N,). `controller(idx, states) -> (T, d)` replaces the networks.
+        """
+        n_steps = self.n_steps if n_steps is None else int(n_steps)
+        net = None
+        if controller is None:
+            pol = check_policies(params)
+            n = len(pol)
+            net = unpack(pol)
+        else:
+            n = int(params)
+        s = np.zeros((n, 4))
+        feat = np.zeros((n, N_FEATURES))
+        upright = np.zeros(n)
+        steps = np.zeros(n, dtype=int)
+        idx = np.arange(n)
+        sub = net
+        with np.errstate(over='ignore', invalid='ignore'):
+            for _ in range(n_steps):
+                if controller is None:
+                    a = actions(sub, s)
+                else:
+                    a = controller(idx, s)
+                s = step(s, a[:, 0], a[:, 1], rng)
+                ok = np.abs(s[:, 0]) <= OMEGA_FALL   # NaN states count as fallen
+                if not ok.all():
+                    idx, s = idx[ok], s[ok]
+                    if net is not None:
+                        sub = tuple(p[ok] for p in sub)
+                    if len(idx) == 0:
+                        break
+                feat[idx] += bumps(s)
+                upright[idx] += 1.0 - (s[:, 0] / OMEGA_FALL) ** 2
+                steps[idx] += 1
+        return feat, upright, steps
+
+    def run(self, policy, rng: np.random.Generator) -> BicycleRun:
+        """One demonstration of 30,000 steps (cut at a fall)."""
+        feat, upright, steps = self.simulate(np.asarray(policy, dtype=float)[None], rng)
+        return BicycleRun(feat[0] / self.n_steps, float(upright[0]) / self.n_steps,
+                          int(steps[0]))
+
+    def demonstrate(self, policy, rng: np.random.Generator) -> np.ndarray:
+        """Features of one demonstration."""
+        return self.run(policy, rng).y
+
+    def policy_value(self, policy) -> float:
+        """Expected true utility over n_eval demonstrations with a fixed seed (memoised)."""
+        pol = check_policies(policy)
+        key = pol.tobytes()
+        if key not in self._values:
+            _, upright, _ = self.simulate(np.repeat(pol, self.n_eval, axis=0),
+                                          np.random.default_rng(self.eval_seed))
+            self._values[key] = float(np.mean(upright)) / self.n_steps
+        return self._values[key]
+
+    def random_policy_value(self) -> float:
+        """True utility of uniformly random actions (0 on the normalised scale)."""
+        if self._random_value is None:
+            rng = np.random.default_rng(self.eval_seed)
+
+            def controller(idx, s):
+                return rng.uniform(-1, 1, size=(len(idx), 2)) * np.array([T_MAX, D_MAX])
+            _, upright, _ = self.simulate(200, rng, controller=controller)
+            self._random_value = float(np.mean(upright)) / self.n_steps
+        return self._random_value
+
+    def optimal_value(self) -> float:
+        """The upper bound: upright for the whole demonstration."""
+        return 1.0
+
+
+class BicycleModel:
+    """The learner's generative model for CMA-ES: the simulator, over a shorter horizon.
+
+    A rollout rides `horizon` steps (default 1,000 = 10 s). Its features estimate the
+    demonstration's: a fall at step k < horizon gives the sums over the k steps divided by
+    30,000 (exactly the demonstration's, if it fell there); a ride that lasts the horizon is
+    taken to go on as it did, so its features are the sums divided by the horizon.
+    """
+
+    n_params = N_PARAMS
+    x0 = np.zeros(N_PARAMS)
+    sigma0 = 0.5
+
+    def __init__(self, world: Bicycle, horizon: int = 1000):
+        self.world, self.horizon, self.dim = world, int(horizon), world.dim
+
+    def rollout(self, params: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Estimated features of one demonstration per row of params."""
+        feat, _, steps = self.world.simulate(params, rng, n_steps=self.horizon)
+        full = steps >= self.horizon
+        denom = np.where(full, self.horizon, self.world.n_steps)
+        return feat / denom[:, None]
+
+
+def cmaes_optimiser(world: Bicycle, rng: np.random.Generator,
+                    config: Optional[CMAESConfig] = None,
+                    horizon: int = 1000) -> CMAESOptimiser:
+    """CMA-ES on the network weights with the simulator as generative model.
+
+    ybar(x) is one rollout (the displacement noise barely changes a ride).
+    """
+    config = config or CMAESConfig(budget=600, repeats=1, popsize=40, patience=2,
+                                   min_gain=1e-3)
+    return CMAESOptimiser(BicycleModel(world, horizon), rng, config)
