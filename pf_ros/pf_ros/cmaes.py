@@ -35,7 +35,9 @@ class RolloutModel(Protocol):
 
     rollout(X (N, n_params), rng) -> features Y (N, dim); a row of NaN marks a rollout that
     blew up. Optional attributes: `bounds` ((n_params,), (n_params,)) for box constraints,
-    `x0` (n_params,) the first search's start, `sigma0` its step size.
+    `x0` (n_params,) the first search's start, `sigma0` its step size, and
+    `validate(X, rng) -> Y`, a costlier, more faithful estimate used to confirm the entries
+    optimise() returns (e.g. a longer horizon).
     """
 
     n_params: int
@@ -81,6 +83,7 @@ class RolloutArchive:
         self.capacity = int(capacity)
         self.x = np.zeros((0, n_params))
         self.y = np.zeros((0, dim))
+        self.checked = np.zeros(0, dtype=bool)  # ybar re-estimated by model.validate
         self._recent_w = np.zeros((0, dim))
 
     def __len__(self) -> int:
@@ -90,6 +93,7 @@ class RolloutArchive:
         """Append entries; prune to half the capacity when full."""
         self.x = np.vstack([self.x, x])
         self.y = np.vstack([self.y, y])
+        self.checked = np.concatenate([self.checked, np.zeros(len(x), dtype=bool)])
         if len(self.x) > self.capacity:
             self._prune()
 
@@ -112,7 +116,13 @@ class RolloutArchive:
             scores = self.y @ self._recent_w.T
             keep.append(np.argsort(-scores, axis=0)[:per_w].ravel())
         idx = np.unique(np.concatenate(keep))
-        self.x, self.y = self.x[idx], self.y[idx]
+        self.x, self.y, self.checked = self.x[idx], self.y[idx], self.checked[idx]
+
+    def drop(self, idx: np.ndarray) -> None:
+        """Remove entries (a validation found them invalid)."""
+        keep = np.ones(len(self.x), dtype=bool)
+        keep[idx] = False
+        self.x, self.y, self.checked = self.x[keep], self.y[keep], self.checked[keep]
 
 
 class CMAESOptimiser:
@@ -136,6 +146,7 @@ class CMAESOptimiser:
         self.rollouts_run = 0
         self.rollouts_saved_by_archive = 0
         self.rollouts_dropped = 0
+        self.rollouts_validated = 0
         self.searches = 0
 
     # -- the protocol ----------------------------------------------------------------------
@@ -154,6 +165,7 @@ class CMAESOptimiser:
                                'exploding features: no policy to return')
         self._searched = np.vstack([self._searched, w])[-256:]
         self.archive.remember(w)
+        self._validate_best(w)
         idx, _ = self.archive.best(w)
         return [self.archive.x[i].copy() for i in idx], self.archive.y[idx].copy()
 
@@ -226,7 +238,46 @@ class CMAESOptimiser:
         cos = (self._searched @ w) / np.maximum(norms, 1e-300)
         return bool(np.any(cos >= self.config.reuse_cosine))
 
+    def _validate_best(self, w: np.ndarray, rounds: int = 5) -> None:
+        """Re-estimate the best archived entries for w with model.validate, if it has one.
+
+        A model may roll out cheaply (a short horizon) while searching and offer a longer,
+        more faithful rollout to confirm what it returns: an entry whose validated features
+        rank lower is replaced by the next best, for a few rounds.
+        """
+        validate = getattr(self.model, 'validate', None)
+        if validate is None:
+            return
+        for _ in range(rounds):
+            idx, _ = self.archive.best(w)
+            todo = np.unique(idx[~self.archive.checked[idx]])
+            if len(todo) == 0:
+                return
+            y = np.asarray(validate(self.archive.x[todo], self.rng), dtype=float)
+            if y.shape != (len(todo), self.dim):
+                raise ValueError(f'model.validate returned shape {y.shape}, '
+                                 f'expected ({len(todo)}, {self.dim})')
+            self.rollouts_validated += len(todo)
+            bad = self._invalid(y)
+            self.archive.y[todo[~bad]] = y[~bad]
+            self.archive.checked[todo[~bad]] = True
+            if bad.any():
+                self.archive.drop(todo[bad])
+                if len(self.archive) == 0:
+                    raise RuntimeError('every archived rollout failed its validation')
+
     # -- evaluating ------------------------------------------------------------------------
+    def _invalid(self, y: np.ndarray) -> np.ndarray:
+        """Rows that are NaN, infinite or exploding; counted and warned about."""
+        bad = ~np.all(np.isfinite(y), axis=1)
+        bad[~bad] = np.linalg.norm(y[~bad], axis=1) > self.config.max_feature_norm
+        if bad.any():
+            self.rollouts_dropped += int(bad.sum())
+            warnings.warn(f'{int(bad.sum())} of {len(y)} rollouts gave NaN or exploding '
+                          f'features and were dropped ({self.rollouts_dropped} so far)',
+                          RolloutWarning, stacklevel=4)
+        return bad
+
     def _evaluate(self, x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """ybar for each row of x (mean of `repeats` valid rollouts) and which are valid."""
         r = self.config.repeats
@@ -235,13 +286,7 @@ class CMAESOptimiser:
             raise ValueError(f'model.rollout returned shape {y.shape}, '
                              f'expected ({len(x) * r}, {self.dim})')
         self.rollouts_run += len(y)
-        bad = ~np.all(np.isfinite(y), axis=1)
-        bad[~bad] = np.linalg.norm(y[~bad], axis=1) > self.config.max_feature_norm
-        if bad.any():
-            self.rollouts_dropped += int(bad.sum())
-            warnings.warn(f'{int(bad.sum())} of {len(y)} rollouts gave NaN or exploding '
-                          f'features and were dropped ({self.rollouts_dropped} so far)',
-                          RolloutWarning, stacklevel=3)
+        bad = self._invalid(y)
         y = np.where(bad[:, None], 0.0, y).reshape(len(x), r, self.dim)
         n_ok = (~bad).reshape(len(x), r).sum(axis=1)
         ybar = y.sum(axis=1) / np.maximum(n_ok, 1)[:, None]
@@ -269,5 +314,6 @@ class CMAESOptimiser:
         """Rollout counters, for benchmarks and status."""
         return {'rollouts_run': self.rollouts_run,
                 'rollouts_saved_by_archive': self.rollouts_saved_by_archive,
-                'rollouts_dropped': self.rollouts_dropped, 'searches': self.searches,
+                'rollouts_dropped': self.rollouts_dropped,
+                'rollouts_validated': self.rollouts_validated, 'searches': self.searches,
                 'archive_size': len(self.archive)}

@@ -221,36 +221,44 @@ class Bicycle:
 
 
 class BicycleModel:
-    """The learner's generative model for CMA-ES: the simulator, over a shorter horizon.
+    """The learner's generative model for CMA-ES: the simulator, over shorter horizons.
 
-    A rollout rides `horizon` steps (default 1,000 = 10 s). Its features estimate the
-    demonstration's: a fall at step k < horizon gives the sums over the k steps divided by
-    30,000 (exactly the demonstration's, if it fell there); a ride that lasts the horizon is
-    taken to go on as it did, so its features are the sums divided by the horizon.
+    A search rollout rides `horizon` steps (500 = 5 s); what optimise() returns is confirmed
+    by `validate`, a ride of `validate_horizon` steps (3,000 = 30 s). Features estimate the
+    demonstration's: a fall at step k gives the sums over the k steps divided by 30,000
+    (exactly the demonstration's, had it fallen there); a ride that lasts the horizon is taken
+    to go on as it did, so its features are the sums divided by the horizon.
     """
 
     n_params = N_PARAMS
     x0 = np.zeros(N_PARAMS)
     sigma0 = 0.5
 
-    def __init__(self, world: Bicycle, horizon: int = 1000):
-        self.world, self.horizon, self.dim = world, int(horizon), world.dim
+    def __init__(self, world: Bicycle, horizon: int = 500, validate_horizon: int = 3000):
+        self.world, self.dim = world, world.dim
+        self.horizon, self.validate_horizon = int(horizon), int(validate_horizon)
+
+    def _features(self, params: np.ndarray, rng: np.random.Generator,
+                  horizon: int) -> np.ndarray:
+        feat, _, steps = self.world.simulate(params, rng, n_steps=horizon)
+        denom = np.where(steps >= horizon, horizon, self.world.n_steps)
+        return feat / denom[:, None]
 
     def rollout(self, params: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Estimated features of one demonstration per row of params."""
-        feat, _, steps = self.world.simulate(params, rng, n_steps=self.horizon)
-        full = steps >= self.horizon
-        denom = np.where(full, self.horizon, self.world.n_steps)
-        return feat / denom[:, None]
+        """Estimated features of one demonstration per row of params (short ride)."""
+        return self._features(params, rng, self.horizon)
+
+    def validate(self, params: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """The same estimate from a longer ride."""
+        return self._features(params, rng, self.validate_horizon)
 
 
 def cmaes_optimiser(world: Bicycle, rng: np.random.Generator,
-                    config: Optional[CMAESConfig] = None,
-                    horizon: int = 1000) -> CMAESOptimiser:
+                    config: Optional[CMAESConfig] = None) -> CMAESOptimiser:
     """CMA-ES on the network weights with the simulator as generative model.
 
     ybar(x) is one rollout (the displacement noise barely changes a ride).
     """
-    config = config or CMAESConfig(budget=600, repeats=1, popsize=40, patience=2,
+    config = config or CMAESConfig(budget=600, repeats=1, popsize=30, patience=1,
                                    min_gain=1e-3)
-    return CMAESOptimiser(BicycleModel(world, horizon), rng, config)
+    return CMAESOptimiser(BicycleModel(world), rng, config)
