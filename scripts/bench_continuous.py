@@ -16,7 +16,8 @@ from typing import Any, Callable, Dict, List, Optional
 import numpy as np
 
 from pf_ros.loop import PFConfig
-from pf_sim_bridge.benchmark import print_table, run_record, Setting, summarise, write_json
+from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
+from pf_sim_bridge.benchmark import write_json
 from pf_sim_bridge.experiment import run_scripted_session
 
 WORLDS = ('cartpole', 'bicycle')
@@ -27,9 +28,9 @@ def _world(name: str) -> tuple:
     if name == 'cartpole':
         from pf_sim_bridge import cartpole
         return (cartpole.CartPole, {'lspi': cartpole.lspi_optimiser,
-                                    'cmaes': cartpole.cmaes_optimiser}, 20)
+                                    'cmaes': cartpole.cmaes_optimiser}, 15)
     from pf_sim_bridge import bicycle
-    return bicycle.Bicycle, {'cmaes': bicycle.cmaes_optimiser}, 30
+    return bicycle.Bicycle, {'cmaes': bicycle.cmaes_optimiser}, 20
 
 
 def settings(base: PFConfig) -> List[Setting]:
@@ -59,7 +60,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--budget', type=int, default=0, help='queries per run (default per world)')
     ap.add_argument('--json', default='results/bench_continuous.json', help='output JSON')
     ap.add_argument('--processes', type=int, default=None, help='worker processes')
+    ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                    help='override a learner parameter (PFConfig field), e.g. prior=sphere')
     args = ap.parse_args(argv)
+    try:
+        base = learner_config(args.set)
+    except ValueError as exc:
+        ap.error(str(exc))
     worlds = [w for w in args.worlds.split(',') if w]
     if any(w not in WORLDS for w in worlds) or args.seeds < 1:
         ap.error(f'--worlds must name some of {WORLDS}; --seeds must be positive')
@@ -71,7 +78,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         for opt in optimisers:
             if wanted_opt and opt not in wanted_opt:
                 continue
-            for s in settings(PFConfig()):
+            for s in settings(base):
                 if wanted_m and s.user_competence not in wanted_m:
                     continue
                 rows_spec.append((w, opt, s, args.budget or budget))
@@ -100,7 +107,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     print_table(rows, extra=('p90_queries_to_success', 'rollouts_run',
                              'rollouts_saved_by_archive'))
     write_json(args.json, rows, command='scripts/bench_continuous.sh', seeds=args.seeds,
-               first_seed=args.first_seed, wall_time_s=time.time() - start,
+               first_seed=args.first_seed, overrides=args.set, wall_time_s=time.time() - start,
                note='rollouts_* are means per run (learner side); latency is per query')
     print(f'\nwrote {args.json} in {time.time() - start:.0f} s')
     return 0
