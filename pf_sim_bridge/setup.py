@@ -24,5 +24,10 @@ setup(
             'executor = pf_sim_bridge.executor_node:main',
             'pf-executor = pf_sim_bridge.executor_node:main',
         ],
+        'pf_ros.optimisers': [  # learner-side optimisers with their own world model
+            'cartpole_lspi = pf_sim_bridge.cartpole:learner_lspi',
+            'cartpole_cmaes = pf_sim_bridge.cartpole:learner_cmaes',
+            'bicycle_cmaes = pf_sim_bridge.bicycle:learner_cmaes',
+        ],
     },
 )

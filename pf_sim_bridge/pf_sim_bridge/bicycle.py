@@ -259,6 +259,17 @@ def cmaes_optimiser(world: Bicycle, rng: np.random.Generator,
 
     ybar(x) is one rollout (the displacement noise barely changes a ride).
     """
-    config = config or CMAESConfig(budget=600, repeats=1, popsize=30, patience=1,
-                                   min_gain=1e-3)
-    return CMAESOptimiser(BicycleModel(world), rng, config)
+    return CMAESOptimiser(BicycleModel(world), rng, config or default_config())
+
+
+def default_config() -> CMAESConfig:
+    """Budget 600 rollouts per call, populations of 30, a search stops at its first
+    generation that raises the archive's best by less than 0.1%."""
+    return CMAESConfig(budget=600, repeats=1, popsize=30, patience=1, min_gain=1e-3)
+
+
+def learner_cmaes(rng: np.random.Generator, horizon: int = 500,
+                  validate_horizon: int = 3000) -> CMAESOptimiser:
+    """Plugin `bicycle_cmaes` (pf_ros.plugins): CMA-ES on the learner's copy of the simulator."""
+    model = BicycleModel(Bicycle(), int(horizon), int(validate_horizon))
+    return CMAESOptimiser(model, rng, default_config())

@@ -252,3 +252,13 @@ def cmaes_optimiser(world: CartPole, rng: np.random.Generator,
     """
     config = config or CMAESConfig(budget=160, repeats=4, popsize=8)
     return CMAESOptimiser(CartPoleModel(world), rng, config)
+
+
+def learner_lspi(rng: np.random.Generator, n_triplets: int = 33000) -> LSPIOptimiser:
+    """Plugin `cartpole_lspi` (pf_ros.plugins): LSPI on the learner's own copy of the world."""
+    return lspi_optimiser(CartPole(), rng, int(n_triplets))
+
+
+def learner_cmaes(rng: np.random.Generator) -> CMAESOptimiser:
+    """Plugin `cartpole_cmaes`: CMA-ES with the learner's own copy of the simulator."""
+    return cmaes_optimiser(CartPole(), rng)
