@@ -28,6 +28,9 @@ setup(
             'cartpole_lspi = pf_sim_bridge.cartpole:learner_lspi',
             'cartpole_cmaes = pf_sim_bridge.cartpole:learner_cmaes',
             'bicycle_cmaes = pf_sim_bridge.bicycle:learner_cmaes',
+            'nao_reach_cmaes = pf_sim_bridge.humanoid.model:reach',
+            'nao_wave_cmaes = pf_sim_bridge.humanoid.model:wave',
+            'nao_balance_cmaes = pf_sim_bridge.humanoid.model:balance',
         ],
     },
 )

@@ -3,6 +3,7 @@ import ast
 import pathlib
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -59,3 +60,39 @@ def test_bad_plugin_names_give_clear_errors():
         resolve('')
     with pytest.raises(PluginError, match='no dim'):
         load_optimiser('numpy:asarray', np.random.default_rng(0))
+
+
+class _BrokenTask:
+    """A task whose every run blows up."""
+
+    def run(self, x, rng):
+        return SimpleNamespace(ok=False, y=None)
+
+    def close(self):
+        pass
+
+
+def test_the_humanoid_nominal_model_rolls_out_in_workers_and_marks_blow_ups():
+    from pf_sim_bridge.humanoid.continuous import example_params, N_FEATURES
+    from pf_sim_bridge.humanoid.model import HumanoidModel
+    x = np.stack([example_params('rest'), example_params('raise_right')])
+    model = HumanoidModel('reach', duration=0.4, processes=2)
+    try:
+        y = model.rollout(x, np.random.default_rng(0))
+    finally:
+        model.close()
+    assert y.shape == (2, N_FEATURES) and np.all(np.isfinite(y))
+    assert np.linalg.norm(y[0] - y[1]) > 0.01
+    one = HumanoidModel('reach', duration=0.4, processes=1)
+    try:
+        one._task = _BrokenTask()
+        assert np.all(np.isnan(one.rollout(x, np.random.default_rng(0))))
+    finally:
+        one.close()
+
+
+def test_the_humanoid_plugin_is_named_by_its_task():
+    opt = load_optimiser('nao_reach_cmaes', np.random.default_rng(0), duration=0.4,
+                         processes=1)
+    assert opt.dim == 23 and opt.n_params == 22
+    opt.model.close()
