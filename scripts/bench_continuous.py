@@ -8,8 +8,6 @@ row reports the learner's rollouts (mean per run) and those its archive saved.
 """
 import argparse
 from dataclasses import replace
-import multiprocessing as mp
-import os
 import time
 from typing import Any, Callable, Dict, List, Optional
 
@@ -17,7 +15,7 @@ import numpy as np
 
 from pf_ros.loop import PFConfig
 from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Setting, summarise
-from pf_sim_bridge.benchmark import write_json
+from pf_sim_bridge.benchmark import map_jobs, write_json
 from pf_sim_bridge.experiment import run_scripted_session
 
 WORLDS = ('cartpole', 'bicycle')
@@ -85,12 +83,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     jobs = [(w, o, s, seed, b) for w, o, s, b in rows_spec
             for seed in range(args.first_seed, args.first_seed + args.seeds)]
     start = time.time()
-    processes = args.processes or min(os.cpu_count() or 1, len(jobs))
-    if processes > 1:
-        with mp.get_context('fork').Pool(processes) as pool:
-            runs = pool.map(_one, jobs, chunksize=1)
-    else:
-        runs = [_one(j) for j in jobs]
+    runs = map_jobs(_one, jobs, args.processes)
     rows = []
     for w, o, s, b in rows_spec:
         mine = [r for r in runs if (r['world'], r['optimiser'], r['setting']) == (w, o, s.name)]

@@ -76,18 +76,23 @@ def _one_run(job: tuple) -> Dict[str, Any]:
     return run_record(setting, seed, result)
 
 
+def map_jobs(fn: Callable[[Any], Any], jobs: Sequence[Any],
+             processes: Optional[int] = None) -> List[Any]:
+    """[fn(job) for job in jobs], over a pool of processes (one per core by default)."""
+    processes = processes or min(os.cpu_count() or 1, len(jobs))
+    if processes > 1:
+        with mp.get_context('fork').Pool(processes) as pool:
+            return pool.map(fn, jobs, chunksize=1)
+    return [fn(j) for j in jobs]
+
+
 def run_rows(world_name: str, world_factory: Callable[[], Any], settings: Sequence[Setting],
              seeds: int, budget: int, processes: Optional[int] = None,
              make_optimiser: Callable = tabular_optimiser) -> List[Dict[str, Any]]:
     """Run every setting on `seeds` seeds and summarise each as a row."""
     jobs = [(world_factory, s, seed, budget, make_optimiser) for s in settings
             for seed in range(seeds)]
-    processes = processes or min(os.cpu_count() or 1, len(jobs))
-    if processes > 1:
-        with mp.get_context('fork').Pool(processes) as pool:
-            runs = pool.map(_one_run, jobs, chunksize=1)
-    else:
-        runs = [_one_run(j) for j in jobs]
+    runs = map_jobs(_one_run, jobs, processes)
     rows = []
     for s in settings:
         mine = [r for r in runs if r['setting'] == s.name]

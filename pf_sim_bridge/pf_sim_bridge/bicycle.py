@@ -30,11 +30,12 @@ for the whole demonstration), a random policy scores about 0.005. The centre bum
 the utility's integrand near upright, so the utility is nearly, not exactly, linear in y.
 """
 from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
 from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
+from pf_sim_bridge.policy_value import SeededValue
 
 V, G, D_CM, C, H, L, R = 10.0 / 3.6, 9.82, 0.3, 0.66, 0.94, 1.11, 0.34
 M_C, M_D, M_P = 15.0, 1.7, 60.0
@@ -134,15 +135,16 @@ class BicycleRun:
     error: Optional[str] = None
 
 
-class Bicycle:
+class Bicycle(SeededValue):
     """The world: batched simulation, demonstrations, true utilities and the optimum."""
+
+    check_policies = staticmethod(check_policies)
 
     def __init__(self, n_steps: int = 30000, n_eval: int = 4, eval_seed: int = 19980724):
         self.n_steps, self.n_eval, self.eval_seed = int(n_steps), int(n_eval), int(eval_seed)
         self.dim = N_FEATURES
         self.n_params = N_PARAMS
         self._random_value: Optional[float] = None
-        self._values: Dict[bytes, float] = {}
 
     def simulate(self, params, rng: np.random.Generator, n_steps: Optional[int] = None,
                  controller=None):
@@ -194,15 +196,10 @@ class Bicycle:
         """Features of one demonstration."""
         return self.run(policy, rng).y
 
-    def policy_value(self, policy) -> float:
-        """Expected true utility over n_eval demonstrations with a fixed seed (memoised)."""
-        pol = check_policies(policy)
-        key = pol.tobytes()
-        if key not in self._values:
-            _, upright, _ = self.simulate(np.repeat(pol, self.n_eval, axis=0),
-                                          np.random.default_rng(self.eval_seed))
-            self._values[key] = float(np.mean(upright)) / self.n_steps
-        return self._values[key]
+    def utilities(self, policies: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """True utility of one demonstration per policy (N, 205) -> (N,)."""
+        _, upright, _ = self.simulate(policies, rng)
+        return upright / self.n_steps
 
     def random_policy_value(self) -> float:
         """True utility of uniformly random actions (0 on the normalised scale)."""

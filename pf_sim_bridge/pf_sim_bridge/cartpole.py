@@ -23,12 +23,13 @@ linear feedback (CMA-ES): push right when 10 x0 alpha + 3 x1 alpha' + x2 > 0.5, 
 is < -0.5, else do nothing.
 """
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Optional
 
 import numpy as np
 
 from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
 from pf_ros.lspi import LSPIOptimiser
+from pf_sim_bridge.policy_value import SeededValue
 
 G, POLE_MASS, CART_MASS, POLE_LENGTH = 9.8, 2.0, 8.0, 0.5
 FORCES = np.array([-50.0, 0.0, 50.0])
@@ -112,8 +113,10 @@ class CartPoleRun:
     error: Optional[str] = None
 
 
-class CartPole:
+class CartPole(SeededValue):
     """The world: demonstrations, true utilities, and the learners' two optimisers."""
+
+    check_policies = staticmethod(check_policies)
 
     n_actions = N_ACTIONS
 
@@ -123,7 +126,6 @@ class CartPole:
         self.n_eval, self.eval_seed = int(n_eval), int(eval_seed)
         self.dim = N_FEATURES
         self._random_value: Optional[float] = None
-        self._values: Dict[bytes, float] = {}
 
     def starts(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n start states near the upright equilibrium."""
@@ -160,15 +162,9 @@ class CartPole:
         """Features of one demonstration."""
         return self.run(policy, rng).y
 
-    def policy_value(self, policy) -> float:
-        """Expected fraction balanced, over n_eval demonstrations with a fixed seed (memoised)."""
-        pol = check_policies(policy)
-        key = pol.tobytes()
-        if key not in self._values:
-            _, balanced = self.simulate(np.repeat(pol, self.n_eval, axis=0),
-                                        np.random.default_rng(self.eval_seed))
-            self._values[key] = float(np.mean(balanced)) / self.n_steps
-        return self._values[key]
+    def utilities(self, policies: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Fraction balanced in one demonstration per policy (N, k) -> (N,)."""
+        return self.simulate(policies, rng)[1] / self.n_steps
 
     def random_policy_value(self) -> float:
         """Expected fraction balanced by uniformly random actions (0 on the normalised scale)."""
