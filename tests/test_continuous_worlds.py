@@ -113,3 +113,18 @@ def test_cartpole_session_reaches_the_optimum_with_lspi():
     assert len(result.normalised) == 3
     assert result.queries_to_success == queries_to_success(result.normalised)
     assert max(result.normalised) >= 0.95
+
+
+def test_lspi_reuses_the_evaluation_of_a_policy_it_has_met():
+    world = cartpole.CartPole(n_steps=10)
+    opt = cartpole.lspi_optimiser(world, np.random.default_rng(0), n_triplets=3000)
+    w = np.random.default_rng(1).standard_normal((2, 9))
+    first = opt.optimise(w)
+    solves = opt.solves
+    again = opt.optimise(w)
+    assert opt.solves == solves > 0
+    np.testing.assert_allclose(first[1], again[1])
+    opt.cache_size = 0   # without the cache: the same answer, computed again
+    fresh = opt.optimise(w)
+    assert opt.solves > solves
+    np.testing.assert_allclose(first[1], fresh[1])

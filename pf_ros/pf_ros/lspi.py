@@ -10,7 +10,8 @@ solve evaluates pi for every w, and psi(s0, pi(s0)) Theta is the policy's discou
 expectation from s0 (the "LSTD features" of the paper). LSPI alternates greedy improvement
 and LSTD. A policy is its Q-weights q (n_actions * n_basis,): pi(s) = argmax_a b(s) . q_a.
 """
-from typing import List, Tuple
+from collections import OrderedDict
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -61,11 +62,26 @@ class LSPIOptimiser:
             self.gram[a * n_b:(a + 1) * n_b, a * n_b:(a + 1) * n_b] = bt @ basis[g]
             self.rhs[a * n_b:(a + 1) * n_b] = bt @ features[g]
         self.iterations: List[int] = []
+        self.cache_size, self.solves = 256, 0
+        self._cache: 'OrderedDict[bytes, np.ndarray]' = OrderedDict()
+        self._theta_random: Optional[np.ndarray] = None
 
     def lstd(self, q: np.ndarray) -> np.ndarray:
         """Theta (n_actions * n_b, D) of the Q-greedy policy with weights q."""
-        nxt = greedy_actions(q, self.next_basis, self.n_actions)[0]
-        return self._solve(np.eye(self.n_actions)[nxt])
+        return self._lstd_of(greedy_actions(q, self.next_basis, self.n_actions)[0])
+
+    def _lstd_of(self, nxt: np.ndarray) -> np.ndarray:
+        """Theta of the policy taking actions nxt in the samples' s', cached: the utilities
+        of one query often lead to the same few policies, and Theta does not depend on w."""
+        key = nxt.astype(np.int8).tobytes()
+        theta = self._cache.pop(key, None)
+        if theta is None:
+            theta = self._solve(np.eye(self.n_actions)[nxt])
+            self.solves += 1
+        self._cache[key] = theta
+        while len(self._cache) > self.cache_size:
+            self._cache.popitem(last=False)
+        return theta
 
     def _solve(self, next_policy: np.ndarray) -> np.ndarray:
         """Theta for action probabilities in each sample's s' (N, n_actions)."""
@@ -101,11 +117,13 @@ class LSPIOptimiser:
 
     def _lspi(self, w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         # the first evaluation is of the uniformly random policy (no greedy choice yet)
-        theta = self._solve(np.full((len(self.alive), self.n_actions), 1.0 / self.n_actions))
-        q = theta @ w
+        if self._theta_random is None:
+            self._theta_random = self._solve(
+                np.full((len(self.alive), self.n_actions), 1.0 / self.n_actions))
+        q = self._theta_random @ w
         acts = greedy_actions(q, self.next_basis, self.n_actions)[0]
         for it in range(self.max_iter):
-            theta = self.lstd(q)
+            theta = self._lstd_of(acts)
             q = theta @ w
             new = greedy_actions(q, self.next_basis, self.n_actions)[0]
             if np.array_equal(new, acts):
