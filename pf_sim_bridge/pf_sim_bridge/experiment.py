@@ -7,7 +7,7 @@ policy (0) and the optimal one (1). Queries to success is defined once here for 
 """
 from dataclasses import dataclass, field
 import time
-from typing import Any, Callable, List, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 import numpy as np
 
@@ -56,6 +56,7 @@ class SessionResult:
     competence_estimates: List[float] = field(default_factory=list)
     queries_to_success: Optional[int] = None
     error_rate: float = 0.0
+    counters: Dict[str, int] = field(default_factory=dict)  # the optimiser's, if it counts
 
 
 def run_scripted_session(world: Any, user_competence: float, config: PFConfig, budget: int,
@@ -103,4 +104,6 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
             on_query(q, float(score), result.latencies[-1], new)
     result.queries_to_success = queries_to_success(result.normalised)
     result.error_rate = user.error_rate
+    counters = getattr(loop.optimiser, 'counters', None)
+    result.counters = dict(counters()) if callable(counters) else {}
     return result
