@@ -18,6 +18,7 @@ learner:
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
     override_session: false  # resume a stored session although its parameters differ
+    demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
 executor:
   ros__parameters:
     task: gridworld        # gridworld | nao_lattice13 | nao_lattice20

@@ -175,3 +175,13 @@ def test_replay_lattice_draws_moves_from_the_reference_model(world13):
     assert replay.true_utility(y) == world13.true_utility(y)
     with pytest.raises(InvalidPolicyError):
         replay.demonstrate([0] * 12, rng)
+
+
+def test_reference_model_built_in_chunks_is_the_one_built_at_once(robot):
+    whole = PostureLattice(13, robot=robot, reference_triplets_per_pair=2).reference_model()
+    chunked = PostureLattice(13, robot=robot, reference_triplets_per_pair=2)
+    calls = 1
+    while not chunked.build_reference(budget_s=0.0):   # one simulated move per call
+        calls += 1
+    assert calls == 13 * 3 * 2
+    np.testing.assert_array_equal(chunked.reference_model(), whole)

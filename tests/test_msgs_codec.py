@@ -159,13 +159,15 @@ def test_version_1_gets_the_defaults_of_the_new_fields():
     assert demo.transitions == [] and demo.executor == ''
     assert decode((DATA / 'Status_v1.json').read_text(), Status).progress is None
     assert decode((DATA / 'Candidate_v2.json').read_text(), Candidate).steps == 2
+    assert decode((DATA / 'Candidate_v2.json').read_text(), Candidate).executor == ''
+    assert decode((DATA / 'Transitions_v1.json').read_text(), Transitions).executor == ''
 
 
 @pytest.mark.parametrize('text, reason', [
     # a field that version 1 did not have, in a version-1 message
     ('{"schema": "pf_msgs/Candidate", "version": 1, "policy_id": 1, "task": "g", '
      '"actions": [0], "steps": 1}', 'unknown_field'),
-    ('{"schema": "pf_msgs/Candidate", "version": 3, "policy_id": 1, "task": "g", '
+    ('{"schema": "pf_msgs/Candidate", "version": 4, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),
     ('{"schema": "pf_msgs/Candidate", "version": 0, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),

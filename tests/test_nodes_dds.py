@@ -275,3 +275,36 @@ def test_two_sessions_in_two_namespaces_do_not_cross_talk(env, tmp_path):
         graph.close()
         for p in probes.values():
             p.rt.shutdown()
+
+
+def test_two_executors_serve_one_learner_and_one_dies(env, tmp_path):
+    """Candidates go to a live executor; when one is killed its work is taken over."""
+    import sqlite3
+    graph = Graph(env, tmp_path)
+    session = str(tmp_path / 'session')
+    probe = Probe()
+    try:
+        for name in ('executor_a', 'executor_b'):
+            graph.start(name, 'pf-executor', '-r', f'__node:={name}', '-p', 'n_triplets:=300')
+        graph.start('learner', 'pf-learner', *FAST, '-p', f'session_dir:={session}',
+                    '-p', 'demonstration_timeout_s:=2.0')
+        graph.start('feedback', 'pf-feedback', '-p', 'mode:=scripted')
+
+        def answers():
+            st = probe.status.get('learner')
+            return st.n_answers if st is not None else 0
+
+        assert probe.wait(lambda: answers() >= 3, 60), (graph.alive(), probe.status)
+        graph.procs['executor_a'].kill()          # SIGKILL: no goodbye
+        graph.procs.pop('executor_a').wait(timeout=10)
+        reached = answers()
+        assert probe.wait(lambda: answers() >= reached + 3, 60), probe.status.get('learner')
+        db = sqlite3.connect(os.path.join(session, 'session.sqlite'))
+        ran = [json.loads(info).get('executor') for (info,) in
+               db.execute('SELECT info FROM demonstrations ORDER BY policy_id')]
+        assert set(ran) == {'executor_a', 'executor_b'}, ran
+        assert ran[-1] == 'executor_b'             # the survivor took the work over
+        assert 'executor_a' in ran[:3]             # and the first one served first
+    finally:
+        graph.close()
+        probe.rt.shutdown()

@@ -37,6 +37,8 @@ class Candidate:
     #: version 2: decision steps of a time-dependent tabular policy; ``actions`` then holds
     #: ``steps`` rows of ``n_states`` actions, row t used at step t (0: stationary, one row)
     steps: int = 0
+    #: version 3: the executor (node name) asked to run it; '' = any executor
+    executor: str = ''
 
 
 @dataclass
@@ -73,6 +75,8 @@ class Transitions:
     start: int = 0
     gamma: float = 0.95
     horizon: int = 0
+    #: version 2: the executor (node name) that describes the world and will run candidates
+    executor: str = ''
 
 
 @dataclass
@@ -189,8 +193,8 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 2, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
-                 'pf_msgs/BestPolicy': 2})
+VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
+                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
@@ -208,6 +212,8 @@ def added(**defaults: Any) -> Upgrade:
 #: (schema, version v) -> the upgrade of a version-v body to version v + 1
 UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 1): added(steps=0),
+    ('pf_msgs/Candidate', 2): added(executor=''),
+    ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
     ('pf_msgs/Status', 1): added(progress=None),
     ('pf_msgs/BestPolicy', 1): added(steps=0),

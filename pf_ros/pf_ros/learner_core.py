@@ -12,7 +12,8 @@ demonstration and each answer is committed to the store before anything is publi
 """
 from dataclasses import dataclass, fields
 import sqlite3
-from typing import Any, Dict, List, Optional, Tuple
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple
 import uuid
 
 import numpy as np
@@ -21,6 +22,7 @@ from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
 )
 from pf_msgs_py.schemas import UNDO
+from pf_ros.dispatch import Dispatcher
 from pf_ros.loop import AnswerRecord, Belief, DemoRecord, PFConfig, PFInputError, PFLoop
 from pf_ros.loop import Proposal
 from pf_ros.mdp import table_to_actions, TabularOptimiser
@@ -45,6 +47,7 @@ class LearnerConfig(PFConfig):
     seed: int = 0
     session_dir: str = ''
     override_session: bool = False  # resume a stored session with other parameters
+    demonstration_timeout_s: float = 60.0  # re-send (to another executor) after this; 0: never
 
     def __post_init__(self):
         if self.competence is not None and self.competence <= 0:
@@ -79,7 +82,8 @@ class LearnerConfig(PFConfig):
         change at any time (a live parameter).
         """
         return {k: v for k, v in self.parameters().items()
-                if k not in ('session_dir', 'override_session', 'competence')}
+                if k not in ('session_dir', 'override_session', 'competence',
+                             'demonstration_timeout_s')}
 
     def pf_config(self) -> PFConfig:
         """Return the algorithm's configuration."""
@@ -90,8 +94,11 @@ class LearnerCore(RejectionCounter):
     """PF learner state machine: waiting_world -> waiting_demonstration <-> waiting_answer."""
 
     def __init__(self, config: LearnerConfig, store: Optional[SessionStore] = None,
-                 node_name: str = 'learner'):
+                 node_name: str = 'learner', clock: Callable[[], float] = time.monotonic):
         self.config = config
+        self.clock = clock
+        self.dispatcher = Dispatcher(config.demonstration_timeout_s)
+        self.dispatch_note = ''
         self.store = store
         self.node_name = node_name
         self.loop: Optional[PFLoop] = None
@@ -164,9 +171,28 @@ class LearnerCore(RejectionCounter):
 
     def _candidate(self, proposal: Proposal) -> Candidate:
         actions, steps = table_to_actions(proposal.policy)
+        executor = self.dispatcher.assign(proposal.policy_id, self.clock())
         return Candidate(policy_id=proposal.policy_id, task=self.config.task, kind='tabular',
                          actions=actions, steps=steps, iteration=self.loop.n_answers,
-                         session=self.session)
+                         session=self.session, executor=executor)
+
+    def tick(self) -> Out:
+        """
+        Re-send an overdue candidate to the next executor.
+
+        A dead executor's work is taken over; nothing happens when no candidate is overdue.
+        """
+        if self.loop is None or self.loop.pending is None:
+            return []
+        now = self.clock()
+        if not self.dispatcher.overdue(now):
+            return []
+        late = self.dispatcher.assignment[1] or 'any executor'
+        name = self.dispatcher.reassign(now)
+        self.dispatch_note = (f'no demonstration of policy {self.loop.pending.policy_id} from '
+                              f'{late} after {self.dispatcher.timeout_s:g} s: re-sent to '
+                              f'{name or "any executor"}')
+        return [('candidate', self._candidate(self.loop.pending)), ('status', self.status())]
 
     def _query(self) -> Query:
         q = self.loop.open_query
@@ -219,8 +245,9 @@ class LearnerCore(RejectionCounter):
         if msg.task != self.config.task:
             return self.reject('transitions', 'wrong_task',
                                f'{msg.task!r}, this learner runs {self.config.task!r}')
-        if self.loop is not None:
-            return []  # a re-sent world (executor restart): the model is already built
+        self.dispatcher.seen(msg.executor, self.clock())
+        if self.loop is not None:  # a re-sent world (an executor restarted, or another one)
+            return self._progress()   # the model is built; send it the current work
         if not msg.triplets:
             return self.reject('transitions', 'bad_value', 'no triplets')
         feats = (np.asarray(msg.state_features, dtype=float) if msg.state_features
@@ -295,6 +322,7 @@ class LearnerCore(RejectionCounter):
             self.loop.on_demonstration(msg.policy_id, msg.features, msg.transitions)
         except PFInputError as exc:
             return self.reject('demonstration', exc.code, str(exc))
+        self.dispatcher.done(msg.policy_id, msg.executor, self.clock())
         return self._progress()
 
     def on_preference(self, msg: Preference) -> Out:

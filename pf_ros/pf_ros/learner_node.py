@@ -50,6 +50,10 @@ _SPECS = {
                              'empty: in memory'),
     'override_session': ParamSpec(_D['override_session'], 'resume a stored session although '
                                   'its parameters differ (recorded in the store)'),
+    'demonstration_timeout_s': ParamSpec(
+        _D['demonstration_timeout_s'], 'a candidate whose demonstration has not come back after '
+        'this is re-sent, to the next executor when there are several (0: never)', low=0.0,
+        high=1e6),
 }
 #: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
 #: spec (tests/test_runtime_params.py checks that none is missing)
@@ -77,9 +81,17 @@ class LearnerNode(NodeShell):
             rt.create_service(name, lambda c=command: self._trigger(c))
         rt.add_on_set_parameter(self._on_parameter)
         self.count_refused_parameters(self.core.reject)
+        rt.create_timer(1.0, self._tick)
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
+
+    def _tick(self) -> None:
+        """Re-send an overdue candidate (see LearnerCore.tick)."""
+        out = self.core.tick()
+        if out:
+            self.rt.logger.warning(self.core.dispatch_note)
+            self.publish_all(out)
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):

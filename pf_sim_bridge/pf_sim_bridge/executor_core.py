@@ -91,6 +91,7 @@ class ExecutorCore(RejectionCounter):
         #: the shell's hook called with the robot at every control tick of a humanoid run
         self.recorder: Optional[Callable[[Any], None]] = None
         self.collecting = False
+        self.preparing = False  # building the evaluator after the world is sent
         self._n_collected = 0
         self._chunks: List[np.ndarray] = []
 
@@ -112,7 +113,7 @@ class ExecutorCore(RejectionCounter):
                            n_actions=int(w.n_actions), triplets=trip.tolist(),
                            state_features=np.asarray(w.features, dtype=float).tolist(),
                            start=int(w.start), gamma=float(w.gamma),
-                           horizon=int(w.horizon or 0))
+                           horizon=int(w.horizon or 0), executor=self.node_name)
 
     def start(self) -> Out:
         """Begin collecting the triplets (see :meth:`collect`)."""
@@ -129,7 +130,7 @@ class ExecutorCore(RejectionCounter):
         :meth:`describe`).
         """
         if not self.collecting:
-            return []
+            return self._prepare(budget_s)
         n = self.config.n_triplets
         slow = getattr(self.world, 'robot', None) is not None
         t0 = time.perf_counter()
@@ -143,9 +144,25 @@ class ExecutorCore(RejectionCounter):
         if self._n_collected < n:
             return [('status', self.status())]
         self.collecting = False
+        self.preparing = True
         trip = np.concatenate(self._chunks) if self._chunks else np.zeros((0, 3), dtype=int)
         self._chunks = []
         return [('transitions', self._transitions(trip)), ('status', self.status())]
+
+    def _prepare(self, budget_s: float) -> Out:
+        """
+        Build the evaluator (the scale recommendations are scored on) in chunks.
+
+        Done after the world is sent, between demonstrations, so that scoring the first
+        recommendation does not hold up the next candidate (a simulated lattice builds its
+        reference model: about a minute).
+        """
+        if self.preparing:
+            build = getattr(self.world, 'build_reference', None)
+            if build is None or build(budget_s):
+                self.normalised(0.0)
+                self.preparing = False
+        return []
 
     def _policy(self, topic: str, task: str, kind: str, actions: List[int],
                 steps: int) -> Tuple[Optional[np.ndarray], Out]:
@@ -172,6 +189,8 @@ class ExecutorCore(RejectionCounter):
         return float((value - self._low) / span) if span > 0 else 0.0
 
     def on_candidate(self, msg: Candidate) -> Out:
+        if msg.executor and msg.executor != self.node_name:
+            return []  # another executor's work (several executors serve one learner)
         policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
         if policy is None:
             return bad

@@ -97,11 +97,13 @@ class ExecutorNode(NodeShell):
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
 
     def _collect(self) -> None:
-        """Timer: one chunk of triplet collection; stops itself when the world is sent."""
+        """Timer: a chunk of triplets, then of the evaluator; stops when both are done."""
+        was_collecting = self.core.collecting
         self.publish_all(self.core.collect())
-        if not self.core.collecting:
-            self._collector.cancel()
+        if was_collecting and not self.core.collecting:
             self.rt.logger.info(f'world described: {self.core.config.n_triplets} triplets')
+        if not self.core.collecting and not self.core.preparing:
+            self._collector.cancel()
 
     def _on_parameter(self, name: str, value) -> Optional[str]:
         """Apply a live parameter change (render_dir: from the next demonstration on)."""

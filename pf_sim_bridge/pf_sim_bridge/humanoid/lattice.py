@@ -15,6 +15,7 @@ closeness of each posture to the target posture (the target itself scores highes
 simulated moves per (posture, action), never shown to the learner.
 """
 from dataclasses import dataclass, field
+import math
 import time
 from typing import Callable, List, Optional, Tuple
 
@@ -105,6 +106,7 @@ class PostureLattice:
         self.reference_triplets_per_pair = reference_triplets_per_pair
         self.reference_seed = reference_seed
         self._reference: Optional[np.ndarray] = None
+        self._reference_rows: Optional[Tuple[np.random.Generator, list]] = None
         self._optimal_value: Optional[float] = None
         self.sim_steps = 0
         self.blowups = 0
@@ -234,16 +236,35 @@ class PostureLattice:
         Built once (cached) from ``reference_triplets_per_pair`` executions of every pair; it
         is the ground truth for ``policy_value`` only and is never shown to the learner.
         """
-        if self._reference is None:
-            rng = np.random.default_rng(self.reference_seed)
-            k = self.reference_triplets_per_pair
-            rows = []
-            for s in range(self.n_states):
-                for a in range(self.n_actions):
-                    rows.extend((s, a, self.step(s, a, rng)) for _ in range(k))
-            self._reference = estimate_transitions(np.array(rows), self.n_states,
-                                                   self.n_actions)
+        self.build_reference()
         return self._reference
+
+    def build_reference(self, budget_s: float = math.inf) -> bool:
+        """
+        Run more of the reference model's simulated moves, for about ``budget_s``.
+
+        Return True once the model is built. In chunks, an executor builds it between
+        demonstrations instead of making the first recommendation's score wait for it; the
+        moves and their random draws are the same however it is chunked.
+        """
+        if self._reference is not None:
+            return True
+        if self._reference_rows is None:
+            self._reference_rows = (np.random.default_rng(self.reference_seed), [])
+        rng, rows = self._reference_rows
+        k = self.reference_triplets_per_pair
+        total = self.n_states * self.n_actions * k
+        t0 = time.perf_counter()
+        while len(rows) < total:
+            s, a = divmod(len(rows) // k, self.n_actions)
+            rows.append((s, a, self.step(s, a, rng)))
+            if time.perf_counter() - t0 >= budget_s:
+                break
+        if len(rows) < total:
+            return False
+        self._reference = estimate_transitions(np.array(rows), self.n_states, self.n_actions)
+        self._reference_rows = None
+        return True
 
     def set_reference_model(self, transitions: np.ndarray) -> None:
         """Install a precomputed reference model (e.g. shared across benchmark seeds)."""
