@@ -206,7 +206,7 @@ class SessionStore:
         return [(int(pid), float(t), json.loads(info)) for pid, t, info in rows]
 
     def events(self, kind: Optional[str] = None) -> List[Dict[str, Any]]:
-        """Logged events (all, or of one kind) as {'kind', 't', 'body'}, oldest first."""
+        """Return what was logged, oldest first, optionally of one kind: kind, t and body."""
         sql = 'SELECT kind, body, t FROM events'
         rows = (self._db.execute(sql + ' WHERE kind = ? ORDER BY id', (kind,)) if kind
                 else self._db.execute(sql + ' ORDER BY id'))
