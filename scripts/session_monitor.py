@@ -20,17 +20,7 @@ from pf_msgs_py import decode, MessageError, Preference, Score, Status, to_dict
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime import install_signal_handlers, make_runtime
 from pf_ros.session_store import SessionStore
-
-
-def progress_bar(total: int, desc: str):
-    """Return the benchmarks' tqdm bar (ETA, stderr) when stderr is a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None
-    try:
-        from pf_sim_bridge.benchmark import progress
-        return progress(total, desc)
-    except ImportError:  # tqdm is an extra (pf_sim_bridge[bench])
-        return None
+from pf_sim_bridge.progress import progress
 
 
 def alive(pid: int) -> bool:
@@ -62,7 +52,7 @@ def main(argv: List[str]) -> int:
     opts = parser.parse_args(ros.rest)
     install_signal_handlers(rt)
     store = SessionStore(opts.dir) if opts.dir else None
-    bar = None if opts.record_only else progress_bar(opts.budget, opts.task or 'session')
+    bar = None if opts.record_only else progress(opts.budget, opts.task or 'session')
     pids = [int(p) for p in opts.pids.split(',') if p.strip()]
     answers: Dict[int, Preference] = {}
     lines: List[dict] = []

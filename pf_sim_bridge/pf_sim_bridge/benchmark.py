@@ -19,6 +19,7 @@ import yaml
 from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_sim_bridge.experiment import (run_scripted_session, SessionResult, SUCCESS_DEFINITION,
                                       tabular_optimiser)
+from pf_sim_bridge.progress import progress
 
 #: Query counts at which the true utility of the recommendation is reported.
 CHECKPOINTS = (10, 20, 30, 60)
@@ -87,13 +88,6 @@ def _one_run(job: tuple) -> Dict[str, Any]:
     return record
 
 
-def progress(total: int, desc: str) -> Any:
-    """Return a progress bar with an ETA on stderr (tqdm), silent when stderr is not a terminal."""
-    from tqdm import tqdm
-    return tqdm(total=total, desc=desc, file=sys.stderr, disable=not sys.stderr.isatty(),
-                smoothing=0.1)
-
-
 def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc: str,
              processes: Optional[int] = None,
              spawn: bool = False) -> Tuple[List[Dict[str, Any]], bool]:
@@ -114,13 +108,15 @@ def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc:
                    else map(worker, jobs))
         for record in results:
             records.append(record)
-            bar.update(1)
+            if bar is not None:
+                bar.update(1)
         return records, True
     except KeyboardInterrupt:
         print(f'\ninterrupted: {len(records)} of {len(jobs)} runs finished', file=sys.stderr)
         return records, False
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
         if pool is not None:
             pool.terminate()
             pool.join()
