@@ -39,4 +39,3 @@ def test_humanoid_executor_answers_while_collecting():
         assert progress == sorted(progress) and len(progress) >= 3
     finally:
         node.close()
-
