@@ -39,3 +39,46 @@ def test_humanoid_executor_answers_while_collecting():
         assert progress == sorted(progress) and len(progress) >= 3
     finally:
         node.close()
+
+
+def _executor_stderr(tty: bool) -> str:
+    """Run an executor alone (local backend) until its world is sent; return its stderr."""
+    import fcntl
+    import os
+    import pty
+    import select
+    import struct
+    import subprocess
+    import sys
+    import termios
+    import time
+    argv = [sys.executable, '-P', '-m', 'pf_sim_bridge.executor_node', '--transport', 'local',
+            '--ros-args', '-p', 'n_triplets:=300']
+    if not tty:
+        proc = subprocess.Popen(argv, stderr=subprocess.PIPE, text=True)
+        time.sleep(4)
+        proc.terminate()
+        return proc.communicate(timeout=20)[1]
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 100, 0, 0))
+    proc = subprocess.Popen(argv, stderr=follower, stdout=subprocess.DEVNULL)
+    os.close(follower)
+    out, deadline = b'', time.time() + 30
+    while time.time() < deadline and b'world described' not in out:
+        if select.select([leader], [], [], 0.5)[0]:
+            try:
+                out += os.read(leader, 4096)
+            except OSError:
+                break
+    proc.terminate()
+    proc.wait(timeout=20)
+    os.close(leader)
+    return out.decode(errors='replace')
+
+
+def test_triplet_collection_shows_a_progress_bar_only_on_a_terminal():
+    import pytest
+    pytest.importorskip('tqdm')
+    shown = _executor_stderr(tty=True)
+    assert 'triplets' in shown and '300/300' in shown, shown
+    assert '300/300' not in _executor_stderr(tty=False)

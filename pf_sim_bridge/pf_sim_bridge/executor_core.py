@@ -102,6 +102,11 @@ class ExecutorCore(RejectionCounter):
                       progress=min(1.0, self._n_collected / n) if n else 1.0,
                       **self.rejection_fields())
 
+    @property
+    def n_collected(self) -> int:
+        """Return how many triplets are collected so far."""
+        return self._n_collected
+
     def describe(self) -> Transitions:
         """Describe the world for the learner: features, start, discount, horizon, triplets."""
         trip = self.world.random_triplets(self.config.n_triplets, self.triplet_rng)

@@ -19,6 +19,7 @@ from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.standard_msgs import joint_state
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, TASKS
+from pf_sim_bridge.progress import progress
 
 JOINT_STATE_RATE_HZ = 30.0
 _D = ExecutorConfig()
@@ -93,6 +94,7 @@ class ExecutorNode(NodeShell):
         rt.add_on_set_parameter(self._on_parameter)
         self.count_refused_parameters(self.core.reject)
         self.publish_all(self.core.start())
+        self._bar = progress(self.core.config.n_triplets, 'triplets')
         self._collector = rt.create_timer(0.01, self._collect)
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
 
@@ -100,6 +102,10 @@ class ExecutorNode(NodeShell):
         """Timer: a chunk of triplets, then of the evaluator; stops when both are done."""
         was_collecting = self.core.collecting
         self.publish_all(self.core.collect())
+        if self._bar is not None and was_collecting:
+            self._bar.update(self.core.n_collected - self._bar.n)
+            if not self.core.collecting:
+                self._bar.close()
         if was_collecting and not self.core.collecting:
             self.rt.logger.info(f'world described: {self.core.config.n_triplets} triplets')
         if not self.core.collecting and not self.core.preparing:
