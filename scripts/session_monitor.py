@@ -64,7 +64,7 @@ def main(argv: List[str]) -> int:
         if bar is not None:
             bar.write(line, file=sys.stdout)
         else:
-            print(line, flush=True)
+            print(line, flush=True)   # record-only: no bar
 
     def on_preference(data: str) -> None:
         try:

@@ -108,15 +108,13 @@ def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc:
                    else map(worker, jobs))
         for record in results:
             records.append(record)
-            if bar is not None:
-                bar.update(1)
+            bar.update(1)
         return records, True
     except KeyboardInterrupt:
         print(f'\ninterrupted: {len(records)} of {len(jobs)} runs finished', file=sys.stderr)
         return records, False
     finally:
-        if bar is not None:
-            bar.close()
+        bar.close()
         if pool is not None:
             pool.terminate()
             pool.join()

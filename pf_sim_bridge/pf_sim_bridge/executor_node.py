@@ -102,7 +102,7 @@ class ExecutorNode(NodeShell):
         """Timer: a chunk of triplets, then of the evaluator; stops when both are done."""
         was_collecting = self.core.collecting
         self.publish_all(self.core.collect())
-        if self._bar is not None and was_collecting:
+        if was_collecting:
             self._bar.update(self.core.n_collected - self._bar.n)
             if not self.core.collecting:
                 self._bar.close()
