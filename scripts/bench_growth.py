@@ -4,7 +4,9 @@ A synthetic linear world: 500 candidate demonstrations drawn in the unit ball of
 w*, a scripted user of competence M_E = M_A = 0.25. For each (D, t) the learner is given t
 answers to random pairs (its posterior conditioned on all of them, then rejuvenated once),
 then answers `--queries` more real queries; the latency of each (posterior update, any
-rejuvenation it triggers, and the EUS_NL query sequence over an argmax optimiser) is timed.
+rejuvenation it triggers, and the EUS_NL query sequence over an argmax optimiser) is timed,
+and so is one forced rejuvenation (resample and MCMC over all t answers), an answer's worst
+case.
 Memory: the bytes held by the posterior (samples, weights, archive of answer gaps) and the
 learner's archive, and the process's peak RSS.
 """
@@ -72,12 +74,16 @@ def measure(dim: int, answers: int, queries: int, seed: int,
         start = time.perf_counter()
         candidate = loop.on_answer(query.query_id, 'new' if win else 'best')
         latencies.append(time.perf_counter() - start)
+    start = time.perf_counter()
+    post.rejuvenate()   # the worst case of an answer: one resample-move over the archive
+    rejuvenation = time.perf_counter() - start
     held = (post.samples.nbytes + post.log_weights.nbytes + post.diffs.nbytes
             + post._latent.nbytes + sum(v.nbytes for v in loop.archive.features.values()) * 2)
     return {'dim': dim, 'answers': answers, 'queries': queries,
             'latency_median_s': float(np.median(latencies)),
             'latency_p95_s': float(np.percentile(latencies, 95)),
             'latency_max_s': float(np.max(latencies)),
+            'rejuvenation_s': rejuvenation,
             'learner_bytes': int(held),
             'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
 
@@ -98,7 +104,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             rows.append(measure(dim, t, args.queries, args.seed, config))
             r = rows[-1]
             print(f"D={dim:4d} t={t:5d}  latency median {r['latency_median_s']:.3f} s  p95 "
-                  f"{r['latency_p95_s']:.3f} s  max {r['latency_max_s']:.3f} s  learner "
+                  f"{r['latency_p95_s']:.3f} s  max {r['latency_max_s']:.3f} s  one rejuvenation "
+                  f"{r['rejuvenation_s']:.2f} s  learner "
                   f"{r['learner_bytes'] / 1e6:.2f} MB  peak RSS {r['peak_rss_mb']:.0f} MB",
                   flush=True)
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
