@@ -22,6 +22,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- cyclonedds (the dds backend, used only without ROS) has no rosdep key: pip extra [dds]. -->
+  <!-- cma (pycma, pf_ros.cmaes) has no rosdep key: README tells ROS users to pip install it. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>
