@@ -32,7 +32,7 @@ def _world(name: str) -> tuple:
 
 
 def settings(base: PFConfig) -> List[Setting]:
-    """The paper's setting M_E = M_A = 1, and the competent user .25 / .25."""
+    """Return the paper's setting M_E = M_A = 1, and the competent user .25 / .25."""
     return [Setting(f'M_E={m:g} M_A={m:g}', m, replace(base, competence=m)) for m in (1.0, .25)]
 
 

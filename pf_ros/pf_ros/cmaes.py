@@ -1,4 +1,5 @@
-"""CMA-ES behind the LinearOptimiser protocol, for worlds given by a generative model.
+"""
+CMA-ES behind the LinearOptimiser protocol, for worlds given by a generative model.
 
 For each utility w the search maximises <w, ybar(x)> over a parameter vector x, where ybar(x)
 is estimated by rolling out x in the learner's own model of the world (a RolloutModel: the
@@ -31,7 +32,8 @@ import numpy as np
 
 
 class RolloutModel(Protocol):
-    """A generative model of a world with parameterised policies, on the learner's side.
+    """
+    A generative model of a world with parameterised policies, on the learner's side.
 
     rollout(X (N, n_params), rng) -> features Y (N, dim); a row of NaN marks a rollout that
     blew up. Optional attributes: `bounds` ((n_params,), (n_params,)) for box constraints,
@@ -224,7 +226,7 @@ class CMAESOptimiser:
             active = still
 
     def _inside(self, x: np.ndarray) -> np.ndarray:
-        """A start strictly inside the bounds (pycma rejects one on the boundary)."""
+        """Return a start strictly inside the bounds (pycma rejects one on the boundary)."""
         if self.bounds is None:
             return x.copy()
         lo, hi = self.bounds
@@ -239,7 +241,8 @@ class CMAESOptimiser:
         return bool(np.any(cos >= self.config.reuse_cosine))
 
     def _validate_best(self, w: np.ndarray, rounds: int = 5) -> None:
-        """Re-estimate the best archived entries for w with model.validate, if it has one.
+        """
+        Re-estimate the best archived entries for w with model.validate, if it has one.
 
         A model may roll out cheaply (a short horizon) while searching and offer a longer,
         more faithful rollout to confirm what it returns: an entry whose validated features
@@ -279,7 +282,7 @@ class CMAESOptimiser:
         return bad
 
     def _evaluate(self, x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """ybar for each row of x (mean of `repeats` valid rollouts) and which are valid."""
+        """Return ybar for each row of x (mean of `repeats` valid rollouts) and which are valid."""
         r = self.config.repeats
         y = np.asarray(self.model.rollout(np.repeat(x, r, axis=0), self.rng), dtype=float)
         if y.shape != (len(x) * r, self.dim):

@@ -1,4 +1,5 @@
-"""LSPI with vector-valued LSTD: policies optimal for any linear utility from one batch of samples.
+"""
+LSPI with vector-valued LSTD: policies optimal for any linear utility from one batch of samples.
 
 Lagoudakis & Parr (2003): Q(s, a) = psi(s, a) . q with psi(s, a) the state basis b(s) placed in
 the block of action a. LSTD evaluates a policy pi from samples (s, a, s', terminal):
@@ -24,7 +25,8 @@ def greedy_actions(q: np.ndarray, basis: np.ndarray, n_actions: int) -> np.ndarr
 
 
 class LSPIOptimiser:
-    """A LinearOptimiser over Q-greedy policies, from samples of a world with state features.
+    """
+    A LinearOptimiser over Q-greedy policies, from samples of a world with state features.
 
     basis, next_basis: b(s), b(s') (N, n_b); actions (N,); features phi(s) (N, D), the
     per-step features whose discounted sum a demonstration reports (scaled as the world
@@ -71,8 +73,12 @@ class LSPIOptimiser:
         return self._lstd_of(greedy_actions(q, self.next_basis, self.n_actions)[0])
 
     def _lstd_of(self, nxt: np.ndarray) -> np.ndarray:
-        """Theta of the policy taking actions nxt in the samples' s', cached: the utilities
-        of one query often lead to the same few policies, and Theta does not depend on w."""
+        """
+        Return Theta of the policy taking actions nxt in the samples' s', cached.
+
+        The utilities of one query often lead to the same few policies, and Theta does not
+        depend on w.
+        """
         key = nxt.astype(np.int8).tobytes()
         theta = self._cache.pop(key, None)
         if theta is None:

@@ -1,4 +1,5 @@
-"""Optimiser plugins: how the learner gets a world's generative model without importing it.
+"""
+Optimiser plugins: how the learner gets a world's generative model without importing it.
 
 pf_ros must not depend on the executor's package, yet a continuous world's optimiser needs a
 model of that world on the learner's side. A task's parameter file therefore names the
@@ -28,7 +29,7 @@ class PluginError(ValueError):
 
 
 def resolve(spec: str) -> Callable[..., Any]:
-    """The factory named by an entry point of GROUP or a 'module:attribute' path."""
+    """Return the factory named by an entry point of GROUP or a 'module:attribute' path."""
     if not isinstance(spec, str) or not spec.strip():
         raise PluginError(f'optimiser must be a non-empty name, got {spec!r}')
     spec = spec.strip()

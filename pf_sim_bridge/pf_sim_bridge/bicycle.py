@@ -1,4 +1,5 @@
-"""The paper's bicycle: Randlov & Alstrom (1998) balance task as in Lagoudakis & Parr (2003).
+"""
+The paper's bicycle: Randlov & Alstrom (1998) balance task as in Lagoudakis & Parr (2003).
 
 Dynamics (R&A's appendix; every constant checked against it): speed v = 10 km/h, g = 9.82,
 d_CM = 0.3 m, c = 0.66 m, h = 0.94 m, l = 1.11 m, tyre radius r = 0.34 m, masses M_c = 15 kg
@@ -118,7 +119,7 @@ def step(states: np.ndarray, torque: np.ndarray, displacement: np.ndarray,
 
 
 def bumps(states: np.ndarray) -> np.ndarray:
-    """The 9 per-step features of each state (N, 4) -> (N, 9), before averaging."""
+    """Return the 9 per-step features of each state (N, 4) -> (N, 9), before averaging."""
     k = -0.5 / BUMP_WIDTH ** 2
     tilt = np.exp(k * (states[:, :1] / OMEGA_FALL - _TILT_CENTRES) ** 2)    # (N, 3)
     rate = np.exp(k * (states[:, 1:2] - _RATE_CENTRES) ** 2)                # (N, 3)
@@ -148,7 +149,8 @@ class Bicycle(SeededValue):
 
     def simulate(self, params, rng: np.random.Generator, n_steps: Optional[int] = None,
                  controller=None):
-        """Ride every policy (N, 205) in parallel from upright rest, cut at its fall.
+        """
+        Ride every policy (N, 205) in parallel from upright rest, cut at its fall.
 
         Returns the per-step sums of the features (N, 9) and of 1 - (omega / 12 deg)^2 (N,)
         and the steps ridden (N,). `controller(idx, states) -> (T, d)` replaces the networks.
@@ -197,12 +199,12 @@ class Bicycle(SeededValue):
         return self.run(policy, rng).y
 
     def utilities(self, policies: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """True utility of one demonstration per policy (N, 205) -> (N,)."""
+        """Return the true utility of one demonstration per policy (N, 205) -> (N,)."""
         _, upright, _ = self.simulate(policies, rng)
         return upright / self.n_steps
 
     def random_policy_value(self) -> float:
-        """True utility of uniformly random actions (0 on the normalised scale)."""
+        """Return the true utility of uniformly random actions (0 on the normalised scale)."""
         if self._random_value is None:
             rng = np.random.default_rng(self.eval_seed)
 
@@ -213,12 +215,13 @@ class Bicycle(SeededValue):
         return self._random_value
 
     def optimal_value(self) -> float:
-        """The upper bound: upright for the whole demonstration."""
+        """Return the upper bound: upright for the whole demonstration."""
         return 1.0
 
 
 class BicycleModel:
-    """The learner's generative model for CMA-ES: the simulator, over shorter horizons.
+    """
+    The learner's generative model for CMA-ES: the simulator, over shorter horizons.
 
     A search rollout rides `horizon` steps (500 = 5 s); what optimise() returns is confirmed
     by `validate`, a ride of `validate_horizon` steps (3,000 = 30 s). Features estimate the
@@ -246,13 +249,14 @@ class BicycleModel:
         return self._features(params, rng, self.horizon)
 
     def validate(self, params: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """The same estimate from a longer ride."""
+        """Return the same estimate from a longer ride."""
         return self._features(params, rng, self.validate_horizon)
 
 
 def cmaes_optimiser(world: Bicycle, rng: np.random.Generator,
                     config: Optional[CMAESConfig] = None) -> CMAESOptimiser:
-    """CMA-ES on the network weights with the simulator as generative model.
+    """
+    CMA-ES on the network weights with the simulator as generative model.
 
     ybar(x) is one rollout (the displacement noise barely changes a ride).
     """
@@ -260,8 +264,12 @@ def cmaes_optimiser(world: Bicycle, rng: np.random.Generator,
 
 
 def default_config() -> CMAESConfig:
-    """Budget 600 rollouts per call, populations of 30, a search stops at its first
-    generation that raises the archive's best by less than 0.1%."""
+    """
+    Return the bicycle's CMA-ES configuration.
+
+    Budget 600 rollouts per call, populations of 30, a search stops at its first
+    generation that raises the archive's best by less than 0.1%.
+    """
     return CMAESConfig(budget=600, repeats=1, popsize=30, patience=1, min_gain=1e-3)
 
 

@@ -1,4 +1,5 @@
-"""The paper's cartpole: the inverted pendulum of Lagoudakis & Parr (2003), vectorised.
+"""
+The paper's cartpole: the inverted pendulum of Lagoudakis & Parr (2003), vectorised.
 
 Dynamics (Wang, Tanaka & Griffin 1996, as in L&P section 9.1): a pole of mass m = 2 kg and
 length l = 0.5 m on a cart of mass M = 8 kg, a = 1 / (m + M),
@@ -40,13 +41,13 @@ N_Q, N_FEEDBACK = N_ACTIONS * N_BASIS, 3
 
 
 def bumps(states: np.ndarray) -> np.ndarray:
-    """The 9 Gaussian bumps of each state (..., 2) -> (..., 9)."""
+    """Return the 9 Gaussian bumps of each state (..., 2) -> (..., 9)."""
     d = states[..., None, :] - CENTRES
     return np.exp(-0.5 * np.sum(d * d, axis=-1))
 
 
 def basis(states: np.ndarray) -> np.ndarray:
-    """The LSPI state basis: 1 and the 9 bumps, (..., 10)."""
+    """Return the LSPI state basis: 1 and the 9 bumps, (..., 10)."""
     b = bumps(states)
     return np.concatenate([np.ones(b.shape[:-1] + (1,)), b], axis=-1)
 
@@ -74,7 +75,7 @@ def step(states: np.ndarray, actions: np.ndarray, rng: np.random.Generator) -> n
 
 
 def fallen(states: np.ndarray) -> np.ndarray:
-    """True where the pole is past horizontal."""
+    """Return True where the pole is past horizontal."""
     return np.abs(states[:, 0]) > np.pi / 2
 
 
@@ -95,7 +96,7 @@ def check_policies(policies) -> np.ndarray:
 
 
 def act(policies: np.ndarray, states: np.ndarray) -> np.ndarray:
-    """The action of policy i (checked, (N, k)) in state i (N, 2) -> (N,)."""
+    """Return the action of policy i (checked, (N, k)) in state i (N, 2) -> (N,)."""
     if policies.shape[1] == N_Q:
         q = policies.reshape(len(policies), N_ACTIONS, N_BASIS)
         return np.argmax(np.einsum('nab,nb->na', q, basis(states)), axis=1)
@@ -128,7 +129,7 @@ class CartPole(SeededValue):
         self._random_value: Optional[float] = None
 
     def starts(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        """n start states near the upright equilibrium."""
+        """Return n start states near the upright equilibrium."""
         return rng.uniform(-self.start_range, self.start_range, size=(n, 2))
 
     def simulate(self, policies, rng: np.random.Generator, n_steps: Optional[int] = None):
@@ -167,7 +168,11 @@ class CartPole(SeededValue):
         return self.simulate(policies, rng)[1] / self.n_steps
 
     def random_policy_value(self) -> float:
-        """Expected fraction balanced by uniformly random actions (0 on the normalised scale)."""
+        """
+        Return the expected fraction balanced by uniformly random actions.
+
+        Uniformly random actions score 0 on the normalised scale.
+        """
         if self._random_value is None:
             rng = np.random.default_rng(self.eval_seed)
             s = self.starts(200, rng)
@@ -185,11 +190,12 @@ class CartPole(SeededValue):
         return self._random_value
 
     def optimal_value(self) -> float:
-        """The upper bound: balanced for the whole demonstration."""
+        """Return the upper bound: balanced for the whole demonstration."""
         return 1.0
 
     def random_triplets(self, n: int, rng: np.random.Generator):
-        """n samples (s, a, s', fallen) from episodes of random actions started near upright.
+        """
+        Return n samples (s, a, s', fallen) from episodes of random actions started near upright.
 
         L&P's protocol: each episode starts near the equilibrium and runs until the pole
         falls; 1,000 episodes run in parallel and a fallen one restarts.
@@ -213,7 +219,8 @@ class CartPole(SeededValue):
 
 
 class CartPoleModel:
-    """The learner's generative model for CMA-ES: the simulator over feedback parameters.
+    """
+    The learner's generative model for CMA-ES: the simulator over feedback parameters.
 
     Rollouts are cut at `horizon` steps: with gamma = 0.95 the features ignore what comes
     after (0.95^200 < 4e-5).
@@ -234,7 +241,7 @@ class CartPoleModel:
 
 def lspi_optimiser(world: CartPole, rng: np.random.Generator,
                    n_triplets: int = 33000) -> LSPIOptimiser:
-    """The paper's optimiser: LSPI over 33,000 random triplets, LSTD feature expectations."""
+    """Return the paper's LSPI over 33,000 random triplets, with LSTD feature expectations."""
     s, a, s2, down = world.random_triplets(n_triplets, rng)
     return LSPIOptimiser(basis(s), a, basis(s2), down, bumps(s) / 3.0,
                          basis(world.starts(64, rng)), N_ACTIONS, world.gamma)
@@ -242,7 +249,8 @@ def lspi_optimiser(world: CartPole, rng: np.random.Generator,
 
 def cmaes_optimiser(world: CartPole, rng: np.random.Generator,
                     config: Optional[CMAESConfig] = None) -> CMAESOptimiser:
-    """CMA-ES over the feedback policy, with the simulator as generative model.
+    """
+    CMA-ES over the feedback policy, with the simulator as generative model.
 
     ybar(x) is the mean of 4 rollouts (the force noise makes a demonstration stochastic).
     """

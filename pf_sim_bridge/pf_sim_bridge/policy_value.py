@@ -1,4 +1,5 @@
-"""The expected true utility of a policy, estimated on fixed seeds and memoised.
+"""
+The expected true utility of a policy, estimated on fixed seeds and memoised.
 
 A simulated world scores a recommendation after every query; the same policy is often
 recommended again, and a fixed evaluation seed (common random numbers) makes the estimate a
@@ -10,7 +11,8 @@ import numpy as np
 
 
 class SeededValue:
-    """policy_value(policy) = mean of `utilities` over n_eval rides from eval_seed, memoised.
+    """
+    policy_value(policy) = mean of `utilities` over n_eval rides from eval_seed, memoised.
 
     A world using it defines check_policies(policy) -> (1, k) and utilities(policies (N, k),
     rng) -> (N,) true utilities on the scripted user's [0, 1] scale.
@@ -22,7 +24,7 @@ class SeededValue:
     utilities: Callable[[np.ndarray, np.random.Generator], np.ndarray]
 
     def policy_value(self, policy) -> float:
-        """Expected true utility of a policy over n_eval demonstrations (fixed seed)."""
+        """Return the expected true utility of a policy over n_eval demonstrations (fixed seed)."""
         pol = self.check_policies(policy)
         cache: Dict[bytes, float] = self.__dict__.setdefault('_values', {})
         key = pol.tobytes()

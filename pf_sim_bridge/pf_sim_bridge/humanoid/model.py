@@ -1,4 +1,5 @@
-"""The learner's nominal model of the humanoid for continuous tasks (a CMA-ES RolloutModel).
+"""
+The learner's nominal model of the humanoid for continuous tasks (a CMA-ES RolloutModel).
 
 The executor's robot is "the real one" (SimConfig defaults, 200 Hz physics). The learner
 rolls candidate motions out on its own, cheaper copy: 100 Hz physics with 10 solver
@@ -86,8 +87,12 @@ class HumanoidModel:
 
 def learner_cmaes(rng: np.random.Generator, task: str = 'reach', duration: float = 4.0,
                   processes: int = 2, budget: int = 96) -> CMAESOptimiser:
-    """Plugins `nao_reach_cmaes`, `nao_wave_cmaes`, `nao_balance_cmaes`: CMA-ES on the
-    learner's nominal robot; ybar is one rollout (the only noise is the start phase)."""
+    """
+    Return CMA-ES on the learner's nominal robot.
+
+    Plugins `nao_reach_cmaes`, `nao_wave_cmaes`, `nao_balance_cmaes`; ybar is one rollout
+    (the only noise is the start phase).
+    """
     model = HumanoidModel(task, duration, processes=processes)
     return CMAESOptimiser(model, rng, CMAESConfig(budget=int(budget), popsize=12, patience=1,
                                                   min_gain=1e-3))
