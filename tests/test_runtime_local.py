@@ -95,7 +95,9 @@ def test_rclpy_parameters_descriptors_and_live_set():
         pytest.skip('rclpy (ROS 2) is not installed here')
     from pf_ros.runtime.parameters import ParamSpec
     from pf_ros.runtime.rclpy_backend import RclpyRuntime
-    rt = RclpyRuntime('pf_rclpy_params', ros_args=[], parameters={'fixed': 3})
+    # the overrides as make_runtime hands them: rclpy's command line and our reading of it
+    rt = RclpyRuntime('pf_rclpy_params', ros_args=['--ros-args', '-p', 'fixed:=3'],
+                      parameters={'fixed': 3})
     try:
         assert rt.declare_parameter('fixed', 1, ParamSpec(1, 'start-up only')) == 3
         rt.declare_parameter('live', 0.5, ParamSpec(0.5, 'live', read_only=False, low=0.0,
@@ -103,8 +105,18 @@ def test_rclpy_parameters_descriptors_and_live_set():
         seen = []
         rt.add_on_set_parameter(lambda n, v: seen.append((n, v)))
         assert rt.set_parameter('live', 0.75) == (True, '') and seen == [('live', 0.75)]
+        refused = []
+        rt.add_on_refused_parameter(lambda n, why: refused.append(n))
         ok, why = rt.set_parameter('fixed', 4)
         assert not ok and rt.get_parameter('fixed') == 3
+        # rclpy refuses read-only, mistyped and out-of-range values from the descriptor before
+        # any on-set callback: each is still logged and counted, once, as on the other backends
+        assert not rt.set_parameter('live', 1)[0] and not rt.set_parameter('live', 2.0)[0]
+        assert refused == ['fixed', 'live', 'live'] and rt.get_parameter('live') == 0.75
+        rt.declare_parameter('mode', 'a', ParamSpec('a', 'choice', read_only=False,
+                                                    choices=('a', 'b')))
+        ok, why = rt.set_parameter('mode', 'c')
+        assert not ok and 'not one of' in why and refused[-1] == 'mode' and len(refused) == 4
         d = rt.node.describe_parameter('live')
         assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
         with pytest.raises(ValueError, match='expected a double'):

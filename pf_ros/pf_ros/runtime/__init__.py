@@ -39,12 +39,13 @@ def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
     if transport == 'auto':
         transport = 'rclpy' if rclpy_available() else 'dds'
     name = names.node_name(ros.remaps, node_name)
-    namespace = names.node_namespace(ros.remaps, name,
-                                     os.environ.get('PF_NAMESPACE', '/') or '/')
+    base_namespace = os.environ.get('PF_NAMESPACE', '/') or '/'
+    namespace = names.node_namespace(ros.remaps, name, base_namespace)
     params = resolve_parameters(ros, name, namespace)  # also checks files: same errors
     if transport == 'rclpy':
         from pf_ros.runtime.rclpy_backend import RclpyRuntime
-        return RclpyRuntime(node_name, ros_args=ros.ros_args, parameters=params), ros
+        return RclpyRuntime(node_name, ros_args=ros.ros_args, parameters=params,
+                            namespace=base_namespace), ros
     if transport == 'dds':
         from pf_ros.runtime.dds import DdsRuntime
         rt: Runtime = DdsRuntime(name, namespace, params, remaps=ros.remaps)

@@ -157,10 +157,7 @@ class Runtime(abc.ABC):
         """
         reason = self._apply(name, value)
         if reason:
-            self.logger.warning(f'refused to set parameter {name}: {reason}')
-            for callback in self._on_refused:
-                callback(name, reason)
-            return False, reason
+            return self._refuse(name, reason)
         self.logger.info(f'parameter {name} set to {self._params[name]!r}')
         return True, ''
 
@@ -168,17 +165,30 @@ class Runtime(abc.ABC):
         """``callback(name, reason)`` for every refused set (the node counts them)."""
         self._on_refused.append(callback)
 
-    def _apply(self, name: str, value: Any) -> str:
-        """Check and apply a live change; return why it is refused ('' when applied)."""
+    def _refuse(self, name: str, reason: str) -> Tuple[bool, str]:
+        """Log a refused set and hand it to the ``add_on_refused_parameter`` callbacks."""
+        self.logger.warning(f'refused to set parameter {name}: {reason}')
+        for callback in self._on_refused:
+            callback(name, reason)
+        return False, reason
+
+    def _check(self, name: str, value: Any) -> Tuple[str, Any]:
+        """Return why a live change is refused ('' when it may be applied) and the value."""
         spec = self._specs.get(name)
         if spec is None:
-            return f'parameter {name} is not declared'
+            return f'parameter {name} is not declared', value
         if spec.read_only:
-            return f'parameter {name} is read-only: it is used at start-up only'
+            return f'parameter {name} is read-only: it is used at start-up only', value
         try:
-            value = parameters.check(name, value, spec)
+            return '', parameters.check(name, value, spec)
         except ValueError as exc:
-            return str(exc)
+            return str(exc), value
+
+    def _apply(self, name: str, value: Any) -> str:
+        """Check and apply a live change; return why it is refused ('' when applied)."""
+        reason, value = self._check(name, value)
+        if reason:
+            return reason
         for callback in self._on_set:
             reason = callback(name, value)
             if reason:

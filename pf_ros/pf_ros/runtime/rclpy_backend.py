@@ -115,17 +115,23 @@ class RclpyRuntime(Runtime):
     backend = 'rclpy'
 
     def __init__(self, node_name: str, ros_args: Optional[List[str]] = None,
-                 parameters: Optional[Dict] = None):
-        """``parameters``: the overrides as we read them from the same command line."""
+                 parameters: Optional[Dict] = None, namespace: str = ''):
+        """
+        ``parameters``: the overrides as we read them from the same command line.
+
+        ``namespace`` is the node's namespace before remapping (``PF_NAMESPACE``); rcl
+        applies ``-r __ns:=`` and ``-r __node:=`` itself.
+        """
         try:
             if not rclpy.ok():
                 rclpy.init(args=['pf'] + list(ros_args or []))
-            self.node = Node(node_name)
+            self.node = Node(node_name, namespace=namespace)
         except (NameValidationException, RuntimeError) as exc:  # RCLError is a RuntimeError
             raise ValueError(f'rclpy refused the command line: {exc}') from None
         super().__init__(self.node.get_name(), self.node.get_namespace(), parameters)
         self.logger = self.node.get_logger()
         self._callback_added = False
+        self._refused: Dict[str, str] = {}
 
     def declare_parameter(self, name: str, default: Any, spec: Optional[ParamSpec] = None) -> Any:
         spec = spec if spec is not None else ParamSpec(default)
@@ -143,12 +149,35 @@ class RclpyRuntime(Runtime):
     def add_on_set_parameter(self, callback: Callable[[str, Any], Optional[str]]) -> None:
         super().add_on_set_parameter(callback)
         if not self._callback_added:
+            self.node.add_pre_set_parameters_callback(self._before_set_parameters)
             self.node.add_on_set_parameters_callback(self._on_set_parameters)
             self._callback_added = True
+
+    def _before_set_parameters(self, params: List[Parameter]) -> List[Parameter]:
+        """
+        Refuse, log and count a bad set before rclpy's own checks (its pre-set callback).
+
+        rclpy refuses a read-only, mistyped or out-of-range value from its descriptors before
+        any on-set callback runs, so without this such a refusal would be neither logged nor
+        counted (``parameter:refused``) as on the other backends. The list is not changed:
+        rclpy still refuses, with its own reason.
+        """
+        self._refused = {}
+        for p in params:
+            if p.name in self._specs:
+                reason, _ = self._check(p.name, p.value)
+                if reason:
+                    self._refuse(p.name, reason)
+                    self._refused[p.name] = reason
+        return params
 
     def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
         """Run our checks and the node's live changes (rclpy's on-set callback)."""
         for p in params:
+            if p.name not in self._specs:  # being declared: declare_parameter checked it
+                continue
+            if p.name in self._refused:  # already logged and counted before rclpy's checks
+                return SetParametersResult(successful=False, reason=self._refused[p.name])
             ok, reason = Runtime.set_parameter(self, p.name, p.value)
             if not ok:
                 return SetParametersResult(successful=False, reason=reason)
