@@ -153,8 +153,25 @@ def test_list_get_set_describe_types_over_the_wire():
         ok, why = set_('nope', 1.0)
         assert not ok and 'not declared' in why
         assert rt.get_parameter('gain') == 0.75 and rt.get_parameter('task') == 'grid'
+
+        def set_atomically(*pairs):
+            rep = client.call('set_parameters_atomically', parameters=[
+                D.Parameter(name=n, value=D.to_value(v)) for n, v in pairs])
+            return rep.result.successful, rep.result.reason
+
+        # all or none: one refused value leaves the others unapplied
+        ok, why = set_atomically(('gain', 0.25), ('task', 'nao'))
+        assert not ok and 'read-only' in why and rt.get_parameter('gain') == 0.75
+        assert set_atomically(('gain', 0.25)) == (True, '') and rt.get_parameter('gain') == 0.25
     finally:
         rt.shutdown()
+
+
+def test_set_parameters_atomically_has_the_jazzy_hashes():
+    """The sixth service, which rclpy's parameter client (``ros2 param``) waits for too."""
+    assert typehash.PARAMETER_SERVICE_HASHES['SetParametersAtomically'] == (
+        'RIHS01_db0bd950ed5ed867a0e90b225e44dea382d762c0762ff3e0ee842190042a59e5',
+        'RIHS01_31b1a38c5b0b9d893ee24da45f69638f4561c78461d82d52750f429b534502b8')
 
 
 def test_learner_competence_is_live_and_the_rest_refuses():

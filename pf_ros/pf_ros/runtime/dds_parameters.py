@@ -1,12 +1,14 @@
 """
 ROS 2 parameter services on the dds backend: what ``ros2 param list/get/set/describe`` call.
 
-``~/list_parameters``, ``~/get_parameters``, ``~/set_parameters``, ``~/describe_parameters``
-and ``~/get_parameter_types`` with the rcl_interfaces types as ROS 2 puts them on DDS
-(``rcl_interfaces::srv::dds_::ListParameters_Request_`` ...), in rmw_cyclonedds' request/reply
-layout (a ``{uint64 guid; int64 seq}`` header in front of each body), so Cyclone-based ROS
-tools can call them. A set goes through :meth:`Runtime.set_parameter`: type, range and
-read-only rules, then the node's live-change callbacks.
+``~/list_parameters``, ``~/get_parameters``, ``~/set_parameters``,
+``~/set_parameters_atomically``, ``~/describe_parameters`` and ``~/get_parameter_types``
+(rclpy's parameter client, hence ``ros2 param``, waits for all six) with the rcl_interfaces
+types as ROS 2 puts them on DDS (``rcl_interfaces::srv::dds_::ListParameters_Request_`` ...),
+in rmw_cyclonedds' request/reply layout (a ``{uint64 guid; int64 seq}`` header in front of
+each body), so Cyclone-based ROS tools can call them. A set goes through
+:meth:`Runtime.set_parameter`: type, range and read-only rules, then the node's live-change
+callbacks.
 
 Note: no ``from __future__ import annotations`` here (cyclonedds-python issue 305).
 """
@@ -152,6 +154,26 @@ class SetParametersResponse(idl.IdlStruct, typename=SRV + 'SetParameters_Respons
 
 
 @dataclass
+class SetParametersAtomicallyRequest(idl.IdlStruct,
+                                     typename=SRV + 'SetParametersAtomically_Request_'):
+    """SetParametersAtomically request."""
+
+    client_guid: types.uint64
+    sequence: types.int64
+    parameters: types.sequence[Parameter]
+
+
+@dataclass
+class SetParametersAtomicallyResponse(idl.IdlStruct,
+                                      typename=SRV + 'SetParametersAtomically_Response_'):
+    """SetParametersAtomically response."""
+
+    client_guid: types.uint64
+    sequence: types.int64
+    result: SetParametersResult
+
+
+@dataclass
 class DescribeParametersRequest(idl.IdlStruct, typename=SRV + 'DescribeParameters_Request_'):
     """DescribeParameters request."""
 
@@ -230,12 +252,15 @@ def to_descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
 
 
 class ParameterServices:
-    """The five parameter services of one DdsRuntime (served from its spin thread)."""
+    """The six parameter services of one DdsRuntime (served from its spin thread)."""
 
     SERVICES = {
         'list_parameters': ('ListParameters', ListParametersRequest, ListParametersResponse),
         'get_parameters': ('GetParameters', GetParametersRequest, GetParametersResponse),
         'set_parameters': ('SetParameters', SetParametersRequest, SetParametersResponse),
+        # rclpy's parameter client (ros2 param) waits for all six services, this one included
+        'set_parameters_atomically': ('SetParametersAtomically', SetParametersAtomicallyRequest,
+                                      SetParametersAtomicallyResponse),
         'describe_parameters': ('DescribeParameters', DescribeParametersRequest,
                                 DescribeParametersResponse),
         'get_parameter_types': ('GetParameterTypes', GetParameterTypesRequest,
@@ -268,6 +293,20 @@ class ParameterServices:
             ok, reason = self.rt.set_parameter(p.name, from_value(p.value))
             results.append(SetParametersResult(successful=ok, reason=reason))
         return {'results': results}
+
+    def _set_parameters_atomically(self, req: SetParametersAtomicallyRequest) -> Dict[str, Any]:
+        """All or none: nothing is applied when one of the values is refused."""
+        values = [(p.name, from_value(p.value)) for p in req.parameters]
+        for name, value in values:
+            reason, _ = self.rt._check(name, value)
+            if reason:
+                ok, reason = self.rt._refuse(name, reason)
+                return {'result': SetParametersResult(successful=False, reason=reason)}
+        for name, value in values:
+            ok, reason = self.rt.set_parameter(name, value)
+            if not ok:  # a node's live-change callback refused it
+                return {'result': SetParametersResult(successful=False, reason=reason)}
+        return {'result': SetParametersResult(successful=True, reason='')}
 
     def _describe_parameters(self, req: DescribeParametersRequest) -> Dict[str, Any]:
         out = []

@@ -150,6 +150,13 @@ PARAMETER_SERVICES = {
         (_srv('SetParameters_Response',
               [_nested_seq('results', 'rcl_interfaces/msg/SetParametersResult')]),
          [SET_PARAMETERS_RESULT])),
+    'SetParametersAtomically': (
+        (_srv('SetParametersAtomically_Request',
+              [_nested_seq('parameters', 'rcl_interfaces/msg/Parameter')]),
+         [PARAMETER, PARAMETER_VALUE]),
+        (_srv('SetParametersAtomically_Response',
+              [field('result', NESTED, nested='rcl_interfaces/msg/SetParametersResult')]),
+         [SET_PARAMETERS_RESULT])),
     'DescribeParameters': (
         (_names('DescribeParameters'), []),
         (_srv('DescribeParameters_Response',
