@@ -1,4 +1,6 @@
 """The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
+import json
+
 import pytest
 
 from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
@@ -121,5 +123,34 @@ def test_rclpy_parameters_descriptors_and_live_set():
         assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
         with pytest.raises(ValueError, match='expected a double'):
             RclpyRuntime('pf_rclpy_bad', parameters={'x': 1}).declare_parameter('x', 0.5)
+    finally:
+        rt.shutdown()
+
+
+def test_rclpy_standard_message_types_round_trip():
+    """Runs only where rclpy imports: the common_interfaces types as the port's dicts."""
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    from pf_ros import standard_msgs as S
+    from pf_ros.runtime.rclpy_backend import RclpyRuntime
+    rt = RclpyRuntime('pf_rclpy_types')
+    sent = {
+        S.JOINT_STATE: S.joint_state(['a', 'b'], [0.1, 0.2], [0.0, 1.0], 12.5),
+        S.FLOAT64_MULTI_ARRAY: S.utility_estimate([1.0, 2.0], [0.1, 0.2]),
+        S.DIAGNOSTIC_ARRAY: {'header': S.header(1.0), 'status': [{
+            'level': S.WARN, 'name': '/n', 'message': 'm', 'hardware_id': 'h',
+            'values': [{'key': 'k', 'value': 'v'}]}]},
+    }
+    got = {}
+    try:
+        for i, (msg_type, data) in enumerate(sent.items()):
+            topic = f'/pf/rclpy_types_{i}'
+            rt.create_subscription(topic, lambda m, t=msg_type: got.__setitem__(t, m),
+                                   LATCHED_QOS, msg_type)
+            pub = rt.create_publisher(topic, LATCHED_QOS, msg_type)
+            pub.publish(data)
+            pub.publish(data)  # the dict is left as it was: it can be sent again
+        assert rt.spin(until=lambda: len(got) == len(sent), timeout_s=10)
+        assert json.loads(json.dumps(got)) == json.loads(json.dumps(sent))
     finally:
         rt.shutdown()

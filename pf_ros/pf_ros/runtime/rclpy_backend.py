@@ -10,11 +10,13 @@ parameter ends start-up with the same reason and exit status 2; rclpy's own refu
 (``ParameterException``, ``NameValidationException``, ``RCLError``) become ValueErrors too.
 Every call here is one of rclpy's documented Jazzy calls: ``rclpy.init``, ``Node(...)``,
 ``create_publisher``, ``create_subscription``, ``create_service``, ``create_timer``,
-``declare_parameter``, ``add_on_set_parameters_callback``, ``set_parameters``,
+``declare_parameter``, ``add_pre_set_parameters_callback``,
+``add_on_set_parameters_callback``, ``set_parameters``,
 ``rclpy.spin_once``, ``destroy_node``, ``rclpy.try_shutdown``; messages other than String
 through ``rosidl_runtime_py`` (``get_message``, ``set_message_fields``,
 ``message_to_ordereddict``).
 """
+import copy
 from typing import Any, Callable, Dict, List, Optional
 
 from rcl_interfaces.msg import (
@@ -49,6 +51,18 @@ def for_rclpy(data: Any) -> Any:
     if isinstance(data, dict) and 'status' in data and 'header' in data:
         return dict(data, status=[dict(s, level=bytes([int(s['level'])]))
                                   for s in data['status']])
+    return data
+
+
+def from_rclpy(data: Dict[str, Any]) -> Dict[str, Any]:
+    """
+    Adapt a received message (``message_to_ordereddict``) to the port's dicts.
+
+    The inverse of :func:`for_rclpy`: a DiagnosticStatus level arrives as a 1-character string.
+    """
+    if 'status' in data and 'header' in data:
+        data['status'] = [dict(s, level=ord(s['level'])) if isinstance(s['level'], (str, bytes))
+                          else s for s in data['status']]
     return data
 
 
@@ -90,7 +104,8 @@ class _RclpyPub(Publisher):
         if self.cls is String:
             msg.data = data
         else:
-            set_message_fields(msg, for_rclpy(data))
+            # set_message_fields puts the messages it builds into the lists it is handed
+            set_message_fields(msg, for_rclpy(copy.deepcopy(data)))
         self._pub.publish(msg)
 
     def matched(self) -> int:
@@ -200,7 +215,7 @@ class RclpyRuntime(Runtime):
                 self._guarded(callback, msg.data)
         else:
             def on_msg(msg: Any) -> None:
-                self._guarded(callback, message_to_ordereddict(msg))
+                self._guarded(callback, from_rclpy(message_to_ordereddict(msg)))
         return self.node.create_subscription(cls, topic, on_msg, to_rclpy_qos(qos))
 
     def create_service(self, name: str, callback: TriggerCallback) -> bool:
