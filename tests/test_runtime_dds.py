@@ -121,7 +121,7 @@ def test_graph_announcement_and_enclave():
     node = found.node_entities_info_seq[0]
     assert (node.node_namespace, node.node_name) == ('/ns', 'graph_probe')
     assert pub.writer.guid.bytes in [bytes(g.data) for g in node.writer_gid_seq]
-    assert len(node.reader_gid_seq) == 1 + 5  # and the 5 parameter services' requests
+    assert len(node.reader_gid_seq) == 1 + 6  # and the 6 parameter services' requests
     rt.shutdown()
 
 
