@@ -1,4 +1,6 @@
 """The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
+import json
+
 import pytest
 
 from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
@@ -95,7 +97,9 @@ def test_rclpy_parameters_descriptors_and_live_set():
         pytest.skip('rclpy (ROS 2) is not installed here')
     from pf_ros.runtime.parameters import ParamSpec
     from pf_ros.runtime.rclpy_backend import RclpyRuntime
-    rt = RclpyRuntime('pf_rclpy_params', ros_args=[], parameters={'fixed': 3})
+    # the overrides as make_runtime hands them: rclpy's command line and our reading of it
+    rt = RclpyRuntime('pf_rclpy_params', ros_args=['--ros-args', '-p', 'fixed:=3'],
+                      parameters={'fixed': 3})
     try:
         assert rt.declare_parameter('fixed', 1, ParamSpec(1, 'start-up only')) == 3
         rt.declare_parameter('live', 0.5, ParamSpec(0.5, 'live', read_only=False, low=0.0,
@@ -103,11 +107,50 @@ def test_rclpy_parameters_descriptors_and_live_set():
         seen = []
         rt.add_on_set_parameter(lambda n, v: seen.append((n, v)))
         assert rt.set_parameter('live', 0.75) == (True, '') and seen == [('live', 0.75)]
+        refused = []
+        rt.add_on_refused_parameter(lambda n, why: refused.append(n))
         ok, why = rt.set_parameter('fixed', 4)
         assert not ok and rt.get_parameter('fixed') == 3
+        # rclpy refuses read-only, mistyped and out-of-range values from the descriptor before
+        # any on-set callback: each is still logged and counted, once, as on the other backends
+        assert not rt.set_parameter('live', 1)[0] and not rt.set_parameter('live', 2.0)[0]
+        assert refused == ['fixed', 'live', 'live'] and rt.get_parameter('live') == 0.75
+        rt.declare_parameter('mode', 'a', ParamSpec('a', 'choice', read_only=False,
+                                                    choices=('a', 'b')))
+        ok, why = rt.set_parameter('mode', 'c')
+        assert not ok and 'not one of' in why and refused[-1] == 'mode' and len(refused) == 4
         d = rt.node.describe_parameter('live')
         assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
         with pytest.raises(ValueError, match='expected a double'):
             RclpyRuntime('pf_rclpy_bad', parameters={'x': 1}).declare_parameter('x', 0.5)
+    finally:
+        rt.shutdown()
+
+
+def test_rclpy_standard_message_types_round_trip():
+    """Runs only where rclpy imports: the common_interfaces types as the port's dicts."""
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    from pf_ros import standard_msgs as S
+    from pf_ros.runtime.rclpy_backend import RclpyRuntime
+    rt = RclpyRuntime('pf_rclpy_types')
+    sent = {
+        S.JOINT_STATE: S.joint_state(['a', 'b'], [0.1, 0.2], [0.0, 1.0], 12.5),
+        S.FLOAT64_MULTI_ARRAY: S.utility_estimate([1.0, 2.0], [0.1, 0.2]),
+        S.DIAGNOSTIC_ARRAY: {'header': S.header(1.0), 'status': [{
+            'level': S.WARN, 'name': '/n', 'message': 'm', 'hardware_id': 'h',
+            'values': [{'key': 'k', 'value': 'v'}]}]},
+    }
+    got = {}
+    try:
+        for i, (msg_type, data) in enumerate(sent.items()):
+            topic = f'/pf/rclpy_types_{i}'
+            rt.create_subscription(topic, lambda m, t=msg_type: got.__setitem__(t, m),
+                                   LATCHED_QOS, msg_type)
+            pub = rt.create_publisher(topic, LATCHED_QOS, msg_type)
+            pub.publish(data)
+            pub.publish(data)  # the dict is left as it was: it can be sent again
+        assert rt.spin(until=lambda: len(got) == len(sent), timeout_s=10)
+        assert json.loads(json.dumps(got)) == json.loads(json.dumps(sent))
     finally:
         rt.shutdown()
