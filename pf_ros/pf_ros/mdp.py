@@ -21,6 +21,10 @@ class InvalidPolicyError(ValueError):
     """A policy does not fit the world (shape, range, or non-integer entries)."""
 
 
+class PolicyShapeError(InvalidPolicyError):
+    """A policy has the wrong number of states or steps."""
+
+
 def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
     """
     Return a tabular policy as an int table (T, S); a stationary (S,) becomes (1, S).
@@ -33,8 +37,8 @@ def check_policy(policy, n_states: int, n_actions: int) -> np.ndarray:
     if arr.ndim == 1:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != n_states or arr.shape[0] < 1:
-        raise InvalidPolicyError(f'policy must have shape ({n_states},) or (T, {n_states}), '
-                                 f'got {np.shape(policy)}')
+        raise PolicyShapeError(f'policy must have shape ({n_states},) or (T, {n_states}), '
+                               f'got {np.shape(policy)}')
     if not np.all(np.isfinite(arr)):
         raise InvalidPolicyError('policy holds NaN or infinite entries')
     if np.any(arr != np.round(arr)):
@@ -60,8 +64,8 @@ def table_from_actions(actions: Sequence[int], steps: int, n_states: int,
     """Return a message's (flat actions, steps) as a checked policy table (T, S)."""
     rows = max(int(steps), 1)
     if len(actions) != rows * n_states:
-        raise InvalidPolicyError(f'{len(actions)} actions for {rows} step(s) of {n_states} '
-                                 f'states')
+        raise PolicyShapeError(f'{len(actions)} actions for {rows} step(s) of {n_states} '
+                               f'states')
     return check_policy(np.asarray(actions).reshape(rows, n_states), n_states, n_actions)
 
 

@@ -20,7 +20,7 @@ import numpy as np
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Query, Score, Status, Transitions,
 )
-from pf_ros.mdp import InvalidPolicyError, table_from_actions
+from pf_ros.mdp import InvalidPolicyError, PolicyShapeError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
 Out = List[Tuple[str, Any]]
@@ -177,12 +177,11 @@ class ExecutorCore(RejectionCounter):
                                                           f'{self.config.task!r}')
         if kind != 'tabular':
             return None, self.reject(topic, 'unsupported_kind', f'{kind!r} on a discrete world')
-        n_s = int(self.world.n_states)
-        if len(actions) != max(steps, 1) * n_s:
-            return None, self.reject(topic, 'wrong_dimension', f'{len(actions)} actions for '
-                                                               f'{max(steps, 1)} x {n_s}')
         try:
-            return table_from_actions(actions, steps, n_s, int(self.world.n_actions)), []
+            return table_from_actions(actions, steps, int(self.world.n_states),
+                                      int(self.world.n_actions)), []
+        except PolicyShapeError as exc:
+            return None, self.reject(topic, 'wrong_dimension', str(exc))
         except InvalidPolicyError as exc:
             return None, self.reject(topic, 'invalid_policy', str(exc))
 
