@@ -53,23 +53,60 @@ def test_mean_and_credible_mass_match_grid(dim, n_answers, competence):
         assert sample_mass == pytest.approx(grid_mass, abs=0.04)
 
 
+def _heavy_tailed_direction_mass(grid, step=20):
+    """Prior mass of each grid direction under the heavy-tailed law (integrated along rays)."""
+    radii = np.linspace(1e-3, 60, 6000)
+    log_prior = PRIORS['heavy_tailed'][1]
+    dens = np.array([np.trapezoid(np.exp(log_prior(radii[:, None] * g)) * radii ** (len(g) - 1),
+                                  radii) for g in grid[::step]])
+    mass = np.repeat(dens, step)
+    return mass / mass.sum()
+
+
 def test_heavy_tailed_prior_matches_its_grid_posterior():
     dim, rng = 2, np.random.default_rng(11)
     diffs = _answers(dim, rng, np.array([0.6, 0.8]), 6, 0.25)
     post = Posterior(dim, np.random.default_rng(3), n_samples=4000, prior='heavy_tailed')
     for d in diffs:
         post.observe(d)
-    # the prior density of a direction: integrate the latent density along the ray
     grid = _grid(dim)
-    radii = np.linspace(1e-3, 60, 6000)
-    log_prior = PRIORS['heavy_tailed'][1]
-    dens = np.array([np.trapezoid(np.exp(log_prior(radii[:, None] * g)) * radii ** (dim - 1),
-                                  radii) for g in grid[::20]])
-    prior = np.repeat(dens, 20)
     logp = np.log(answer_likelihood(grid @ diffs.T, 0.25, post.lapse)).sum(axis=1)
-    p = prior * np.exp(logp - logp.max())
+    p = _heavy_tailed_direction_mass(grid) * np.exp(logp - logp.max())
     p /= p.sum()
     np.testing.assert_allclose(post.mean(), p @ grid, atol=0.05)
+
+
+@pytest.mark.parametrize('w_true', [(0.6, 0.8), (1.0, 0.02)])
+def test_mixture_prior_matches_its_grid_posterior(w_true):
+    """The mixture's mean and the weight of each component are those of the exact posterior."""
+    dim, rng = 2, np.random.default_rng(12)
+    diffs = _answers(dim, rng, np.array(w_true) / np.linalg.norm(w_true), 10, 0.25)
+    post = Posterior(dim, np.random.default_rng(4), n_samples=6000, prior='mixture')
+    assert post.components == ('sphere', 'heavy_tailed')
+    for d in diffs:
+        post.observe(d)
+    grid = _grid(dim)
+    like = np.exp(np.log(answer_likelihood(grid @ diffs.T, 0.25, post.lapse)).sum(axis=1))
+    joint = np.stack([np.full(len(grid), 1.0 / len(grid)), _heavy_tailed_direction_mass(grid)])
+    joint = 0.5 * joint * like
+    np.testing.assert_allclose(post.component_posterior(), joint.sum(axis=1) / joint.sum(),
+                               atol=0.05)
+    np.testing.assert_allclose(post.mean(), joint.sum(axis=0) @ grid / joint.sum(), atol=0.05)
+
+
+def test_resampling_keeps_each_components_mass():
+    """Rejuvenation resamples within each prior component, so the model evidence survives it."""
+    post = Posterior(4, np.random.default_rng(2), n_samples=1000, prior='mixture')
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        post.observe(rng.uniform(-1, 1, 4) * np.array([1.0, 0.1, 0.1, 0.1]))
+    mass = post.component_posterior()
+    assert 0.01 < mass[0] < 0.99
+    post.rejuvenate(steps=0)
+    np.testing.assert_allclose(post.component_posterior(), mass, atol=1e-9)
+    for k in range(2):  # equal weights within a component after resampling
+        assert np.ptp(post.log_weights[post.component == k]) < 1e-9
+    assert post.step_size.shape == (2,)
 
 
 def test_learned_competence_tracks_the_user():

@@ -13,7 +13,7 @@ from typing import List, Optional
 from pf_msgs_py import Command, Demonstration, Preference, Transitions
 from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
-from pf_ros.prior import PRIORS
+from pf_ros.prior import PRIOR_NAMES
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.session_store import SessionStore
@@ -26,7 +26,7 @@ _SPECS = {
         _D['competence'], 'M_A, the user competence the learner assumes; live: applies from '
         'the next answer. 0 = learn it online (chosen at start-up only)',
         read_only=False, low=0.0, high=100.0),
-    'prior': ParamSpec(_D['prior'], 'latent law of w', choices=tuple(sorted(PRIORS))),
+    'prior': ParamSpec(_D['prior'], 'latent law of w', choices=PRIOR_NAMES),
     'smoothness': ParamSpec(_D['smoothness'], 'diffusion-kernel scales over the state graph, '
                             'learned from the answers',
                             constraints='each >= 0; [0.0] turns smoothing off'),

@@ -19,7 +19,7 @@ import numpy as np
 
 from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
-from pf_ros.prior import check_scales, diffusion_bases, PRIORS
+from pf_ros.prior import check_scales, diffusion_bases, prior_components
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -154,8 +154,7 @@ class PFConfig:
 
     def __post_init__(self):
         check_scales(self.smoothness)
-        if self.prior not in PRIORS:
-            raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {self.prior!r}')
+        prior_components(self.prior)  # ValueError when unknown
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False)

@@ -15,10 +15,10 @@ a grid of bases (identity first) when the learner has a graph between features.
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
-from scipy.special import softmax
+from scipy.special import logsumexp, softmax
 
 from pf_ros.noise import answer_likelihood
-from pf_ros.prior import direction, PRIORS
+from pf_ros.prior import direction, prior_components, PRIORS
 from pf_ros.sampling import draw_log, systematic_resample
 
 #: Competences the learner considers when it learns M_A (uniform prior over them).
@@ -55,22 +55,26 @@ class Posterior:
         if np.any(grid <= 0):
             raise ValueError('competences must be positive')
         self.competence_grid = grid
-        if prior not in PRIORS:
-            raise ValueError(f'prior must be one of {sorted(PRIORS)}, got {prior!r}')
         self.prior = prior
+        self.components = prior_components(prior)
+        #: Each sample's prior component (fixed): equal shares of the samples per component.
+        self.component = np.arange(n_samples) % len(self.components)
         if bases is not None:
             bases = np.asarray(bases, dtype=float)
             if bases.ndim != 3 or bases.shape[1:] != (dim, dim) or len(bases) < 1:
                 raise ValueError(f'bases must have shape (K, {dim}, {dim})')
         self.bases = bases
-        self._latent = PRIORS[prior][0](rng, (n_samples, dim))
+        self._latent = np.zeros((n_samples, dim))
+        for k, name in enumerate(self.components):
+            mine = self.component == k
+            self._latent[mine] = PRIORS[name][0](rng, (int(mine.sum()), dim))
         self.b_index = (np.zeros(n_samples, dtype=int) if bases is None
                         else rng.integers(len(bases), size=n_samples))
         self.samples = self._directions(self._latent, self.b_index)
         self.m_index = rng.integers(len(grid), size=n_samples)
         self.log_weights = np.zeros(n_samples)
         self.diffs = np.zeros((0, dim))
-        self.step_size = 0.3
+        self.step_size = np.full(len(self.components), 0.3)  # per prior component
 
     # -- the belief ------------------------------------------------------------------------
     @property
@@ -89,9 +93,21 @@ class Posterior:
         return softmax(self.log_weights)
 
     def ess(self) -> float:
-        """Effective sample size of the weights."""
-        w = self.weights
-        return float(1.0 / np.sum(w * w))
+        """
+        Effective sample size of the weights, relative to n_samples' share per component.
+
+        (With one component, the usual ESS; with several, n_samples times the smallest
+        fraction any component keeps of its own samples, so each stays a good sample.)
+        """
+        fractions = []
+        for k in range(len(self.components)):
+            w = softmax(self.log_weights[self.component == k])
+            fractions.append(1.0 / np.sum(w * w) / len(w))
+        return float(self.n_samples * min(fractions))
+
+    def component_posterior(self) -> np.ndarray:
+        """Posterior probability of each prior component (self.components)."""
+        return np.bincount(self.component, weights=self.weights, minlength=len(self.components))
 
     def mean(self, weights: Optional[np.ndarray] = None) -> np.ndarray:
         """Posterior mean of w (not renormalised: its length shrinks as the belief spreads)."""
@@ -170,14 +186,14 @@ class Posterior:
         """
         shapes = {'_latent': self._latent.shape, 'samples': self.samples.shape,
                   'b_index': self.b_index.shape, 'm_index': self.m_index.shape,
-                  'log_weights': self.log_weights.shape, 'step_size': ()}
+                  'log_weights': self.log_weights.shape, 'step_size': self.step_size.shape}
         values = {k: np.array(state[k]) for k in self._STATE}
         bad = [k for k in self._STATE if values[k].shape != shapes[k]]
         diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
         if bad or not all(np.all(np.isfinite(v)) for v in values.values()):
             raise ValueError(f'belief state does not fit this posterior ({bad or "not finite"})')
         for k, value in values.items():
-            setattr(self, k, float(value) if k == 'step_size' else value)
+            setattr(self, k, value.astype(float) if k == 'step_size' else value)
         self.diffs = diffs
 
     # -- learning ------------------------------------------------------------------------
@@ -202,12 +218,18 @@ class Posterior:
 
     def rejuvenate(self, steps: Optional[int] = None) -> None:
         """Resample to equal weights, then move every sample by MCMC on the full posterior."""
-        idx = systematic_resample(self.rng, self.weights)
+        idx = np.arange(self.n_samples)
+        log_weights = np.zeros(self.n_samples)
+        for k in range(len(self.components)):  # within each component, keeping its mass
+            mine = np.flatnonzero(self.component == k)
+            lw = self.log_weights[mine]
+            idx[mine] = mine[systematic_resample(self.rng, softmax(lw))]
+            log_weights[mine] = logsumexp(lw) - np.log(len(mine))
         self._latent = self._latent[idx]
         self.samples = self.samples[idx]
         self.m_index = self.m_index[idx]
         self.b_index = self.b_index[idx]
-        self.log_weights = np.zeros(self.n_samples)
+        self.log_weights = log_weights - log_weights.max()
         loglik = self.log_likelihood(self.samples, self.competences)
         for _ in range(self.rejuvenation_steps() if steps is None else steps):
             loglik = self._move_w(loglik)
@@ -237,17 +259,25 @@ class Posterior:
     def _move_w(self, loglik: np.ndarray) -> np.ndarray:
         """One random-walk Metropolis step on the latent v (a symmetric proposal)."""
         n = self.n_samples
-        log_prior = PRIORS[self.prior][1]
-        prop_v = self._latent + self.step_size * self.rng.standard_normal((n, self.dim))
+        step = self.step_size[self.component][:, None]
+        prop_v = self._latent + step * self.rng.standard_normal((n, self.dim))
         prop = self._directions(prop_v, self.b_index)
         prop_loglik = self.log_likelihood(prop, self.competences)
-        log_ratio = prop_loglik - loglik + log_prior(prop_v) - log_prior(self._latent)
+        log_ratio = prop_loglik - loglik + self._log_prior(prop_v) - self._log_prior(self._latent)
         accept = np.log(self.rng.random(n)) < log_ratio
         self._latent[accept] = prop_v[accept]
         self.samples[accept] = prop[accept]
-        rate = accept.mean()
-        self.step_size = float(np.clip(self.step_size * np.exp(rate - 0.3), 1e-3, 1.0))
+        rate = np.bincount(self.component, weights=accept) / np.bincount(self.component)
+        self.step_size = np.clip(self.step_size * np.exp(rate - 0.3), 1e-3, 1.0)
         return np.where(accept, prop_loglik, loglik)
+
+    def _log_prior(self, latent: np.ndarray) -> np.ndarray:
+        """Log prior density of each sample's latent v under its own component."""
+        out = np.zeros(len(latent))
+        for k, name in enumerate(self.components):
+            mine = self.component == k
+            out[mine] = PRIORS[name][1](latent[mine])
+        return out
 
     def _gibbs_competence(self) -> np.ndarray:
         """Draw each sample's competence exactly from its conditional given w."""

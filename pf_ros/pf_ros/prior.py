@@ -27,6 +27,23 @@ PRIORS: Dict[str, Tuple[Callable, Callable]] = {
                      lambda v: -np.sum(np.log1p(v * v), axis=-1)),
 }
 
+#: Priors that are mixtures of the latent laws above: the posterior weighs each component by
+#: how well it explains the answers (Bayesian model averaging), so the learner is as quick as
+#: the heavy-tailed law where a few features matter and as sure as the sphere where many do.
+MIXTURES: Dict[str, Tuple[str, ...]] = {'mixture': ('sphere', 'heavy_tailed')}
+
+#: Every prior name a learner accepts.
+PRIOR_NAMES: Tuple[str, ...] = tuple(sorted(PRIORS)) + tuple(sorted(MIXTURES))
+
+
+def prior_components(name: str) -> Tuple[str, ...]:
+    """Return the latent laws (PRIORS keys) a prior name is made of; ValueError if unknown."""
+    if name in PRIORS:
+        return (name,)
+    if name in MIXTURES:
+        return MIXTURES[name]
+    raise ValueError(f'prior must be one of {list(PRIOR_NAMES)}, got {name!r}')
+
 
 def direction(v: np.ndarray) -> np.ndarray:
     """Rows of v scaled to unit length."""
