@@ -4,6 +4,7 @@ import pytest
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior, PRIORS
+from pf_ros.prior import diffusion_bases
 
 
 def _grid(dim):
@@ -150,3 +151,19 @@ def test_rejuvenation_work_is_bounded_as_the_archive_grows():
     assert steps[-1] == 2 and 500 * 400 * steps[2] <= 5e6
     with pytest.raises(ValueError):
         Posterior(3, np.random.default_rng(0), mcmc_budget=0)
+
+
+def test_mixture_smooths_only_its_heavy_tailed_component():
+    """In a mixture the sphere samples stay on the identity basis; the others learn theirs."""
+    dim = 6
+    chain = np.diag(np.ones(dim - 1), 1)
+    bases = diffusion_bases(chain + chain.T, (0.0, 4.0))
+    post = Posterior(dim, np.random.default_rng(5), n_samples=1000, prior='mixture',
+                     bases=bases)
+    rng = np.random.default_rng(1)
+    for _ in range(12):
+        post.observe(rng.uniform(-1, 1, dim))
+    post.rejuvenate()
+    sphere = post.component == post.components.index('sphere')
+    assert np.all(post.b_index[sphere] == 0)
+    assert np.any(post.b_index[~sphere] == 1)

@@ -68,8 +68,14 @@ class Posterior:
         for k, name in enumerate(self.components):
             mine = self.component == k
             self._latent[mine] = PRIORS[name][0](rng, (int(mine.sum()), dim))
+        #: Samples whose utility may be smooth over the feature graph: all of them, except in
+        #: a mixture, where the sphere component stays dense (no structure at all) and the
+        #: heavy-tailed one carries the bumps of utility.
+        self.smoothed = np.ones(n_samples, dtype=bool)
+        if len(self.components) > 1 and 'sphere' in self.components:
+            self.smoothed = self.component != self.components.index('sphere')
         self.b_index = (np.zeros(n_samples, dtype=int) if bases is None
-                        else rng.integers(len(bases), size=n_samples))
+                        else rng.integers(len(bases), size=n_samples) * self.smoothed)
         self.samples = self._directions(self._latent, self.b_index)
         self.m_index = rng.integers(len(grid), size=n_samples)
         self.log_weights = np.zeros(n_samples)
@@ -296,6 +302,6 @@ class Posterior:
         cand = direction(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
                        for k in range(len(self.bases))], axis=1)
-        self.b_index = draw_log(self.rng, ll)
+        self.b_index = draw_log(self.rng, ll) * self.smoothed  # others keep the first scale
         self.samples = cand[np.arange(self.n_samples), self.b_index]
         return ll[np.arange(self.n_samples), self.b_index]
