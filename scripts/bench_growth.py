@@ -93,7 +93,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--answers', default='10,100,1000', help='archive sizes t')
     ap.add_argument('--dims', default='5,25,100', help='feature dimensions D')
     ap.add_argument('--queries', type=int, default=20, help='timed queries per cell')
-    ap.add_argument('--seed', type=int, default=0)
+    ap.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0,
+                    help='seed of the random answers and the learner (default 0)')
     ap.add_argument('--json', default='results/bench_growth.json', help='output JSON')
     args = ap.parse_args(argv)
     config = PFConfig(competence=0.25)
