@@ -19,6 +19,8 @@ learner:
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
     override_session: false  # resume a stored session although its parameters differ
     demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
+    optimiser: ""          # continuous worlds: the optimiser plugin; "" = policy iteration on the triplets
+    optimiser_options: ""  # the plugin's options (YAML mapping)
 executor:
   ros__parameters:
     task: nao_lattice20    # gridworld | nao_lattice13 | nao_lattice20

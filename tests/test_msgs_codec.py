@@ -167,7 +167,7 @@ def test_version_1_gets_the_defaults_of_the_new_fields():
     # a field that version 1 did not have, in a version-1 message
     ('{"schema": "pf_msgs/Candidate", "version": 1, "policy_id": 1, "task": "g", '
      '"actions": [0], "steps": 1}', 'unknown_field'),
-    ('{"schema": "pf_msgs/Candidate", "version": 4, "policy_id": 1, "task": "g", '
+    ('{"schema": "pf_msgs/Candidate", "version": 5, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),
     ('{"schema": "pf_msgs/Candidate", "version": 0, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),
@@ -182,3 +182,19 @@ def test_version_errors(text, reason):
     with pytest.raises(MessageError) as err:
         decode_any(text)
     assert err.value.reason == reason
+
+
+def test_candidate_v4_carries_a_parameter_vector_and_the_learners_expected_features():
+    old = decode((DATA / 'Candidate_v3.json').read_text(), Candidate)
+    assert old.expected == [] and old.kind == 'tabular'
+    new = decode((DATA / 'Candidate_v4.json').read_text(), Candidate)
+    assert new.kind == 'vector' and len(new.params) == 22 and new.actions == []
+    assert len(new.expected) == 23 and new.parameterisation == 'nao_oscillator_22'
+    v3 = json.loads((DATA / 'Candidate_v3.json').read_text())
+    with pytest.raises(MessageError) as err:  # a v3 body cannot carry the v4 field
+        decode(json.dumps(dict(v3, expected=[0.5])), Candidate)
+    assert err.value.reason == 'unknown_field'
+    with pytest.raises(MessageError) as err:
+        decode(json.dumps(dict(json.loads((DATA / 'Candidate_v4.json').read_text()),
+                               expected=[0.1, 'x'])), Candidate)
+    assert err.value.reason == 'wrong_type'

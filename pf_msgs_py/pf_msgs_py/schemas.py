@@ -39,6 +39,10 @@ class Candidate:
     steps: int = 0
     #: version 3: the executor (node name) asked to run it; '' = any executor
     executor: str = ''
+    #: version 4: the features the learner's own model expects of the policy (its ybar(x));
+    #: beside a ``vector`` policy, how far the robot's demonstration lands from the learner's
+    #: nominal model shows in ``|features - expected|`` (empty: not given)
+    expected: List[float] = field(default_factory=list)
 
 
 @dataclass
@@ -193,7 +197,7 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
+VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
                  'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
@@ -213,6 +217,7 @@ def added(**defaults: Any) -> Upgrade:
 UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 1): added(steps=0),
     ('pf_msgs/Candidate', 2): added(executor=''),
+    ('pf_msgs/Candidate', 3): added(expected=[]),
     ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
     ('pf_msgs/Status', 1): added(progress=None),

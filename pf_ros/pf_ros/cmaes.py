@@ -313,6 +313,17 @@ class CMAESOptimiser:
             raise ValueError('utilities contain NaN or infinite values')
         return w
 
+    @property
+    def parameterisation(self) -> str:
+        """Return the name of the model's policy family ('' if it gives none)."""
+        return str(getattr(self.model, 'parameterisation', ''))
+
+    def close(self) -> None:
+        """Release the model's resources (worker processes, simulators), if it has any."""
+        close = getattr(self.model, 'close', None)
+        if close is not None:
+            close()
+
     def counters(self) -> dict:
         """Rollout counters, for benchmarks and status."""
         return {'rollouts_run': self.rollouts_run,

@@ -7,8 +7,12 @@ kind (undecodable text, wrong task, wrong dimension, NaN, unknown/stale query, d
 answer) is refused with a reason, counted in :class:`Status` and changes nothing.
 
 Flow: the executor's ``Transitions`` (world description + random triplets) builds the
-optimiser; then candidate -> demonstration -> query -> preference -> candidate ... Each
-demonstration and each answer is committed to the store before anything is published.
+optimiser of a discrete world; a continuous world's optimiser comes instead from the plugin
+named by the ``optimiser`` parameter (pf_ros.plugins: the learner's own generative model of
+the world, e.g. its nominal humanoid) and is built at start-up (``begin``). Then candidate ->
+demonstration -> query -> preference -> candidate ... A plugin's policies travel as parameter
+vectors (``kind='vector'``). Each demonstration and each answer is committed to the store
+before anything is published.
 """
 from dataclasses import dataclass, fields
 import sqlite3
@@ -17,6 +21,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import uuid
 
 import numpy as np
+import yaml
 
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
@@ -26,6 +31,7 @@ from pf_ros.dispatch import Dispatcher
 from pf_ros.loop import AnswerRecord, Belief, DemoRecord, PFConfig, PFInputError, PFLoop
 from pf_ros.loop import Proposal
 from pf_ros.mdp import table_to_actions, TabularOptimiser
+from pf_ros.plugins import load_optimiser, PluginError
 from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime.params import load_params_file
 from pf_ros.runtime.port import coerce
@@ -48,6 +54,11 @@ class LearnerConfig(PFConfig):
     session_dir: str = ''
     override_session: bool = False  # resume a stored session with other parameters
     demonstration_timeout_s: float = 60.0  # re-send (to another executor) after this; 0: never
+    #: continuous worlds: the optimiser plugin (pf_ros.plugins) with the learner's own model;
+    #: '' = policy iteration on the model the executor's triplets describe (discrete worlds)
+    optimiser: str = ''
+    #: the plugin's options as a YAML mapping, e.g. '{budget: 96, processes: 2}'
+    optimiser_options: str = ''
 
     def __post_init__(self):
         if self.competence is not None and self.competence <= 0:
@@ -88,6 +99,19 @@ class LearnerConfig(PFConfig):
     def pf_config(self) -> PFConfig:
         """Return the algorithm's configuration."""
         return PFConfig(**{f.name: getattr(self, f.name) for f in fields(PFConfig)})
+
+    def plugin_options(self) -> Dict[str, Any]:
+        """Return optimiser_options as a dict; ValueError saying why it is not a mapping."""
+        try:
+            options = yaml.safe_load(self.optimiser_options) if self.optimiser_options else {}
+        except yaml.YAMLError as exc:
+            raise ValueError(f'optimiser_options is not YAML: {exc}') from None
+        if options is None:
+            return {}
+        if not isinstance(options, dict) or not all(isinstance(k, str) for k in options):
+            raise ValueError(f'optimiser_options must be a mapping of names, got '
+                             f'{self.optimiser_options!r}')
+        return options
 
 
 class LearnerCore(RejectionCounter):
@@ -169,12 +193,22 @@ class LearnerCore(RejectionCounter):
         st.noise_estimate = float(post.competence_mean())
         return st
 
+    def _policy_fields(self, policy: Any) -> Dict[str, Any]:
+        """Return a policy as message fields: a parameter vector from a plugin, else a table."""
+        if self.config.optimiser:
+            return {'kind': 'vector', 'params': [float(v) for v in np.ravel(policy)],
+                    'parameterisation': str(getattr(self.loop.optimiser, 'parameterisation',
+                                                    ''))}
+        actions, steps = table_to_actions(policy)
+        return {'kind': 'tabular', 'actions': actions, 'steps': steps}
+
     def _candidate(self, proposal: Proposal) -> Candidate:
-        actions, steps = table_to_actions(proposal.policy)
         executor = self.dispatcher.assign(proposal.policy_id, self.clock())
-        return Candidate(policy_id=proposal.policy_id, task=self.config.task, kind='tabular',
-                         actions=actions, steps=steps, iteration=self.loop.n_answers,
-                         session=self.session, executor=executor)
+        expected = [] if proposal.expected is None else [float(v) for v in proposal.expected]
+        return Candidate(policy_id=proposal.policy_id, task=self.config.task,
+                         iteration=self.loop.n_answers, session=self.session,
+                         executor=executor, expected=expected,
+                         **self._policy_fields(proposal.policy))
 
     def tick(self) -> Out:
         """
@@ -202,12 +236,10 @@ class LearnerCore(RejectionCounter):
 
     def best_policy(self) -> BestPolicy:
         """Return the recommendation: optimal for the posterior-mean utility."""
-        actions, steps = table_to_actions(self.loop.recommend())
         return BestPolicy(iteration=self.loop.n_answers, task=self.config.task,
-                          best_policy_id=self.loop.best_policy_id, kind='tabular',
-                          actions=actions, steps=steps,
+                          best_policy_id=self.loop.best_policy_id,
                           w_mean=[float(v) for v in self.loop.posterior.mean()],
-                          session=self.session)
+                          session=self.session, **self._policy_fields(self.loop.recommend()))
 
     def _progress(self, with_best: bool = False) -> Out:
         """
@@ -240,11 +272,47 @@ class LearnerCore(RejectionCounter):
         self.config.competence = float(m)
 
     # -- handlers ------------------------------------------------------------------------
+    def begin(self) -> Out:
+        """
+        Start a continuous world's session: build the plugin optimiser, propose x_0.
+
+        Nothing to do for a discrete world (its optimiser waits for the executor's
+        Transitions). A plugin that cannot be built is refused with its reason and counted
+        (``parameter:bad_optimiser``); the learner then waits, it does not stop.
+        """
+        if not self.config.optimiser or self.loop is not None:
+            return []
+        try:
+            optimiser = load_optimiser(self.config.optimiser,
+                                       np.random.default_rng([self.config.seed, 1]),
+                                       **self.config.plugin_options())
+        except (PluginError, ValueError, TypeError) as exc:
+            return self.reject('parameter', 'bad_optimiser',
+                               f'optimiser {self.config.optimiser!r}: {exc}')
+        return self._start(optimiser)
+
+    def _start(self, optimiser: Any) -> Out:
+        """Start the loop on an optimiser; resume a stored session; the first candidate."""
+        self.loop = PFLoop(optimiser, self.config.pf_config(),
+                           np.random.default_rng(self.config.seed), journal=self._journal)
+        if self.store is not None and not self.store.is_empty():
+            self._restore()
+        return self._progress(with_best=self.resumed)
+
+    def close(self) -> None:
+        """Release the optimiser's resources (a plugin's worker processes)."""
+        close = getattr(getattr(self.loop, 'optimiser', None), 'close', None)
+        if close is not None:
+            close()
+
     def on_transitions(self, msg: Transitions) -> Out:
         """Build the optimiser from the world description; resume a stored session."""
         if msg.task != self.config.task:
             return self.reject('transitions', 'wrong_task',
                                f'{msg.task!r}, this learner runs {self.config.task!r}')
+        if self.config.optimiser:
+            return self.reject('transitions', 'unexpected', f'this learner models the world '
+                               f'itself (optimiser {self.config.optimiser!r})')
         self.dispatcher.seen(msg.executor, self.clock())
         if self.loop is not None:  # a re-sent world (an executor restarted, or another one)
             return self._progress()   # the model is built; send it the current work
@@ -259,11 +327,7 @@ class LearnerCore(RejectionCounter):
         except ValueError as exc:
             return self.reject('transitions', 'bad_value', str(exc))
         self.world = msg
-        self.loop = PFLoop(optimiser, self.config.pf_config(),
-                           np.random.default_rng(self.config.seed), journal=self._journal)
-        if self.store is not None and not self.store.is_empty():
-            self._restore()
-        return self._progress(with_best=self.resumed)
+        return self._start(optimiser)
 
     def _journal(self, kind: str, record: Any) -> None:
         """
@@ -290,7 +354,8 @@ class LearnerCore(RejectionCounter):
                                   record.rng_state)
 
     def _restore(self) -> None:
-        demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=int),
+        kind = float if self.config.optimiser else int  # parameter vectors, or tables
+        demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=kind),
                             np.asarray(r['features'], dtype=float),
                             np.asarray(r['expected'] if r['expected'] is not None
                                        else r['features'], dtype=float),
@@ -301,7 +366,7 @@ class LearnerCore(RejectionCounter):
         proposal = None
         if pending is not None:
             expected = self.store.pending_expected()
-            proposal = Proposal(pending[0], np.asarray(pending[1], dtype=int),
+            proposal = Proposal(pending[0], np.asarray(pending[1], dtype=kind),
                                 None if expected is None else np.asarray(expected, dtype=float))
         reopened = self.store.get_meta('reopened')
         stored = self.store.belief()
@@ -356,7 +421,10 @@ class LearnerCore(RejectionCounter):
             if self.store is not None:
                 self.store.set_meta('session', self.session)
             self.clear_rejections()
-            world, self.loop = self.world, None
+            old, world, self.loop = self.loop, self.world, None
+            if self.config.optimiser:  # the plugin's model (and its rollouts) carries over
+                out = self.begin() if old is None else self._start(old.optimiser)
+                return out, (True, f'reset; new session {self.session}')
             if world is None:
                 return [('status', self.status())], (True, 'reset; waiting for the world')
             return self.on_transitions(world), (True, f'reset; new session {self.session}')

@@ -54,6 +54,12 @@ _SPECS = {
         _D['demonstration_timeout_s'], 'a candidate whose demonstration has not come back after '
         'this is re-sent, to the next executor when there are several (0: never)', low=0.0,
         high=1e6),
+    'optimiser': ParamSpec(_D['optimiser'], "continuous worlds: the optimiser plugin holding "
+                           "the learner's own model of the world (entry point of "
+                           "pf_ros.optimisers, or module:factory); empty: policy iteration on "
+                           "the executor's triplets"),
+    'optimiser_options': ParamSpec(_D['optimiser_options'], "the plugin's options, a YAML "
+                                   "mapping such as '{budget: 96}'"),
 }
 #: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
 #: spec (tests/test_runtime_params.py checks that none is missing)
@@ -85,6 +91,9 @@ class LearnerNode(NodeShell):
         self.publish('status', self.core.status())
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
+        if config.optimiser:
+            rt.logger.info(f'optimiser plugin {config.optimiser}: proposing the first policy')
+            self.publish_all(self.core.begin())
 
     def _tick(self) -> None:
         """Re-send an overdue candidate (see LearnerCore.tick)."""
@@ -116,6 +125,7 @@ class LearnerNode(NodeShell):
         return result
 
     def close(self) -> None:
+        self.core.close()
         if self.core.store is not None:
             self.core.store.close()
 

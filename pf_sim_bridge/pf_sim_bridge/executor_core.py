@@ -2,13 +2,16 @@
 The executor node's core: runs candidate policies in a world and reports their features.
 
 Worlds are chosen by the ``task`` parameter through :data:`TASKS` (one small registry). After
-start-up the core collects random triplets in chunks (``collect``, called by the shell's timer,
-so the node answers status and commands meanwhile; ``Status.state`` is ``collecting`` with its
-``progress``), then describes the world to the learner (``Transitions``: state features, start,
-discount, horizon and the triplets). For every candidate it publishes the demonstration's
-features and, for scripted feedback only, the hidden true utility (``Score``). For every
-recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is how
-a session knows it has succeeded.
+start-up the core of a discrete world collects random triplets in chunks (``collect``, called
+by the shell's timer, so the node answers status and commands meanwhile; ``Status.state`` is
+``collecting`` with its ``progress``), then describes the world to the learner
+(``Transitions``: state features, start, discount, horizon and the triplets). A continuous
+world (the humanoid's reach, wave, balance: policies are parameter vectors, ``kind='vector'``)
+sends no description: the learner holds its own model of it (an optimiser plugin). For every
+candidate it publishes the demonstration's features and, for scripted feedback only, the
+hidden true utility (``Score``). For every recommended policy (``BestPolicy``) it publishes its
+normalised true value (exact on a discrete world; on a continuous one the mean of the world's
+fixed-seed runs against its recorded optimum), which is how a session knows it has succeeded.
 """
 from dataclasses import dataclass
 import os
@@ -42,11 +45,26 @@ def _lattice(n_states: int) -> Callable[[str], Any]:
     return make
 
 
+def _continuous(task: str) -> Callable[[str], Any]:
+    def make(target: str = '') -> Any:
+        from pf_sim_bridge.humanoid.continuous import ContinuousTask
+        if target:
+            raise ValueError(f'nao_{task} has one target (its hidden utility); leave target '
+                             'empty')
+        world = ContinuousTask(task)
+        world.optimal_value()  # a missing recorded optimum stops the executor with its reason
+        return world
+    return make
+
+
 #: task name -> world factory(target; '' = the task's default target)
 TASKS: Dict[str, Callable[[str], Any]] = {
     'gridworld': _gridworld,
     'nao_lattice13': _lattice(13),
     'nao_lattice20': _lattice(20),
+    'nao_reach': _continuous('reach'),
+    'nao_wave': _continuous('wave'),
+    'nao_balance': _continuous('balance'),
 }
 
 
@@ -94,13 +112,15 @@ class ExecutorCore(RejectionCounter):
         self.preparing = False  # building the evaluator after the world is sent
         self._n_collected = 0
         self._chunks: List[np.ndarray] = []
+        #: policies are parameter vectors (a continuous world): no triplets to collect
+        self.continuous = getattr(self.world, 'parameterisation', None) is not None
 
     def status(self) -> Status:
         n = self.config.n_triplets
+        progress = None if self.continuous else (min(1.0, self._n_collected / n) if n else 1.0)
         return Status(node=self.node_name, state='collecting' if self.collecting else 'ready',
                       task=self.config.task, iteration=self.n_demonstrations,
-                      progress=min(1.0, self._n_collected / n) if n else 1.0,
-                      **self.rejection_fields())
+                      progress=progress, **self.rejection_fields())
 
     @property
     def n_collected(self) -> int:
@@ -123,7 +143,8 @@ class ExecutorCore(RejectionCounter):
     def start(self) -> Out:
         """Begin collecting the triplets (see :meth:`collect`)."""
         self._chunks = []
-        self.collecting = True
+        self.collecting = not self.continuous
+        self.preparing = self.continuous  # straight to the evaluator: nothing to describe
         return [('status', self.status())]
 
     def collect(self, budget_s: float = COLLECT_BUDGET_S) -> Out:
@@ -169,16 +190,27 @@ class ExecutorCore(RejectionCounter):
                 self.preparing = False
         return []
 
-    def _policy(self, topic: str, task: str, kind: str, actions: List[int],
-                steps: int) -> Tuple[Optional[np.ndarray], Out]:
-        """Return the policy table of a message, or None and the rejection saying why."""
-        if task != self.config.task:
-            return None, self.reject(topic, 'wrong_task', f'{task!r}, this executor runs '
+    def _policy(self, topic: str, msg: Any) -> Tuple[Optional[np.ndarray], Out]:
+        """
+        Return the policy of a Candidate or BestPolicy, or None and the rejection saying why.
+
+        A tabular policy's table on a discrete world; a parameter vector on a continuous one.
+        """
+        if msg.task != self.config.task:
+            return None, self.reject(topic, 'wrong_task', f'{msg.task!r}, this executor runs '
                                                           f'{self.config.task!r}')
-        if kind != 'tabular':
-            return None, self.reject(topic, 'unsupported_kind', f'{kind!r} on a discrete world')
+        wanted = 'vector' if self.continuous else 'tabular'
+        if msg.kind != wanted:
+            return None, self.reject(topic, 'unsupported_kind',
+                                     f'{msg.kind!r}; {self.config.task} runs {wanted} policies')
         try:
-            return table_from_actions(actions, steps, int(self.world.n_states),
+            if self.continuous:
+                if msg.parameterisation != self.world.parameterisation:
+                    return None, self.reject(
+                        topic, 'wrong_parameterisation', f'{msg.parameterisation!r}; '
+                        f'{self.config.task} runs {self.world.parameterisation!r}')
+                return self.world.check_policies(msg.params)[0], []
+            return table_from_actions(msg.actions, msg.steps, int(self.world.n_states),
                                       int(self.world.n_actions)), []
         except PolicyShapeError as exc:
             return None, self.reject(topic, 'wrong_dimension', str(exc))
@@ -195,7 +227,7 @@ class ExecutorCore(RejectionCounter):
     def on_candidate(self, msg: Candidate) -> Out:
         if msg.executor and msg.executor != self.node_name:
             return []  # another executor's work (several executors serve one learner)
-        policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+        policy, bad = self._policy('candidate', msg)
         if policy is None:
             return bad
         key = (msg.session, msg.policy_id)
@@ -214,12 +246,16 @@ class ExecutorCore(RejectionCounter):
         if getattr(run, 'falls', 0):
             errors.append(f'{run.falls} fall(s)')
         y = np.asarray(run.y, dtype=float)
-        length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
+        if self.continuous:  # control ticks of the motion
+            length = len(run.trajectory.t)
+        else:
+            length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
         demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
                              features=[float(v) for v in y], length=length,
                              wall_time_s=time.perf_counter() - t0, errors=errors,
                              frames_path=frames_path,
-                             transitions=np.asarray(run.triplets, dtype=int).tolist(),
+                             transitions=np.asarray(getattr(run, 'triplets', []),
+                                                    dtype=int).reshape(-1, 3).tolist(),
                              executor=self.node_name)
         score = Score(policy_id=msg.policy_id, task=msg.task, true_utility=float(run.utility),
                       subject='demonstration', iteration=msg.iteration, session=msg.session)
@@ -276,7 +312,7 @@ class ExecutorCore(RejectionCounter):
 
     def on_best_policy(self, msg: BestPolicy) -> Out:
         """Score the recommendation exactly (true world), for the session's success test."""
-        policy, bad = self._policy('best_policy', msg.task, msg.kind, msg.actions, msg.steps)
+        policy, bad = self._policy('best_policy', msg)
         if policy is None:
             return bad
         self.last_best = msg

@@ -20,18 +20,26 @@ Hidden true utilities (in [0, 1], computed from the raw trajectory, never from t
 ``reach`` fraction of time the right hand is above the top of the head; ``wave`` right hand
 above the shoulder while moving sideways (speed saturating at 0.4 m/s); ``balance`` forward
 reach of both hands while the torso stays upright (0 once fallen).
+
+Each task's optimum (1 on the normalised scale of queries to success) is the best true utility
+found by a long CMA-ES run directly on the hidden utility, on the executor's robot; it is
+recorded once in ``data/humanoid_optima.json`` with the command that produced it
+(``scripts/humanoid_optimum.sh``), beside the mean utility of uniformly random parameters (0).
 """
 from dataclasses import dataclass, field
+import json
 import math
+import os
 import time
 from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 import pybullet as p
 
-from pf_ros.mdp import InvalidPolicyError
+from pf_ros.mdp import InvalidPolicyError, PolicyShapeError
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, MAX_TORQUE, posture, Recorder
 from pf_sim_bridge.humanoid.robot import SimConfig, SimulationError
+from pf_sim_bridge.policy_value import SeededValue
 
 #: Oscillated joints and their task ranges (rad); 'TorsoLean' drives both HipPitch joints.
 OSC_RANGES: Tuple[Tuple[str, float, float], ...] = (
@@ -42,6 +50,8 @@ OSC_RANGES: Tuple[Tuple[str, float, float], ...] = (
 N_OSC = len(OSC_RANGES)
 N_PARAMS = 3 * N_OSC + 1
 TASKS = ('reach', 'wave', 'balance')
+#: the name a Candidate's ``parameterisation`` gives this policy family
+PARAMETERISATION = f'nao_oscillator_{N_PARAMS}'
 
 _HAND_Z = (-0.15, 0.05, 0.25)     # bump centres, height above the torso origin (m)
 _HAND_Y = (-0.05, 0.12, 0.25)     # lateral, outward from the body's midline (m)
@@ -53,6 +63,9 @@ N_FEATURES = 2 * len(_HAND_Z) * len(_HAND_Y) + len(_HEAD_X) + 2
 _J = {n: i for i, n in enumerate(JOINT_NAMES)}
 _R_HAND, _L_HAND, _HEAD = _J['RHand'], _J['LHand'], _J['HeadPitch']
 _R_SHOULDER = _J['RShoulderPitch']
+#: the recorded optimum and random-policy value of each task (scripts/humanoid_optimum.sh)
+OPTIMA_PATH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                           'data', 'humanoid_optima.json')
 
 
 def check_params(theta, n_params: int = N_PARAMS) -> np.ndarray:
@@ -61,7 +74,7 @@ def check_params(theta, n_params: int = N_PARAMS) -> np.ndarray:
     if arr.dtype == object or not np.issubdtype(arr.dtype, np.number):
         raise InvalidPolicyError(f'parameters must be numbers, got dtype {arr.dtype}')
     if arr.shape != (n_params,):
-        raise InvalidPolicyError(f'parameters must have shape ({n_params},), got {arr.shape}')
+        raise PolicyShapeError(f'parameters must have shape ({n_params},), got {arr.shape}')
     arr = arr.astype(float)
     if not np.all(np.isfinite(arr)):
         raise InvalidPolicyError('parameters hold NaN or infinite entries')
@@ -116,11 +129,17 @@ class ContinuousRun:
     error: Optional[str] = None
     sim_time: float = 0.0
     wall_time: float = 0.0
+    utility: float = 0.0  # the task's hidden true utility of this run
 
     @property
     def ok(self) -> bool:
         """Return True when the simulation did not blow up."""
         return self.error is None
+
+    @property
+    def falls(self) -> int:
+        """Return 1 when the robot fell during the run (as a lattice run counts them)."""
+        return int(self.fell)
 
 
 def bump_features(traj: Trajectory, gamma_per_s: float) -> np.ndarray:
@@ -169,8 +188,34 @@ def true_utility(task: str, traj: Trajectory) -> float:
     raise ValueError(f'task must be one of {TASKS}, got {task!r}')
 
 
-class ContinuousTask:
-    """A continuous humanoid task: parameter vector in, features and hidden utility out."""
+def recorded_optimum(task: str, duration: float) -> Dict[str, object]:
+    """Return the recorded optimum of a task at a demonstration length; ValueError if none."""
+    try:
+        with open(OPTIMA_PATH, encoding='utf-8') as fh:
+            entry = json.load(fh)['tasks'][task]
+    except (OSError, ValueError, KeyError):
+        entry = None
+    if entry is None or abs(float(entry['duration_s']) - duration) > 1e-9:
+        raise ValueError(f'no recorded optimum of {task!r} for {duration:g} s demonstrations '
+                         f'in {OPTIMA_PATH}; record it with scripts/humanoid_optimum.sh')
+    return entry
+
+
+class ContinuousTask(SeededValue):
+    """
+    A continuous humanoid task: parameter vector in, features and hidden utility out.
+
+    As a world of a scripted session or of the executor: run(theta, rng) is a demonstration,
+    policy_value(theta) the mean true utility of n_eval runs from eval_seed (start phases),
+    random_policy_value() and optimal_value() the recorded ends of the normalised scale.
+    """
+
+    n_eval = 3
+    eval_seed = 20140621
+    check_policies = staticmethod(lambda theta: check_params(theta)[None])
+    parameterisation = PARAMETERISATION
+    gamma = 0.0    # no discrete world to describe: the executor sends no transitions
+    horizon = 0
 
     def __init__(self, task: str = 'reach', duration: float = 4.0, gamma_per_s: float = 0.9,
                  sim: SimConfig = SimConfig(), robot: Optional[Humanoid] = None):
@@ -231,7 +276,7 @@ class ContinuousTask:
             robot.rebuild()
         y = bump_features(traj, self.gamma_per_s)
         run = ContinuousRun(y, traj, fell, error, robot.sim_time - sim0,
-                            time.perf_counter() - t0)
+                            time.perf_counter() - t0, true_utility(self.task, traj))
         self.last_run = run
         return run
 
@@ -242,6 +287,18 @@ class ContinuousTask:
     def utility_of(self, run: ContinuousRun) -> float:
         """Return the hidden true utility of an executed run (for scripted users)."""
         return true_utility(self.task, run.trajectory)
+
+    def utilities(self, policies: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Return the true utility of one run per row of policies (N, n_params) -> (N,)."""
+        return np.array([self.run(x, rng).utility for x in policies])
+
+    def random_policy_value(self) -> float:
+        """Return the recorded mean true utility of uniformly random parameters."""
+        return float(recorded_optimum(self.task, self.duration)['random_value'])
+
+    def optimal_value(self) -> float:
+        """Return the recorded optimum: the best true utility a long CMA-ES run found."""
+        return float(recorded_optimum(self.task, self.duration)['optimum'])
 
     def close(self) -> None:
         """Release the simulator."""

@@ -14,7 +14,7 @@ import numpy as np
 
 from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
 from pf_sim_bridge.humanoid.continuous import ContinuousTask, example_params, N_FEATURES
-from pf_sim_bridge.humanoid.continuous import N_PARAMS
+from pf_sim_bridge.humanoid.continuous import N_PARAMS, PARAMETERISATION
 from pf_sim_bridge.humanoid.robot import SimConfig
 
 #: The nominal physics of the learner's model.
@@ -47,6 +47,7 @@ class HumanoidModel:
 
     n_params = N_PARAMS
     dim = N_FEATURES
+    parameterisation = PARAMETERISATION
     bounds = (-np.ones(N_PARAMS), np.ones(N_PARAMS))
     sigma0 = 0.3
 

@@ -1,0 +1,40 @@
+# Parameters of the PF node suite for the humanoid's continuous task nao_balance: reach forward with both hands without falling or tilting
+# (oscillator motions, parameter vectors found by CMA-ES on the learner's own nominal robot) (ROS 2 YAML format).
+# ros2 run pf_ros learner --ros-args --params-file config/nao_balance.yaml
+# pf-learner --ros-args --params-file config/nao_balance.yaml -p seed:=3   (no ROS: dds backend)
+learner:
+  ros__parameters:
+    task: nao_balance        # must match the executor's task
+    competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
+    prior: heavy_tailed    # latent law of w: heavy_tailed (a few states matter) | sphere
+    smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
+    n_samples: 2000        # weighted posterior samples of w
+    mcmc_steps: 20         # Metropolis moves per rejuvenation (when ESS < n_samples / 2)
+    mcmc_budget: 4.0e+7    # answer likelihoods per rejuvenation; past it, fewer moves (>= 2)
+    lapse: 0.01            # probability that an answer is a random slip
+    restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
+    max_steps: 10          # steps per sequence; it also stops at its first step without gain
+    pool: 0                # > restarts: score this many posterior draws to start the sequences
+    learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
+    seed: 0                # learner random seed
+    session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
+    override_session: false  # resume a stored session although its parameters differ
+    demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
+    optimiser: nao_balance_cmaes  # plugin with the learner's own model: the nominal robot (100 Hz)
+    optimiser_options: "{budget: 96, processes: 2}"  # rollouts per optimise call; worker processes
+executor:
+  ros__parameters:
+    task: nao_balance        # gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
+    target: ""             # continuous tasks have one target, their hidden utility: leave empty
+    seed: 0                # world random seed (each motion's start phase)
+    n_triplets: 1000       # discrete worlds only (a continuous world sends no triplets)
+    success_tolerance: 0.05  # within this of the recorded optimum (0..1 scale) = success
+    render_dir: ""         # "" = off; else each demonstration is written as render_dir/policy_<id>.gif
+feedback:
+  ros__parameters:
+    mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
+    competence: 0.25       # M_E of the scripted user
+    seed: 0                # scripted user random seed
+    learner: learner       # terminal mode: the node whose status acknowledges an answer
+    quit_wait_s: 15.0      # terminal mode: how long quitting waits for an answer in flight
+    render_dir: ""         # terminal mode: the executor's render_dir (the GIFs to show)
