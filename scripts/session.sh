@@ -3,7 +3,10 @@
 #   scripts/session.sh TASK [--budget N] [--timeout S] [--seed K] [--competence M_E]
 #                           [--learner-competence M_A] [--confirm K]
 #                           [--transport auto|rclpy|dds] [--dir SESSION_DIR] [--json PATH]
-# TASK: gridworld | nao_lattice13 | nao_lattice20 (parameters from config/TASK.yaml).
+#                           [--learner-param NAME:=VALUE ...]
+# TASK: gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
+# (parameters from config/TASK.yaml). --learner-param overrides one learner parameter (again
+# for more), e.g. --learner-param "optimiser_options:={budget: 24}" for a quick session.
 # --competence sets M_E, the competence of the *scripted user* (how noisy its answers are);
 # --learner-competence sets M_A, the competence the *learner assumes* (<= 0: learned online);
 # both default to the task file's values.
@@ -19,7 +22,7 @@ TASK="${1:-}"
   exit 2; }
 shift
 BUDGET=30; TIMEOUT=300; SEED=0; COMPETENCE=""; LEARNER_COMPETENCE=""; CONFIRM=1
-TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; JSON=""
+TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; JSON=""; LEARNER_EXTRA=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --budget) BUDGET="$2"; shift 2;;
@@ -31,6 +34,7 @@ while [ $# -gt 0 ]; do
     --transport) TRANSPORT="$2"; shift 2;;
     --dir) DIR="$2"; shift 2;;
     --json) JSON="$2"; shift 2;;
+    --learner-param) LEARNER_EXTRA+=(-p "$2"); shift 2;;
     *) echo "session.sh: unknown option $1" >&2; exit 2;;
   esac
 done
@@ -45,6 +49,7 @@ FB_ARGS=("${ROSARGS[@]}" -p mode:=scripted)
 [ -n "$COMPETENCE" ] && FB_ARGS+=(-p "competence:=$COMPETENCE")
 LEARNER_ARGS=("${ROSARGS[@]}" -p "session_dir:=$DIR")
 [ -n "$LEARNER_COMPETENCE" ] && LEARNER_ARGS+=(-p "competence:=$LEARNER_COMPETENCE")
+[ ${#LEARNER_EXTRA[@]} -gt 0 ] && LEARNER_ARGS+=("${LEARNER_EXTRA[@]}")
 pf_start executor pf_sim_bridge executor "${ROSARGS[@]}"
 pf_start learner pf_ros learner "${LEARNER_ARGS[@]}"
 pf_start feedback pf_ros feedback "${FB_ARGS[@]}"
