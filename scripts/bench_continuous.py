@@ -1,13 +1,18 @@
-"""Benchmark: PF on the paper's continuous worlds (cartpole, bicycle), queries to success.
+"""Benchmark: PF on the continuous worlds (cartpole, bicycle, the humanoid's tasks).
 
 Each row is a (world, optimiser, M_E, M_A) setting over seeds first-seed, ...; the scripted
 user judges the true utility of each demonstration (cartpole: fraction of the 3,000 steps
-balanced; bicycle: 1 - mean squared tilt over 30,000 steps, normalised); the definition of
-queries to success is the shared one (pf_sim_bridge.experiment). Besides the usual columns a
-row reports the learner's rollouts (mean per run) and those its archive saved.
+balanced; bicycle: 1 - mean squared tilt over 30,000 steps; humanoid nao_reach / nao_wave /
+nao_balance: the task's hidden utility of the motion on the executor's robot, normalised
+between random parameters and the recorded optimum); the definition of queries to success is
+the shared one (pf_sim_bridge.experiment). Besides the usual columns a row reports the
+learner's rollouts (mean per run) and those its archive saved. The humanoid's learner rolls
+out on its own nominal robot (the plugin's model), the demonstrations run on the executor's.
 """
 import argparse
 from dataclasses import replace
+from functools import partial
+import os
 import time
 from typing import Any, Callable, Dict, List, Optional
 
@@ -18,11 +23,20 @@ from pf_sim_bridge.benchmark import learner_config, print_table, run_record, Set
 from pf_sim_bridge.benchmark import run_jobs, write_json
 from pf_sim_bridge.experiment import run_scripted_session
 
-WORLDS = ('cartpole', 'bicycle')
+WORLDS = ('cartpole', 'bicycle', 'nao_reach', 'nao_wave', 'nao_balance')
 
 
-def _world(name: str) -> tuple:
+def _humanoid_cmaes(world, rng, processes: int = 1):
+    from pf_sim_bridge.humanoid.model import learner_cmaes
+    return learner_cmaes(rng, world.task, world.duration, processes=processes)
+
+
+def _world(name: str, model_processes: int = 1) -> tuple:
     """(world factory, {optimiser name: factory(world, rng)}, default budget in queries)."""
+    if name.startswith('nao_'):
+        from pf_sim_bridge.humanoid.continuous import ContinuousTask
+        return (partial(ContinuousTask, name[len('nao_'):]),
+                {'cmaes': partial(_humanoid_cmaes, processes=model_processes)}, 15)
     if name == 'cartpole':
         from pf_sim_bridge import cartpole
         return (cartpole.CartPole, {'lspi': cartpole.lspi_optimiser,
@@ -37,11 +51,20 @@ def settings(base: PFConfig) -> List[Setting]:
 
 
 def _one(job: tuple) -> Dict[str, Any]:
-    world_name, opt_name, setting, seed, budget = job
-    factory, optimisers, _ = _world(world_name)
+    world_name, opt_name, setting, seed, budget, model_processes = job
+    factory, optimisers, _ = _world(world_name, model_processes)
     make: Callable = optimisers[opt_name]
-    result = run_scripted_session(factory(), setting.user_competence, setting.config, budget,
-                                  seed, make_optimiser=make)
+    made: List[Any] = []
+
+    def tracked(world: Any, rng: np.random.Generator) -> Any:
+        made.append(make(world, rng))
+        return made[-1]
+    world = factory()
+    result = run_scripted_session(world, setting.user_competence, setting.config, budget,
+                                  seed, make_optimiser=tracked)
+    for thing in [world] + made:  # simulators and rollout workers of the humanoid
+        if hasattr(thing, 'close'):
+            thing.close()
     record = run_record(setting, seed, result)
     record.update(world=world_name, optimiser=opt_name, counters=result.counters)
     return record
@@ -58,6 +81,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--budget', type=int, default=0, help='queries per run (default per world)')
     ap.add_argument('--json', default='results/bench_continuous.json', help='output JSON')
     ap.add_argument('--processes', type=int, default=None, help='worker processes')
+    ap.add_argument('--model-processes', type=int, default=0,
+                    help="humanoid: the learner model's rollout processes (default: the cores "
+                    'left per run, at least 1)')
     ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                     help='override a learner parameter (PFConfig field), e.g. prior=sphere')
     args = ap.parse_args(argv)
@@ -80,7 +106,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                 if wanted_m and s.user_competence not in wanted_m:
                     continue
                 rows_spec.append((w, opt, s, args.budget or budget))
-    jobs = [(w, o, s, seed, b) for w, o, s, b in rows_spec
+    runs_at_once = args.processes or os.cpu_count() or 1
+    model_processes = args.model_processes or max(1, (os.cpu_count() or 1) // runs_at_once)
+    jobs = [(w, o, s, seed, b, model_processes) for w, o, s, b in rows_spec
             for seed in range(args.first_seed, args.first_seed + args.seeds)]
     start = time.time()
     runs, complete = run_jobs(_one, jobs, 'continuous', args.processes)

@@ -133,3 +133,22 @@ def test_pf_loop_runs_unchanged_on_the_cmaes_optimiser():
     query = loop.on_demonstration(cand.policy_id, model.rollout(cand.policy[None], rng)[0])
     nxt = loop.on_answer(query.query_id, 'new')
     assert nxt.policy.shape == (model.n_params,) and np.all(np.abs(nxt.policy) <= 1.0)
+
+
+def test_an_initial_design_spreads_the_first_archive_over_the_box():
+    model = LinearGaussian(noise=0.0)
+    w = np.array([[1.0, -0.5, 0.2]])
+    plain = CMAESOptimiser(model, np.random.default_rng(0), CMAESConfig(budget=4, popsize=2))
+    seeded = CMAESOptimiser(model, np.random.default_rng(0),
+                            CMAESConfig(budget=4, popsize=2, initial_random=30))
+    _, y_plain = plain.optimise(w)
+    _, y_seeded = seeded.optimise(w)
+    assert seeded.rollouts_run == plain.rollouts_run + 30  # the design is outside the budget
+    assert len(seeded.archive) == len(plain.archive) + 30
+    x = seeded.archive.x
+    assert np.all(np.abs(x) <= 1.0) and np.ptp(x, axis=0).min() > 1.0  # spread over the box
+    assert (y_seeded @ w[0])[0] > (y_plain @ w[0])[0]  # a tiny budget from x0 alone does worse
+    seeded.optimise(w * np.array([1.0, 1.0, -1.0]))
+    assert seeded.rollouts_run <= plain.rollouts_run + 30 + 4  # only once, on the first call
+    with pytest.raises(ValueError):
+        CMAESConfig(initial_random=-1)

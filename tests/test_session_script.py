@@ -48,3 +48,19 @@ def test_session_humanoid_lattice13_succeeds_within_budget(tmp_path):
     assert summary['rejected'] == {}
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith('query')]
     assert len(lines) == summary['queries'] and 'SUCCESS' in lines[-1]
+
+
+def test_session_humanoid_reach_over_three_processes_improves(tmp_path):
+    """nao_reach: vectors over dds, the learner's plugin model, scores on the recorded optimum."""
+    quick = ['--learner-param', 'n_samples:=200', '--learner-param', 'restarts:=1',
+             '--learner-param', 'max_steps:=2',
+             '--learner-param', 'optimiser_options:="{budget: 12, processes: 1}"']
+    proc, summary = run_session(tmp_path, 'nao_reach', '--budget', '3', '--timeout', '240',
+                                *quick)
+    assert summary['result'] in ('success', 'budget_spent'), proc.stdout + proc.stderr
+    assert summary['rejected'] == {}
+    scores = [line['normalised'] for line in summary['lines']]
+    assert len(scores) == summary['queries'] >= 1
+    # the first demonstration is optimal for a prior draw; an answer later the recommendation
+    # is better than random parameters (0) and holds the hand up (reach optimum is 1)
+    assert max(scores) > 0.5, summary['lines']

@@ -15,6 +15,9 @@ A query needs many such searches (the PF sequence, its restarts), so:
   archive's best for its w by a fraction `min_gain` within `patience` generations, and a w
   already searched is answered by the archive alone: the budget left unspent is counted in
   rollouts_saved_by_archive;
+- a world whose good policies lie far from x0 may seed the archive once with `initial_random`
+  points spread over the bounds (a one-off design, outside the first call's budget), so that
+  every w starts from the archive's best of a diverse set;
 - a rollout whose features are NaN, infinite or larger than `max_feature_norm` is dropped
   from the objective (its candidate ranks last) with a warning and counted; it never enters
   the archive.
@@ -66,6 +69,8 @@ class CMAESConfig:
     archive_size: int = 20000       # archived (x, ybar) entries kept at most
     max_feature_norm: float = 10.0  # larger features count as an exploded rollout
     reuse_cosine: float = 1.0 - 1e-9  # a w this aligned with one already searched reuses it
+    initial_random: int = 0         # first call only: this many x uniform in the bounds (or
+    #                                 x0 + sigma0 N(0, 1)) seed the archive, beside x0
 
     def __post_init__(self):
         if self.repeats < 1:
@@ -76,6 +81,8 @@ class CMAESConfig:
             raise ValueError(f'popsize must be >= 2, got {self.popsize}')
         if self.patience < 1 or self.archive_size < 10 or not self.min_gain >= 0:
             raise ValueError('need patience >= 1, archive_size >= 10 and min_gain >= 0')
+        if self.initial_random < 0:
+            raise ValueError(f'initial_random must be >= 0, got {self.initial_random}')
 
 
 class RolloutArchive:
@@ -156,8 +163,10 @@ class CMAESOptimiser:
         """Parameter vectors optimal for each utility w (K, D) and their ybar (K, D)."""
         w = self._check_utilities(w)
         budget = self.config.budget
-        if len(self.archive) == 0:
+        if len(self.archive) == 0:  # x0 from the budget; an initial design beside it
             budget -= self._evaluate_into_archive(self.x0[None, :])
+            if self.config.initial_random:
+                self._evaluate_into_archive(self._initial_design(self.config.initial_random))
         todo = [k for k in range(len(w)) if not self._already_searched(w[k])]
         self.rollouts_saved_by_archive += (len(w) - len(todo)) * (budget // len(w))
         if todo:
@@ -224,6 +233,12 @@ class CMAESOptimiser:
                 elif used[k] + cost <= share and not searches[k].stop():
                     still.append(k)
             active = still
+
+    def _initial_design(self, n: int) -> np.ndarray:
+        """Return n points spread over the search space (uniform in the bounds when given)."""
+        if self.bounds is not None:
+            return self.rng.uniform(self.bounds[0], self.bounds[1], size=(n, self.n_params))
+        return self.x0 + self.sigma0 * self.rng.standard_normal((n, self.n_params))
 
     def _inside(self, x: np.ndarray) -> np.ndarray:
         """Return a start strictly inside the bounds (pycma rejects one on the boundary)."""

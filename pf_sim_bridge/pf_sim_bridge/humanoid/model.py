@@ -87,16 +87,26 @@ class HumanoidModel:
 
 
 def learner_cmaes(rng: np.random.Generator, task: str = 'reach', duration: float = 4.0,
-                  processes: int = 2, budget: int = 96) -> CMAESOptimiser:
+                  processes: int = 2, budget: int = 24, popsize: int = 12,
+                  reuse_cosine: float = 0.999, initial_random: int = 48) -> CMAESOptimiser:
     """
     Return CMA-ES on the learner's nominal robot.
 
     Plugins `nao_reach_cmaes`, `nao_wave_cmaes`, `nao_balance_cmaes`; ybar is one rollout
-    (the only noise is the start phase).
+    (the only noise is the start phase). A query's latency is its rollouts (about 0.1 s each
+    on one core, unloaded), so each optimise call spends at most `budget` (24: one generation
+    of 8 around the archive's best for each of 3 restarts), a search stops at its first
+    generation without gain, and a utility within `reuse_cosine` of one already searched is
+    answered by the archive (the PF sequence's later steps move w little). Searches start from
+    the archive's best for their w, so the archive, not one search, carries the optimisation
+    from query to query; it is seeded once with `initial_random` motions uniform in the
+    parameter box (a raised hand is far from the resting x0: random motions raise it often).
     """
     model = HumanoidModel(task, duration, processes=processes)
-    return CMAESOptimiser(model, rng, CMAESConfig(budget=int(budget), popsize=12, patience=1,
-                                                  min_gain=1e-3))
+    return CMAESOptimiser(model, rng, CMAESConfig(budget=int(budget), popsize=int(popsize),
+                                                  patience=1, min_gain=1e-3,
+                                                  reuse_cosine=float(reuse_cosine),
+                                                  initial_random=int(initial_random)))
 
 
 def reach(rng: np.random.Generator, **options) -> CMAESOptimiser:
