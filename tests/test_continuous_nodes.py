@@ -65,9 +65,9 @@ def test_a_session_over_the_local_graph_sends_vectors_and_scores_recommendations
 
 
 def _candidate(**kw):
-    fields = dict(policy_id=0, task='nao_reach', kind='vector',
-                  params=example_params('raise_right').tolist(),
-                  parameterisation=PARAMETERISATION, session='s')
+    fields = {'policy_id': 0, 'task': 'nao_reach', 'kind': 'vector',
+              'params': example_params('raise_right').tolist(),
+              'parameterisation': PARAMETERISATION, 'session': 's'}
     fields.update(kw)
     return Candidate(**fields)
 

@@ -54,12 +54,12 @@ _SPECS = {
         _D['demonstration_timeout_s'], 'a candidate whose demonstration has not come back after '
         'this is re-sent, to the next executor when there are several (0: never)', low=0.0,
         high=1e6),
-    'optimiser': ParamSpec(_D['optimiser'], "continuous worlds: the optimiser plugin holding "
+    'optimiser': ParamSpec(_D['optimiser'], 'continuous worlds: the optimiser plugin holding '
                            "the learner's own model of the world (entry point of "
-                           "pf_ros.optimisers, or module:factory); empty: policy iteration on "
+                           'pf_ros.optimisers, or module:factory); empty: policy iteration on '
                            "the executor's triplets"),
     'optimiser_options': ParamSpec(_D['optimiser_options'], "the plugin's options, a YAML "
-                                   "mapping such as '{budget: 96}'"),
+                                   'mapping such as "{budget: 24}"'),
 }
 #: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
 #: spec (tests/test_runtime_params.py checks that none is missing)
