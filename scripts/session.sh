@@ -6,7 +6,8 @@
 #                           [--learner-param NAME:=VALUE ...]
 # TASK: gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
 # (parameters from config/TASK.yaml). --learner-param overrides one learner parameter (again
-# for more), e.g. --learner-param "optimiser_options:={budget: 24}" for a quick session.
+# for more), e.g. --learner-param 'optimiser_options:="{budget: 24}"' for a quick session
+# (a YAML string: quoted inside, as ros2 run would need it).
 # --competence sets M_E, the competence of the *scripted user* (how noisy its answers are);
 # --learner-competence sets M_A, the competence the *learner assumes* (<= 0: learned online);
 # both default to the task file's values.

@@ -27,10 +27,11 @@ _D = ExecutorConfig()
 _SPECS = {
     'task': ParamSpec(_D.task, 'the world the executor runs', choices=tuple(sorted(TASKS))),
     'target': ParamSpec(_D.target, 'lattices: the target posture (empty: right_hand_up); the '
-                        'gridworld has one target (empty)'),
+                        'gridworld and the continuous tasks have one target (empty)'),
     'seed': ParamSpec(_D.seed, 'world random seed (triplets and demonstrations)', low=0,
                       high=2 ** 31 - 1),
-    'n_triplets': ParamSpec(_D.n_triplets, "random (s, a, s') triplets sent to the learner",
+    'n_triplets': ParamSpec(_D.n_triplets, "discrete worlds: random (s, a, s') triplets sent "
+                            'to the learner',
                             low=1, high=10_000_000),
     'success_tolerance': ParamSpec(float(_D.success_tolerance), 'a recommendation within this '
                                    'of the optimum (0..1 scale) is a success', low=0.0,
@@ -94,7 +95,8 @@ class ExecutorNode(NodeShell):
         rt.add_on_set_parameter(self._on_parameter)
         self.count_refused_parameters(self.core.reject)
         self.publish_all(self.core.start())
-        self._bar = progress(self.core.config.n_triplets, 'triplets')
+        self._bar = progress(0 if self.core.continuous else self.core.config.n_triplets,
+                             'triplets')
         self._collector = rt.create_timer(0.01, self._collect)
         rt.logger.info(f'executor ready: task={p["task"]} backend={rt.backend}')
 
