@@ -139,3 +139,12 @@ def test_a_vector_session_resumes_from_its_store(tmp_path):
     again.close()
     assert again.resumed and resent.policy_id == second.policy_id
     assert resent.params == pytest.approx(second.params)  # floats, not truncated to ints
+
+
+def test_a_plugin_learner_refuses_a_discrete_world_description():
+    from pf_msgs_py import Transitions
+    core = LearnerCore(LearnerConfig(**QUICK))
+    out = core.on_transitions(Transitions(task='nao_reach', n_states=2, n_actions=1,
+                                          triplets=[[0, 0, 1]]))
+    assert [k for k, _ in out] == ['status'] and core.rejected == {'transitions:unexpected': 1}
+    assert core.loop is None  # no tabular model was built in place of the plugin's
