@@ -148,3 +148,23 @@ def test_a_plugin_learner_refuses_a_discrete_world_description():
                                           triplets=[[0, 0, 1]]))
     assert [k for k, _ in out] == ['status'] and core.rejected == {'transitions:unexpected': 1}
     assert core.loop is None  # no tabular model was built in place of the plugin's
+
+
+@pytest.mark.parametrize('task', ['nao_reach', 'nao_wave', 'nao_balance'])
+def test_each_continuous_task_has_a_recorded_optimum_above_random_parameters(task):
+    import json
+    from pf_sim_bridge.executor_core import make_world
+    from pf_sim_bridge.humanoid.continuous import OPTIMA_PATH
+    world = make_world(task)
+    try:
+        assert 0.0 < world.random_policy_value() < world.optimal_value() <= 1.0
+        entry = json.load(open(OPTIMA_PATH, encoding='utf-8'))['tasks'][task[len('nao_'):]]
+        assert entry['command'].startswith('scripts/humanoid_optimum.sh')
+        assert len(entry['params']) == N_PARAMS and entry['evaluations'] >= 500
+        # the record reproduces: its parameters score its optimum on the executor's robot
+        assert world.policy_value(np.array(entry['params'])) == pytest.approx(
+            world.optimal_value(), abs=1e-9)
+    finally:
+        world.close()
+    with pytest.raises(ValueError, match='one target'):
+        make_world(task, 'right_hand_up')
