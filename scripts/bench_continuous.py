@@ -74,7 +74,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument('--seeds', type=int, default=21, help='runs per row (default 21)')
     ap.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
-    ap.add_argument('--worlds', default='cartpole,bicycle',
+    ap.add_argument('--worlds', default=','.join(WORLDS),
                     help=f'comma-separated, of {",".join(WORLDS)}')
     ap.add_argument('--optimisers', default='', help='restrict to these (e.g. lspi,cmaes)')
     ap.add_argument('--settings', default='', help='restrict to these M values (e.g. 1,0.25)')

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# PF on the paper's continuous worlds: queries to success, latency, learner rollouts.
-# Options: --seeds N (default 21), --first-seed S, --worlds cartpole,bicycle, --json PATH,
-# --optimisers lspi,cmaes, --settings 1,0.25, --budget Q, --processes P.
+# PF on the continuous worlds: queries to success, latency, learner rollouts.
+# Options: --seeds N (default 21), --first-seed S, --json PATH,
+# --worlds cartpole,bicycle,nao_reach,nao_wave,nao_balance, --optimisers lspi,cmaes,
+# --settings 1,0.25, --budget Q, --processes P, --model-processes P (humanoid rollouts).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup.sh"
