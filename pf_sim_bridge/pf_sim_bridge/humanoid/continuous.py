@@ -214,8 +214,6 @@ class ContinuousTask(SeededValue):
     eval_seed = 20140621
     check_policies = staticmethod(lambda theta: check_params(theta)[None])
     parameterisation = PARAMETERISATION
-    gamma = 0.0    # no discrete world to describe: the executor sends no transitions
-    horizon = 0
 
     def __init__(self, task: str = 'reach', duration: float = 4.0, gamma_per_s: float = 0.9,
                  sim: SimConfig = SimConfig(), robot: Optional[Humanoid] = None):
