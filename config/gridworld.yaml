@@ -27,11 +27,12 @@ executor:
     n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)
     success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success
     render_dir: ""         # humanoid tasks only (the gridworld has no rendering)
+    learner: learner       # the node whose status confirms a candidate before it runs
 feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user
     seed: 0                # scripted user random seed
-    learner: learner       # terminal mode: the node whose status acknowledges an answer
+    learner: learner       # the node whose status confirms a query (terminal: acknowledges answers)
     quit_wait_s: 15.0      # terminal mode: how long quitting waits for an answer in flight
     render_dir: ""         # terminal mode: the executor's render_dir (the GIFs to show)

@@ -51,7 +51,7 @@ def _wire(**fields):
     ('[1, 2]', 'not_object'),
     (_wire(schema='pf_msgs/Query'), 'wrong_schema'),
     (_wire(schema=...), 'wrong_schema'),
-    (_wire(version=3), 'wrong_version'),
+    (_wire(version=4), 'wrong_version'),
     (_wire(version=True), 'wrong_version'),
     (_wire(features=...), 'missing_field'),
     (_wire(colour='red'), 'unknown_field'),

@@ -130,7 +130,7 @@ def test_bad_input_never_kills_and_session_resumes(env, tmp_path):
                     '"task": "gridworld", "features": [NaN]}')
         bad = {
             'demonstration': ['{{{', '"just a string"',
-                              json.dumps({'schema': 'pf_msgs/Demonstration', 'version': 3}),
+                              json.dumps({'schema': 'pf_msgs/Demonstration', 'version': 4}),
                               json.dumps({'schema': 'pf_msgs/Demonstration', 'version': 1}),
                               nan_demo,
                               encode(Demonstration(policy_id=0, task='gridworld',

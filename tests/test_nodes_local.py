@@ -126,20 +126,24 @@ def test_malformed_inputs_refused_and_counted():
 
 def test_learner_core_wrong_dimension_and_before_world():
     core = LearnerCore(LearnerConfig(**FAST))
-    out = core.on_demonstration(Demonstration(policy_id=0, task='gridworld', features=[1.0]))
-    assert out[0][1].rejected == {'demonstration:not_ready': 1}
+    # before the world: held (a restarted learner gets latched samples first), then handled
+    assert core.on_demonstration(Demonstration(policy_id=0, task='gridworld',
+                                               features=[1.0])) == []
+    assert core.status().rejected == {}
     ex = ExecutorCore(ExecutorConfig())
     out = core.on_transitions(ex.describe())
     cand = [m for k, m in out if k == 'candidate'][0]
+    assert out[-1][1].rejected == {'demonstration:wrong_dimension': 1}  # the held one
     out = core.on_demonstration(Demonstration(policy_id=cand.policy_id, task='gridworld',
                                               features=[0.5] * 24))
-    assert out[0][1].rejected['demonstration:wrong_dimension'] == 1
+    assert out[0][1].rejected['demonstration:wrong_dimension'] == 2
     assert core.loop.pending.policy_id == cand.policy_id  # still waiting for it
 
 
 def test_feedback_core_scripted_waits_for_both_scores():
     fb = FeedbackCore(FeedbackConfig(mode='scripted', competence=0.05, seed=1))
-    assert fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0), 10.0) == []
+    out = fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0), 10.0)
+    assert [k for k, _ in out] == ['status'] and out[0][1].open_query_id == 1  # current
     assert fb.on_score(Score(policy_id=1, task='g', true_utility=0.9), 10.5) == []
     out = fb.on_score(Score(policy_id=0, task='g', true_utility=0.1), 11.0)
     pref = out[0][1]

@@ -56,6 +56,8 @@ class Demonstration:
     transitions: List[List[int]] = field(default_factory=list)
     #: version 2: which executor ran it (its node name)
     executor: str = ''
+    #: version 3: the session of the candidate it demonstrates ('' = unknown, an old sender)
+    session: str = ''
 
 
 @dataclass
@@ -112,6 +114,8 @@ class Preference:
     winner: str
     source: str = 'human'
     latency_s: float = 0.0
+    #: version 2: the session of the query it answers ('' = unknown, an old sender)
+    session: str = ''
 
 
 @dataclass
@@ -135,6 +139,8 @@ class Status:
     session: str = ''
     #: version 2: how far a long start-up task (the executor's triplets) is, 0..1; None: n/a
     progress: Optional[float] = None
+    #: version 3 (learner): the candidate whose demonstration it waits for, if any
+    pending_policy_id: Optional[int] = None
 
 
 @dataclass
@@ -193,8 +199,8 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
-                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2})
+VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
+                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
@@ -215,6 +221,9 @@ UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 2): added(executor=''),
     ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
+    ('pf_msgs/Demonstration', 2): added(session=''),
     ('pf_msgs/Status', 1): added(progress=None),
+    ('pf_msgs/Status', 2): added(pending_policy_id=None),
+    ('pf_msgs/Preference', 1): added(session=''),
     ('pf_msgs/BestPolicy', 1): added(steps=0),
 }

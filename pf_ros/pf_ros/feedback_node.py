@@ -1,10 +1,11 @@
 """
 The ``feedback`` node: answers from a script, from pf/feedback text, or from a terminal.
 
-Subscribes pf/query, pf/score (scripted mode), pf/feedback, pf/command; publishes
-pf/preference and pf/status. In terminal mode (``pf_ros.terminal``) it also reads
-pf/status, pf/demonstration and pf/candidate to show the person what is going on, and
-reads single keys from its tty (lines when stdin is not a tty).
+Subscribes pf/query, pf/score (scripted mode), pf/feedback, pf/command and pf/status (the
+learner's confirms queries, see ``pf_ros.follow``); publishes pf/preference and pf/status. In
+terminal mode (``pf_ros.terminal``) it also reads pf/demonstration and pf/candidate to show
+the person what is going on, and reads single keys from its tty (lines when stdin is not a
+tty).
 Run: ``ros2 run pf_ros feedback --ros-args -p mode:=topic`` or
 ``pf-feedback [--transport dds] --ros-args -p mode:=scripted -p competence:=0.25``.
 """
@@ -31,8 +32,8 @@ PARAMS = {
     'competence': ParamSpec(0.25, 'M_E of the scripted user; live', read_only=False,
                             low=1e-6, high=100.0),
     'seed': ParamSpec(0, 'scripted user random seed', low=0, high=2 ** 31 - 1),
-    'learner': ParamSpec('learner', 'terminal mode: the node whose status acknowledges an '
-                         'answer'),
+    'learner': ParamSpec('learner', 'the node whose status confirms a query before it is '
+                         'asked (and, in terminal mode, acknowledges an answer)'),
     'quit_wait_s': ParamSpec(15.0, 'terminal mode: seconds quitting waits for an answer in '
                              'flight', low=0.0, high=3600.0),
     'render_dir': ParamSpec('', "terminal mode: the executor's render_dir (the GIFs to show)"),
@@ -50,7 +51,7 @@ class FeedbackNode(NodeShell):
         p = declare(rt, PARAMS)
         self.quit_wait_s = float(p.pop('quit_wait_s'))
         learner, render_dir = p.pop('learner'), p.pop('render_dir')
-        self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name)
+        self.core = FeedbackCore(FeedbackConfig(**p), node_name=rt.node_name, learner=learner)
         self.advertise('preference', 'status')
         self.ui: Optional[TerminalUI] = None
         if p['mode'] == 'terminal':
@@ -61,7 +62,6 @@ class FeedbackNode(NodeShell):
             self._to_open: Dict[str, float] = {}
             self._unsent: Out = []
             ui = self.ui
-            self.subscribe('status', Status, lambda m: self._show(ui.on_status(m, rt.now())))
             self.subscribe('demonstration', Demonstration,
                            lambda m: self._show(ui.on_demonstration(m)))
             self.subscribe('candidate', Candidate, self._on_candidate)
@@ -70,6 +70,10 @@ class FeedbackNode(NodeShell):
                             'whether the new one is better than the best so far.\n'
                             + ('single keys: ' if self.keys.raw else 'one word a line: ')
                             + 'n new | b best | t tie | s skip | u undo | r replay | q quit')
+        else:
+            rt.create_timer(0.5, lambda: self.publish_all(self._opened(
+                lambda: self.core.tick(self.rt.now()))))
+        self.subscribe('status', Status, self._on_status, self.core.reject)
         self.subscribe('query', Query, self._on_query, self.core.reject)
         self.subscribe('score', Score, self._on_score, self.core.reject)
         self.subscribe('feedback', None, self._on_feedback_text)
@@ -82,8 +86,20 @@ class FeedbackNode(NodeShell):
     def _on_query(self, msg: Query):
         if self.ui is not None:
             return self._show(self.ui.on_query(msg, self.rt.now()))
-        out = self.core.on_query(msg, self.rt.now())
-        if self.core.config.mode == 'topic' and self.core.open_query is not None:
+        return self._opened(lambda: self.core.on_query(msg, self.rt.now()))
+
+    def _on_status(self, msg: Status):
+        """Any node's status: the learner's confirms queries (see FeedbackCore)."""
+        if self.ui is not None:
+            return self._show(self.ui.on_status(msg, self.rt.now()))
+        return self._opened(lambda: self.core.on_learner_status(msg, self.rt.now()))
+
+    def _opened(self, step) -> Out:
+        """Run a core step; in topic mode, log the prompt of a query it opened."""
+        before = self.core.open_query
+        out = step()
+        q = self.core.open_query
+        if self.core.config.mode == 'topic' and q is not None and q is not before:
             self.rt.logger.info(self.core.prompt() + '(answer: pf-say new|best|tie|skip)')
         return out
 
@@ -138,6 +154,7 @@ class FeedbackNode(NodeShell):
         if self.keys.closed and not self.keys.raw and not self.ui.quitting:
             self._show(self.ui.on_key('q', now))  # end of piped input
         self._show(self.ui.tick(now))
+        self._show(self.ui.opened(self.core.tick(now), None))
         for path, deadline in list(self._to_open.items()):
             if os.path.exists(path) or time.monotonic() > deadline:
                 del self._to_open[path]

@@ -9,6 +9,14 @@ answer) is refused with a reason, counted in :class:`Status` and changes nothing
 Flow: the executor's ``Transitions`` (world description + random triplets) builds the
 optimiser; then candidate -> demonstration -> query -> preference -> candidate ... Each
 demonstration and each answer is committed to the store before anything is published.
+
+Self-healing: a demonstration or answer that comes before the world (a restarted learner
+gets the latched ones first) is held until the world is built, then handled; while a query
+waits for its answer the learner sends it again every ``RESEND_S`` with the scores of its two
+demonstrations, so that a restarted feedback node (or one that lost a score with a killed
+executor) can answer. The learner keeps every demonstration's ``Score`` (the hidden true
+utility, for scripted feedback only) in the store to send it again; it never reads it.
+A preference or demonstration of another session is refused (``other_session``).
 """
 from dataclasses import dataclass, fields
 import sqlite3
@@ -19,7 +27,8 @@ import uuid
 import numpy as np
 
 from pf_msgs_py import (
-    BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
+    BestPolicy, Candidate, Command, Demonstration, Preference, Query, Score, Status,
+    to_dict, Transitions,
 )
 from pf_msgs_py.schemas import UNDO
 from pf_ros.dispatch import Dispatcher
@@ -32,6 +41,10 @@ from pf_ros.runtime.port import coerce
 from pf_ros.session_store import SessionStore
 
 Out = List[Tuple[str, Any]]
+#: seconds between two sendings of a query that waits for its answer
+RESEND_S = 2.0
+#: demonstrations and answers held until the world is built
+MAX_EARLY = 64
 
 
 @dataclass
@@ -115,6 +128,11 @@ class LearnerCore(RejectionCounter):
             self._bind_parameters(store)
         self.resumed = False
         self._event_info: Dict[str, Any] = {}
+        self.scores: Dict[int, Score] = {}
+        if store is not None:
+            self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
+        self._early: List[Tuple[Callable[[Any], Out], Any]] = []
+        self._query_sent = -float('inf')
 
     def _bind_parameters(self, store: SessionStore) -> None:
         """
@@ -163,6 +181,7 @@ class LearnerCore(RejectionCounter):
         st.n_answers = loop.n_answers
         st.n_queries = loop.n_answers + (1 if loop.open_query is not None else 0)
         st.open_query_id = loop.open_query.query_id if loop.open_query is not None else None
+        st.pending_policy_id = loop.pending.policy_id if loop.pending is not None else None
         st.best_policy_id = loop.best_policy_id
         st.w_mean = [float(v) for v in mean]
         st.w_spread = [float(v) for v in spread]
@@ -178,13 +197,19 @@ class LearnerCore(RejectionCounter):
 
     def tick(self) -> Out:
         """
-        Re-send an overdue candidate to the next executor.
+        Re-send an overdue candidate to the next executor, or the query waiting too long.
 
-        A dead executor's work is taken over; nothing happens when no candidate is overdue.
+        A dead executor's work is taken over; a restarted feedback node gets the open query
+        and its scores. Nothing happens when nothing is overdue.
         """
-        if self.loop is None or self.loop.pending is None:
+        self.dispatch_note = ''
+        if self.loop is None:
             return []
         now = self.clock()
+        if self.loop.open_query is not None and now - self._query_sent >= RESEND_S:
+            return self._progress()
+        if self.loop.pending is None:
+            return []
         if not self.dispatcher.overdue(now):
             return []
         late = self.dispatcher.assignment[1] or 'any executor'
@@ -218,6 +243,10 @@ class LearnerCore(RejectionCounter):
         out: Out = []
         if self.loop.open_query is not None:
             out.append(('query', self._query()))
+            q = self.loop.open_query
+            out += [('score', self.scores[p]) for p in (q.new_policy_id, q.best_policy_id)
+                    if p in self.scores]
+            self._query_sent = self.clock()
         else:
             out.append(('candidate', self._candidate(self.loop.propose())))
         if with_best and self.loop.best_policy_id is not None and self.loop.n_answers > 0:
@@ -240,6 +269,39 @@ class LearnerCore(RejectionCounter):
         self.config.competence = float(m)
 
     # -- handlers ------------------------------------------------------------------------
+    def _hold_early(self, topic: str, handler: Callable[[Any], Out], msg: Any) -> Out:
+        """Keep a message that came before the world; it is handled once the world is built."""
+        if len(self._early) >= MAX_EARLY:
+            return self.reject(topic, 'too_many_held', f'{MAX_EARLY} wait for the world '
+                                                       'already')
+        self._early.append((handler, msg))
+        return []
+
+    def _other_session(self, topic: str, msg: Any) -> Out:
+        """Refuse a message of another session (empty: an old sender, taken); [] if ours."""
+        if msg.session and msg.session != self.session:
+            return self.reject(topic, 'other_session', f'{msg.session!r}; this session is '
+                                                       f'{self.session!r}')
+        return []
+
+    def on_score(self, msg: Score) -> Out:
+        """
+        Keep a demonstration's score to send it again (never read: see the module).
+
+        Only the first score of a policy is kept: a second run of it is not what was shown.
+        """
+        if msg.subject != 'demonstration' or msg.policy_id in self.scores:
+            return []
+        if msg.session != self.session:
+            return self.reject('score', 'other_session', f'{msg.session!r} for policy '
+                                                         f'{msg.policy_id}')
+        self.scores[msg.policy_id] = msg
+        if self.store is not None:
+            body = to_dict(msg)
+            del body['schema'], body['version']
+            self.store.set_score(msg.policy_id, body)
+        return []
+
     def on_transitions(self, msg: Transitions) -> Out:
         """Build the optimiser from the world description; resume a stored session."""
         if msg.task != self.config.task:
@@ -263,7 +325,11 @@ class LearnerCore(RejectionCounter):
                            np.random.default_rng(self.config.seed), journal=self._journal)
         if self.store is not None and not self.store.is_empty():
             self._restore()
-        return self._progress(with_best=self.resumed)
+        out = self._progress(with_best=self.resumed)
+        early, self._early = self._early, []
+        for handler, held in early:  # what came before the world
+            out += handler(held)
+        return out
 
     def _journal(self, kind: str, record: Any) -> None:
         """
@@ -311,10 +377,13 @@ class LearnerCore(RejectionCounter):
         self.resumed = True
 
     def on_demonstration(self, msg: Demonstration) -> Out:
-        if self.loop is None:
-            return self.reject('demonstration', 'not_ready', 'no world description yet')
         if msg.task != self.config.task:
             return self.reject('demonstration', 'wrong_task', repr(msg.task))
+        if self.loop is None:
+            return self._hold_early('demonstration', self.on_demonstration, msg)
+        refused = self._other_session('demonstration', msg)
+        if refused:
+            return refused
         self._event_info = {'length': msg.length, 'wall_time_s': msg.wall_time_s,
                             'errors': msg.errors, 'frames_path': msg.frames_path,
                             'executor': msg.executor}
@@ -327,7 +396,10 @@ class LearnerCore(RejectionCounter):
 
     def on_preference(self, msg: Preference) -> Out:
         if self.loop is None:
-            return self.reject('preference', 'not_ready', 'no session yet')
+            return self._hold_early('preference', self.on_preference, msg)
+        refused = self._other_session('preference', msg)
+        if refused:
+            return refused
         self._event_info = {'source': msg.source, 'latency_s': msg.latency_s}
         try:
             if msg.winner == UNDO:
@@ -356,6 +428,8 @@ class LearnerCore(RejectionCounter):
             if self.store is not None:
                 self.store.set_meta('session', self.session)
             self.clear_rejections()
+            self.scores = {}
+            self._early = []
             world, self.loop = self.world, None
             if world is None:
                 return [('status', self.status())], (True, 'reset; waiting for the world')

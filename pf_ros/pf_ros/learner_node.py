@@ -1,8 +1,9 @@
 """
 The ``learner`` node: PF's posterior, query selection and policy optimisation on the graph.
 
-Subscribes pf/transitions, pf/demonstration, pf/preference, pf/command; publishes
-pf/candidate, pf/query, pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiArray),
+Subscribes pf/transitions, pf/demonstration, pf/preference, pf/score (kept to send again to
+a restarted feedback node, never read), pf/command; publishes pf/candidate, pf/query,
+pf/score (again), pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiArray),
 /diagnostics; Trigger services ~/reset and ~/save.
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
@@ -10,7 +11,7 @@ Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` 
 import sys
 from typing import List, Optional
 
-from pf_msgs_py import Command, Demonstration, Preference, Transitions
+from pf_msgs_py import Command, Demonstration, Preference, Score, Transitions
 from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.prior import PRIORS
@@ -71,11 +72,12 @@ class LearnerNode(NodeShell):
         config = LearnerConfig(**p)
         store = SessionStore(p['session_dir']) if p['session_dir'] else None
         self.core = LearnerCore(config, store, node_name=rt.node_name)
-        self.advertise('candidate', 'query', 'status', 'best_policy', 'utility')
+        self.advertise('candidate', 'query', 'status', 'best_policy', 'utility', 'score')
         self.subscribe('transitions', Transitions, self.core.on_transitions, self.core.reject)
         self.subscribe('demonstration', Demonstration, self.core.on_demonstration,
                        self.core.reject)
         self.subscribe('preference', Preference, self.core.on_preference, self.core.reject)
+        self.subscribe('score', Score, self.core.on_score, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
         for name, command in SERVICES['learner']:
             rt.create_service(name, lambda c=command: self._trigger(c))
@@ -89,9 +91,9 @@ class LearnerNode(NodeShell):
     def _tick(self) -> None:
         """Re-send an overdue candidate (see LearnerCore.tick)."""
         out = self.core.tick()
-        if out:
+        if self.core.dispatch_note:
             self.rt.logger.warning(self.core.dispatch_note)
-            self.publish_all(out)
+        self.publish_all(out)
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):

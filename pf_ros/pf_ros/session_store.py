@@ -31,6 +31,7 @@ CREATE TABLE IF NOT EXISTS retracted (
 CREATE TABLE IF NOT EXISTS belief (
     id INTEGER PRIMARY KEY CHECK (id = 0), n_answers INTEGER NOT NULL, best_policy_id INTEGER,
     posterior BLOB NOT NULL, rng TEXT NOT NULL, t REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS scores (policy_id INTEGER PRIMARY KEY, body TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, kind TEXT NOT NULL, body TEXT NOT NULL, t REAL NOT NULL);
 """
@@ -142,6 +143,21 @@ class SessionStore:
         return {'n_answers': int(row[0]), 'best_policy_id': row[1], 'posterior': posterior,
                 'rng_state': json.loads(row[3])}
 
+    def set_score(self, policy_id: int, body: Dict[str, Any]) -> None:
+        """
+        Keep a demonstration's score as the executor sent it (for scripted feedback only).
+
+        The learner never reads it; it sends it again to a restarted feedback node.
+        """
+        with self._db:
+            self._db.execute('INSERT OR REPLACE INTO scores VALUES (?, ?)',
+                             (int(policy_id), json.dumps(body)))
+
+    def scores(self) -> Dict[int, Dict[str, Any]]:
+        """Return the kept scores by policy id."""
+        rows = self._db.execute('SELECT policy_id, body FROM scores')
+        return {int(pid): json.loads(body) for pid, body in rows}
+
     def retracted(self) -> List[Tuple[int, str]]:
         """Return the undone answers as (query id, answer), oldest first."""
         rows = self._db.execute('SELECT query_id, answer FROM retracted ORDER BY id')
@@ -222,7 +238,7 @@ class SessionStore:
     def reset(self) -> None:
         """Forget the session (a new one starts in the same folder)."""
         with self._db:
-            for table in ('meta', 'demonstrations', 'answers', 'retracted', 'belief'):
+            for table in ('meta', 'demonstrations', 'answers', 'retracted', 'belief', 'scores'):
                 self._db.execute(f'DELETE FROM {table}')
         self.log_event('reset', {})
 

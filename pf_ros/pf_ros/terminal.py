@@ -68,19 +68,29 @@ class TerminalUI:
         self.taken = 0  # answers (and undos) acknowledged in this run
         self._told_resumed = False
         self._ticks = 0
+        self._asked: Optional[Query] = None
 
     # -- messages ------------------------------------------------------------------------
     def on_query(self, msg: Query, now: float) -> Out:
         """Ask a query from the learner (once per opening)."""
         before = self.core.open_query
-        out = self.core.on_query(msg, now)
+        return self.opened(self.core.on_query(msg, now), before)
+
+    def opened(self, out: Out, before: Optional[Query]) -> Out:
+        """
+        Return what a core step gave, and the question when it opened a query.
+
+        ``before``: the open query before that step (None: any open query that is not
+        being asked yet counts as new).
+        """
         q = self.core.open_query
-        if q is None or q is before:
+        if q is None or q is before or (before is None and q is self._asked):
             return out
         self.demonstrating = None
         return out + self._ask(q)
 
     def _ask(self, q: Query) -> Out:
+        self._asked = q
         lines = [f'\n== query #{q.query_id} ==  Is the NEW demonstration (policy '
                  f'{q.new_policy_id}) better than the BEST so far (policy {q.best_policy_id})?']
         out: Out = []
@@ -99,11 +109,16 @@ class TerminalUI:
         return pair_gif_path(path, q.new_policy_id, q.best_policy_id) if path else ''
 
     def on_status(self, msg: Status, now: float) -> Out:
-        """Any node's status; the learner's acknowledges (or refuses) what was sent."""
+        """
+        Any node's status; the learner's acknowledges (or refuses) what was sent.
+
+        It also confirms held queries (FeedbackCore.on_learner_status).
+        """
         self.statuses[msg.node] = msg
+        before = self.core.open_query
+        out = self.opened(self.core.on_learner_status(msg, now), before)
         if msg.node != self.learner:
-            return []
-        out: Out = []
+            return out
         if not self._told_resumed and msg.state != 'waiting_world':  # the session is loaded
             self._told_resumed = True
             if msg.n_answers > 0 and not self.core.history:

@@ -9,6 +9,10 @@ discount, horizon and the triplets). For every candidate it publishes the demons
 features and, for scripted feedback only, the hidden true utility (``Score``). For every
 recommended policy (``BestPolicy``) it publishes its exact normalised true value, which is how
 a session knows it has succeeded.
+
+Given the learner's node name (the node does), a candidate runs only once the learner's
+status names it pending (``pf_ros.follow``): a restarted executor never re-runs a candidate
+already demonstrated from the latched ``pf/candidate``, and one of another session is refused.
 """
 from dataclasses import dataclass
 import os
@@ -20,6 +24,7 @@ import numpy as np
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Query, Score, Status, Transitions,
 )
+from pf_ros.follow import GO, HOLD_S, LearnerFollower, MAX_HELD, WAIT
 from pf_ros.mdp import InvalidPolicyError, PolicyShapeError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
@@ -74,8 +79,10 @@ class ExecutorConfig:
 class ExecutorCore(RejectionCounter):
     """Runs candidates in the world; one demonstration per policy id (re-sent if asked twice)."""
 
-    def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor'):
+    def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor',
+                 learner: Optional[str] = None, hold_s: float = HOLD_S):
         self.config = config
+        self.follower = LearnerFollower(learner, hold_s) if learner else None
         self.world = world if world is not None else make_world(config.task, config.target)
         rng = np.random.default_rng(config.seed)
         self.triplet_rng, self.demo_rng = (np.random.default_rng(s)
@@ -192,12 +199,49 @@ class ExecutorCore(RejectionCounter):
         span = self._high - self._low
         return float((value - self._low) / span) if span > 0 else 0.0
 
-    def on_candidate(self, msg: Candidate) -> Out:
+    def on_candidate(self, msg: Candidate, now: Optional[float] = None) -> Out:
+        """Run a candidate (once the learner's status names it, when following one)."""
         if msg.executor and msg.executor != self.node_name:
             return []  # another executor's work (several executors serve one learner)
         policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
         if policy is None:
             return bad
+        if self.follower is None:
+            return self._demonstrate(msg, policy)
+        now = time.monotonic() if now is None else now
+        refusal = self.follower.hold(('candidate', msg.session, msg.policy_id), msg, now)
+        if refusal is not None:
+            return self.reject('candidate', refusal, f'policy {msg.policy_id}: {MAX_HELD} '
+                                                     'wait already')
+        return self._review(now)
+
+    def on_learner_status(self, msg: Status, now: float) -> Out:
+        """Take any node's status; the learner's confirms held candidates."""
+        if self.follower is None or not self.follower.on_status(msg):
+            return []
+        return self._review(now)
+
+    def tick(self, now: float) -> Out:
+        """Refuse held candidates that waited too long."""
+        return self._review(now) if self.follower is not None else []
+
+    def _review(self, now: float) -> Out:
+        ready, refused = self.follower.review(now, self._decide)
+        out: Out = []
+        for msg, reason, detail in refused:
+            out += self.reject('candidate', reason, f'policy {msg.policy_id}: {detail}')
+        for msg in ready:
+            policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+            out += bad if policy is None else self._demonstrate(msg, policy)
+        return out
+
+    @staticmethod
+    def _decide(msg: Candidate, st: Status) -> str:
+        if st.pending_policy_id == msg.policy_id:
+            return GO
+        return 'stale_policy' if st.n_answers > msg.iteration else WAIT
+
+    def _demonstrate(self, msg: Candidate, policy: np.ndarray) -> Out:
         key = (msg.session, msg.policy_id)
         if key in self.done:  # a re-delivered candidate: the same demonstration again
             demo, score = self.done[key]
@@ -220,7 +264,7 @@ class ExecutorCore(RejectionCounter):
                              wall_time_s=time.perf_counter() - t0, errors=errors,
                              frames_path=frames_path,
                              transitions=np.asarray(run.triplets, dtype=int).tolist(),
-                             executor=self.node_name)
+                             executor=self.node_name, session=msg.session)
         score = Score(policy_id=msg.policy_id, task=msg.task, true_utility=float(run.utility),
                       subject='demonstration', iteration=msg.iteration, session=msg.session)
         self.done[key] = (demo, score)

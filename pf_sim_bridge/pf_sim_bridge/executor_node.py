@@ -13,7 +13,7 @@ import sys
 import time
 from typing import Any, Callable, List, Optional
 
-from pf_msgs_py import BestPolicy, Candidate, Command, Query
+from pf_msgs_py import BestPolicy, Candidate, Command, Query, Status
 from pf_ros.graph import declare, NodeShell, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
@@ -42,6 +42,8 @@ _SPECS = {
 #: (tests/test_runtime_params.py checks that none is missing)
 PARAMS = {f.name: _SPECS.get(f.name, ParamSpec(getattr(_D, f.name)))
           for f in fields(ExecutorConfig)}
+PARAMS['learner'] = ParamSpec('learner', 'the node whose status confirms a candidate before '
+                              'it runs (a stale or foreign one is refused)')
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 
 
@@ -76,7 +78,8 @@ class ExecutorNode(NodeShell):
     def __init__(self, rt: Runtime):
         super().__init__(rt)
         p = declare(rt, PARAMS)
-        self.core = ExecutorCore(ExecutorConfig(**p), node_name=rt.node_name)
+        learner = p.pop('learner')
+        self.core = ExecutorCore(ExecutorConfig(**p), node_name=rt.node_name, learner=learner)
         self.advertise('transitions', 'demonstration', 'score', 'status')
         if getattr(self.core.world, 'robot', None) is not None:  # a humanoid: show it to RViz
             from pf_sim_bridge.humanoid.urdf import urdf_path
@@ -85,7 +88,11 @@ class ExecutorNode(NodeShell):
                 self.publish('robot_description', fh.read())
             self.core.recorder = JointStateStream(lambda m: self.publish('joint_states', m),
                                                   clock=rt.now)
-        self.subscribe('candidate', Candidate, self.core.on_candidate, self.core.reject)
+        self.subscribe('candidate', Candidate, lambda m: self.core.on_candidate(m, rt.now()),
+                       self.core.reject)
+        self.subscribe('status', Status, lambda m: self.core.on_learner_status(m, rt.now()),
+                       self.core.reject)
+        rt.create_timer(0.5, lambda: self.publish_all(self.core.tick(rt.now())))
         self.subscribe('best_policy', BestPolicy, self.core.on_best_policy, self.core.reject)
         self.subscribe('command', Command, self._on_command, self.core.reject)
         # render_dir (live) on: the side-by-side GIF of each question
