@@ -34,7 +34,7 @@ class LearnerFollower:
 
     @property
     def session(self) -> str:
-        """Return the learner's session ('' before its first status)."""
+        """Return the learner's session id, empty before its first status."""
         return self.status.session if self.status is not None else ''
 
     def on_status(self, msg: Status) -> bool:
