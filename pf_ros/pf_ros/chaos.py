@@ -102,7 +102,7 @@ class SessionProbe:
         self.candidates.setdefault(c.policy_id, set()).add(tuple(c.actions))
 
     def answers(self) -> int:
-        """Return the learner's stored answers (0 before its first status)."""
+        """Return how many answers the learner has stored; 0 before its first status."""
         st = self.status.get('learner')
         return st.n_answers if st is not None else 0
 
