@@ -231,6 +231,9 @@ class FeedbackCore(RejectionCounter):
                 return self.reject(topic, 'too_many_held', f'#{fb.query_id}')
             self.early[fb.query_id] = (fb.winner, topic, now)  # it overtook its query
             return [('status', self.status())]
+        if q is None and fb.query_id is not None and fb.query_id > self._next_query_id():
+            return self.reject(topic, 'unknown_query', f'#{fb.query_id} is beyond the next '
+                                                       f'query, #{self._next_query_id()}')
         if q is None:
             return self.reject(topic, 'no_open_query', 'nothing is being asked')
         if fb.query_id is not None and fb.query_id != q.query_id:

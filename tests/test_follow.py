@@ -1,0 +1,138 @@
+"""Nodes that follow the learner's status: held, confirmed, stale, foreign and early messages.
+
+Core level (no middleware): a query or candidate is acted on only once the learner's status
+names it; a stale one (a latched sample after a restart) is refused and never asked or run; one
+of another session is refused after the hold; an answer that overtakes its query is held until
+it comes, or expires with a counted reason; a lost answer is sent again.
+"""
+from pf_msgs_py import Candidate, Preference, Query, Score, Status
+from pf_ros import learner_core
+from pf_ros.feedback_core import ANSWER_HOLD_S, FeedbackConfig, FeedbackCore, RESEND_S
+from pf_ros.follow import HOLD_S
+from pf_ros.learner_core import LearnerConfig, LearnerCore
+from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore
+
+S = 'sess'
+
+
+def learner_status(open_id=None, n_answers=0, pending=None, session=S):
+    return Status(node='learner', state='waiting_answer' if open_id else 'waiting_demonstration',
+                  open_query_id=open_id, n_answers=n_answers, pending_policy_id=pending,
+                  session=session)
+
+
+def prefs(out):
+    return [m for k, m in out if k == 'preference']
+
+
+def test_a_query_is_asked_once_the_learner_names_it_and_a_stale_one_never():
+    fb = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    q1 = Query(query_id=1, new_policy_id=1, best_policy_id=0, iteration=0, session=S)
+    fb.on_query(q1, 0.0)
+    assert fb.open_query is None  # no word from the learner yet: held
+    out = fb.on_learner_status(learner_status(open_id=1), 0.1)
+    assert fb.open_query == q1 and out[-1][1].open_query_id == 1  # status is current
+    assert prefs(fb.on_text('new', 0.2))[0].session == S
+    # a restarted node: the latched query 1 comes again, the learner has stored its answer
+    fresh = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    fresh.on_learner_status(learner_status(n_answers=1), 5.0)
+    fresh.on_query(q1, 5.1)
+    assert fresh.open_query is None
+    assert fresh.status().rejected == {'query:stale_query': 1}
+    assert fresh.on_text('best', 5.2)[0][1].rejected['feedback:no_open_query'] == 1
+
+
+def test_a_query_of_another_session_is_never_shown_and_counted_once():
+    fb = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    fb.on_learner_status(learner_status(open_id=1), 0.0)
+    fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0, session=S), 0.0)
+    forged = Query(query_id=999, new_policy_id=5, best_policy_id=0, session='forged')
+    fb.on_query(forged, 1.0)
+    assert fb.open_query.query_id == 1
+    assert fb.tick(1.0 + HOLD_S / 2) == [] and fb.status().rejected == {}
+    fb.tick(1.0 + HOLD_S)
+    fb.tick(2.0 + HOLD_S)
+    assert fb.status().rejected == {'query:other_session': 1}
+    assert fb.open_query.query_id == 1 and prefs(fb.on_text('new', 20.0))[0].query_id == 1
+
+
+def test_an_answer_that_overtakes_its_query_is_held_then_given_or_expires():
+    fb = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    fb.on_learner_status(learner_status(open_id=1), 0.0)
+    fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0, session=S), 0.0)
+    assert prefs(fb.on_text('new #1', 0.5))[0].winner == 'new'
+    assert prefs(fb.on_text('best #2', 0.6)) == []      # query 2 is not here yet: held
+    assert fb.status().rejected == {}
+    fb.on_learner_status(learner_status(n_answers=1), 0.7)
+    out = fb.on_query(Query(query_id=2, new_policy_id=2, best_policy_id=1, iteration=1,
+                            session=S), 0.8)
+    out += fb.on_learner_status(learner_status(open_id=2, n_answers=1), 0.9)
+    assert [(p.query_id, p.winner) for p in prefs(out)] == [(2, 'best')]
+    assert fb.on_text('tie #4', 1.0)[0][1].rejected == {'feedback:unknown_query': 1}  # too far
+    assert prefs(fb.on_text('tie #3', 1.0)) == []
+    assert fb.tick(1.0 + ANSWER_HOLD_S - 0.1) == []
+    fb.tick(1.0 + ANSWER_HOLD_S)
+    fb.tick(2.0 + ANSWER_HOLD_S)
+    assert fb.status().rejected == {'feedback:unknown_query': 1, 'feedback:expired': 1}
+
+
+def test_an_answer_the_learner_lacks_is_sent_again():
+    fb = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    fb.on_learner_status(learner_status(open_id=1), 0.0)
+    fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0, session=S), 0.0)
+    (sent,) = prefs(fb.on_text('best', 0.1))
+    assert prefs(fb.on_learner_status(learner_status(open_id=1), 0.2)) == []  # in flight
+    again = prefs(fb.on_learner_status(learner_status(open_id=1), 0.1 + RESEND_S))
+    assert again == [sent]                         # the learner restarted without it
+    assert prefs(fb.on_learner_status(learner_status(n_answers=1), 9.0)) == []
+
+
+def test_an_executor_runs_a_candidate_the_learner_waits_for_and_never_a_stale_one():
+    ex = ExecutorCore(ExecutorConfig(n_triplets=50), learner='learner')
+    actions = [0] * ex.world.n_states
+    old = Candidate(policy_id=3, task='gridworld', actions=actions, iteration=1, session=S)
+    ex.on_learner_status(learner_status(open_id=4, n_answers=2), 0.0)
+    out = ex.on_candidate(old, 0.1)   # the latched candidate after a restart: demonstrated
+    assert [k for k, _ in out] == ['status'] and ex.n_demonstrations == 0
+    assert ex.status().rejected == {'candidate:stale_policy': 1}
+    new = Candidate(policy_id=5, task='gridworld', actions=actions, iteration=2, session=S)
+    assert ex.on_candidate(new, 0.2) == [] and ex.n_demonstrations == 0  # not named yet
+    out = ex.on_learner_status(learner_status(n_answers=2, pending=5), 0.3)
+    demo = [m for k, m in out if k == 'demonstration'][0]
+    assert demo.policy_id == 5 and demo.session == S and ex.n_demonstrations == 1
+
+
+def test_the_learner_keeps_scores_resends_a_waiting_query_and_refuses_other_sessions(
+        monkeypatch):
+    from pf_msgs_py import Demonstration
+    clock = [0.0]
+    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3),
+                       clock=lambda: clock[0])
+    early = Preference(query_id=1, winner='new', source='scripted', session=core.session)
+    assert core.on_preference(early) == []      # before the world: held, not refused
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    out = core.on_transitions(ex.describe())
+    assert core.status().rejected == {'preference:unknown_query': 1}  # handled, once
+    for _ in range(2):
+        cand = [m for k, m in out if k == 'candidate'][0]
+        run = dict(ex.on_candidate(cand))
+        core.on_score(run['score'])
+        out = core.on_demonstration(run['demonstration'])
+    q = [m for k, m in out if k == 'query'][0]
+    relayed = [s.policy_id for k, s in out if k == 'score']
+    assert relayed == [q.new_policy_id, q.best_policy_id]
+    assert core.tick() == []
+    clock[0] += learner_core.RESEND_S
+    again = core.tick()
+    assert [k for k, _ in again] == ['query', 'score', 'score', 'status']
+    forged = Preference(query_id=q.query_id, winner='new', session='forged')
+    core.on_preference(forged)
+    bad_demo = Demonstration(policy_id=9, task='gridworld', features=[0.04] * 25,
+                             session='forged')
+    core.on_demonstration(bad_demo)
+    core.on_score(Score(policy_id=7, task='gridworld', true_utility=1.0, session='forged'))
+    st = core.status()
+    assert st.n_answers == 0 and st.open_query_id == q.query_id
+    assert {k: v for k, v in st.rejected.items() if 'other_session' in k} == {
+        'preference:other_session': 1, 'demonstration:other_session': 1,
+        'score:other_session': 1}
