@@ -159,10 +159,16 @@ def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
     out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
     for winner in ('new', 'best', 'new'):
         query = dict(out)['query']
+        kept = []  # the belief stored with the answer, before the proposal's (with `nxt`)
+        real = core.store.set_belief
+        core.store.set_belief = lambda *a, **k: (kept.append((a, k)), real(*a, **k))
         out = core.on_preference(Preference(query_id=query.query_id, winner=winner))
+        core.store.set_belief = real
         nxt = dict(out)['candidate']
         out = _step(core, ex, out)
     store = SessionStore(str(tmp_path))
+    (args, kwargs), = kept
+    store.set_belief(*args, **kwargs)
     with store._db:                      # as if the learner died before storing `nxt`
         store._db.execute("DELETE FROM meta WHERE key = 'pending'")
         store._db.execute('DELETE FROM demonstrations WHERE policy_id = ?', (nxt.policy_id,))
@@ -173,3 +179,38 @@ def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
         (nxt.policy_id, nxt.actions, nxt.steps)
     np.testing.assert_array_equal(fresh.loop.posterior.samples,
                                   core.loop.posterior.samples)
+
+
+@pytest.mark.parametrize('killed', ['after_the_answer', 'after_the_proposal'])
+def test_a_restart_between_two_writes_goes_on_exactly(tmp_path, killed):
+    """
+    Killed between storing an answer and its belief, or just after a proposal.
+
+    The stored belief is then older than the answers (it is refitted incrementally: the later
+    answers observed again with its random state), or it carries the draws the proposal
+    consumed; either way the restarted learner goes on as the uninterrupted one.
+    """
+    ex = ExecutorCore(ExecutorConfig(seed=2))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
+    for winner in ('new', 'best'):
+        out = _step(core, ex, core.on_preference(
+            Preference(query_id=dict(out)['query'].query_id, winner=winner)))
+    before = core.store.belief()      # stored with the last proposal: 2 answers
+    out = core.on_preference(Preference(query_id=dict(out)['query'].query_id, winner='new'))
+    nxt = dict(out)['candidate']
+    store = SessionStore(str(tmp_path))
+    if killed == 'after_the_answer':  # the answer is stored, its belief and `nxt` are not
+        store.set_belief(**before)
+        with store._db:
+            store._db.execute("DELETE FROM meta WHERE key = 'pending'")
+    assert store.n_answers() == 3 and store.belief()['n_answers'] == 3 - (
+        killed == 'after_the_answer')
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    again = dict(fresh.on_transitions(world))['candidate']
+    assert (again.policy_id, again.actions) == (nxt.policy_id, nxt.actions)
+    np.testing.assert_array_equal(fresh.loop.posterior.samples, core.loop.posterior.samples)
+    assert fresh.loop.rng.bit_generator.state == core.loop.rng.bit_generator.state

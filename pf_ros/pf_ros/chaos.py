@@ -161,3 +161,45 @@ def audit(store_path: str, prefs: Sequence[Tuple[float, Preference]]) -> Dict[st
     return {'stored': len(stored), 'sent': len(sent), 'lost': lost, 'doubled': doubled,
             'reasked': sorted(q for q, w in sent.items() if len(w) > 1),
             'unsent_stored': sorted(q for q in stored if q not in sent)}
+
+
+def uninterrupted(params: Dict[str, Dict[str, Any]], answers: int,
+                  timeout_s: float = 300.0) -> Tuple[Dict[int, Tuple[int, ...]], List[str]]:
+    """
+    Run the same session in one process (local backend), never interrupted.
+
+    ``params[name]``: each node's parameters. Returns the candidates sent (policy id ->
+    actions) and the first ``answers`` answers, the reference a killed-and-resumed session
+    is compared with.
+    """
+    from pf_ros.feedback_node import FeedbackNode
+    from pf_ros.learner_node import LearnerNode
+    from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
+    from pf_sim_bridge.executor_node import ExecutorNode
+    bus = LocalBus()
+    rts = {n: LocalRuntime(n, bus, parameters=dict(params.get(n, {})))
+           for n in ('executor', 'learner', 'feedback', 'probe')}
+    sent: Dict[int, Tuple[int, ...]] = {}
+
+    def on_candidate(data: str) -> None:
+        c = decode(data, Candidate)
+        sent.setdefault(c.policy_id, tuple(c.actions))
+
+    rts['probe'].create_subscription(TOPICS['candidate'][0], on_candidate,
+                                     reader_qos('candidate'))
+    ExecutorNode(rts['executor'])
+    learner = LearnerNode(rts['learner']).core
+    FeedbackNode(rts['feedback'])
+    spin_all(list(rts.values()), lambda: learner.loop is not None
+             and learner.loop.n_answers >= answers and learner.loop.pending is None
+             and learner.loop.open_query is not None, timeout_s=timeout_s)
+    return sent, [a.answer for a in learner.loop.archive.answers][:answers]
+
+
+def stored_answers(store_path: str) -> List[str]:
+    """Return a session store's answers in query order."""
+    db = sqlite3.connect(store_path)
+    try:
+        return [a for (a,) in db.execute('SELECT answer FROM answers ORDER BY query_id')]
+    finally:
+        db.close()

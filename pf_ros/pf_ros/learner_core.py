@@ -340,8 +340,11 @@ class LearnerCore(RejectionCounter):
         if self.store is None:
             return
         if kind == 'proposal':
+            b = self.loop.belief()
             self.store.set_pending(record.policy_id, np.asarray(record.policy).tolist(),
-                                   np.asarray(record.expected).tolist())
+                                   np.asarray(record.expected).tolist(),
+                                   {'n_answers': b.n_answers, 'best_policy_id': b.best_policy_id,
+                                    'posterior': b.posterior, 'rng_state': b.rng_state})
         elif kind == 'demonstration':
             self.store.add_demonstration(
                 record.policy_id, np.asarray(record.policy).tolist(), record.features.tolist(),

@@ -124,7 +124,8 @@ class Belief:
 #: 'answer' or 'undo' (AnswerRecord): called after an event is validated and before anything
 #: changes, so a journal that raises (a full disk, a duplicate in the store) leaves the loop as
 #: it was. After an answer or an undo has changed the belief, journal('belief', Belief) lets a
-#: store keep it, so a restart need not refit it.
+#: store keep it, so a restart need not refit it; a proposal has consumed random draws, so a
+#: store keeps the belief (its random state) with it too (Proposal record + PFLoop.belief()).
 Journal = Callable[[str, Any], None]
 
 
@@ -312,27 +313,36 @@ class PFLoop:
         gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
         return np.array(gaps).reshape(-1, self.dim)
 
+    def _best_after(self, answers: Sequence[AnswerRecord]) -> Optional[int]:
+        """Return the best policy so far after ``answers`` (the first demonstration before)."""
+        best = min(self.archive.demos) if self.archive.demos else None
+        for rec in answers:
+            if rec.answer == 'new':
+                best = rec.new_policy_id
+        return best
+
     def _refit(self, belief: Optional[Belief] = None) -> None:
         """
         Restore the belief and best so far from the archive's answers.
 
-        That is the stored belief when it is of these answers (exact, and fast), else refitted
-        from the prior.
+        From the stored belief when it is of these answers or of their first ones (exact, and
+        fast: only the answers after it are observed again, with its random state, as they
+        were); else refitted from the prior.
         """
-        self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
-        for rec in self.archive.answers:
-            if rec.answer == 'new':
-                self.best_policy_id = rec.new_policy_id
-        gaps = self._gaps(self.archive.answers)
-        if belief is not None and belief.n_answers == self.n_answers and \
-                belief.best_policy_id == self.best_policy_id:
-            try:
-                self.posterior.set_state(belief.posterior, gaps)
-                self.rng.bit_generator.state = belief.rng_state
-                return
-            except (ValueError, TypeError, KeyError):
-                pass  # a belief of another configuration: refit
-        self.posterior.rebuild(gaps)
+        self.best_policy_id = self._best_after(self.archive.answers)
+        if belief is not None and belief.n_answers <= self.n_answers:
+            done = self.archive.answers[:belief.n_answers]
+            if self._best_after(done) == belief.best_policy_id:
+                try:
+                    self.posterior.set_state(belief.posterior, self._gaps(done))
+                    self.rng.bit_generator.state = belief.rng_state
+                except (ValueError, TypeError, KeyError):
+                    pass  # a belief of another configuration: refit
+                else:
+                    for gap in self._gaps(self.archive.answers[belief.n_answers:]):
+                        self.posterior.observe(gap)
+                    return
+        self.posterior.rebuild(self._gaps(self.archive.answers))
 
     def recommend(self) -> Any:
         """Return the policy optimal for the posterior-mean utility (the paper's final output)."""

@@ -125,12 +125,16 @@ class SessionStore:
     def set_belief(self, n_answers: int, best_policy_id: Optional[int],
                    posterior: Dict[str, np.ndarray], rng_state: Dict[str, Any]) -> None:
         """Keep the learner's latest belief (one row, replaced), so a restart need not refit."""
+        with self._db:
+            self._write_belief(n_answers, best_policy_id, posterior, rng_state)
+
+    def _write_belief(self, n_answers: int, best_policy_id: Optional[int],
+                      posterior: Dict[str, np.ndarray], rng_state: Dict[str, Any]) -> None:
         buf = io.BytesIO()
         np.savez(buf, **posterior)
-        with self._db:
-            self._db.execute('INSERT OR REPLACE INTO belief VALUES (0, ?, ?, ?, ?, ?)',
-                             (int(n_answers), best_policy_id, buf.getvalue(),
-                              json.dumps(rng_state), time.time()))
+        self._db.execute('INSERT OR REPLACE INTO belief VALUES (0, ?, ?, ?, ?, ?)',
+                         (int(n_answers), best_policy_id, buf.getvalue(),
+                          json.dumps(rng_state), time.time()))
 
     def belief(self) -> Optional[Dict[str, Any]]:
         """Return the stored belief: n_answers, best_policy_id, posterior (arrays), rng_state."""
@@ -164,10 +168,20 @@ class SessionStore:
         return [(int(q), str(a)) for q, a in rows]
 
     def set_pending(self, policy_id: int, policy: List[Any],
-                    expected: Optional[List[float]] = None) -> None:
-        """Remember the candidate sent for demonstration, so a restart re-sends the same one."""
-        self.set_meta('pending', {'policy_id': int(policy_id), 'policy': list(policy),
-                                  'expected': expected})
+                    expected: Optional[List[float]] = None,
+                    belief: Optional[Dict[str, Any]] = None) -> None:
+        """
+        Remember the candidate sent for demonstration, so a restart re-sends the same one.
+
+        ``belief`` (set_belief's arguments): the belief after proposing it, kept in the same
+        transaction (proposing consumed random draws a restart must not draw again).
+        """
+        with self._db:
+            self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)', (
+                'pending', json.dumps({'policy_id': int(policy_id), 'policy': list(policy),
+                                       'expected': expected})))
+            if belief is not None:
+                self._write_belief(**belief)
 
     def pending(self) -> Optional[Tuple[int, List[Any]]]:
         """Return the pending candidate as (policy id, policy), or None."""
