@@ -17,6 +17,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Set, Tuple
 
 from pf_msgs_py import Candidate, decode, MessageError, Preference, Status
 from pf_ros.graph import reader_qos, TOPICS
+from pf_ros.runtime import QosProfile
 
 #: console script -> module, when the scripts are not installed beside the interpreter
 MODULES = {'pf-learner': 'pf_ros.learner_node', 'pf-feedback': 'pf_ros.feedback_node',
@@ -83,6 +84,8 @@ class SessionProbe:
         self.status: Dict[str, Status] = {}
         self.prefs: List[Tuple[float, Preference]] = []
         self.candidates: Dict[int, Set[Tuple[int, ...]]] = {}
+        self.candidate_times: Dict[int, float] = {}
+        self._pubs: Dict[str, Any] = {}
         self._sub('status', Status, self._on_status)
         self._sub('preference', Preference, lambda m: self.prefs.append((time.monotonic(), m)))
         self._sub('candidate', Candidate, self._on_candidate)
@@ -93,13 +96,25 @@ class SessionProbe:
                 handler(decode(data, cls))
             except MessageError:
                 pass  # the tests' own malformed samples
-        self.rt.create_subscription(TOPICS[key][0], callback, reader_qos(key))
+        # KEEP_LAST, deep: a probe busy elsewhere must never hold up the nodes' writers
+        qos = reader_qos(key)
+        self.rt.create_subscription(TOPICS[key][0], callback, QosProfile(
+            reliable=True, transient_local=qos.transient_local, depth=1000))
 
     def _on_status(self, st: Status) -> None:
         self.status[st.node] = st
 
     def _on_candidate(self, c: Candidate) -> None:
         self.candidates.setdefault(c.policy_id, set()).add(tuple(c.actions))
+        self.candidate_times.setdefault(c.policy_id, time.monotonic())
+
+    def publisher(self, key: str) -> Any:
+        """Return a publisher on a topic of the graph, matched with every reader."""
+        if key not in self._pubs:
+            self._pubs[key] = self.rt.create_publisher(TOPICS[key][0], reader_qos(key))
+            self.rt.wait_for_subscribers(self._pubs[key], 1, timeout_s=10)
+            self.rt.spin(timeout_s=0.3)  # all the readers of the topic, not just the first
+        return self._pubs[key]
 
     def answers(self) -> int:
         """Return how many answers the learner has stored; 0 before its first status."""

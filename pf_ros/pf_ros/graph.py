@@ -46,8 +46,12 @@ TYPES = {
 #: seconds between two DiagnosticArrays of a node (and one at every status change)
 DIAGNOSTICS_PERIOD_S = 1.0
 #: readers keep at least 10 samples so that a burst is not lost between two takes
-READER_DEPTH = {'status': 20, 'score': 500}
+READER_DEPTH = {'status': 50, 'score': 500}
 MIN_READER_DEPTH = 10
+#: topics whose readers keep the latest samples only (KEEP_LAST); every other reader is
+#: KEEP_ALL (see reader_qos). None: a status is input too (the learner's confirms queries and
+#: candidates, a malformed one must be counted), so it must not be overwritten unread.
+LOSSY: Tuple[str, ...] = ()
 #: std_srvs/Trigger services, by node: (service name, command)
 SERVICES = {
     'learner': [('~/reset', 'reset'), ('~/save', 'save')],
@@ -58,9 +62,17 @@ Out = List[Tuple[str, Any]]
 
 
 def reader_qos(key: str) -> QosProfile:
+    """
+    Return the QoS of a reader of ``key``: KEEP_ALL with ``depth`` samples waiting at most.
+
+    A reliable writer then waits for room, so a burst (or a flood of bad input next to a
+    large sample) is never thinned out before the node has counted it. ``LOSSY`` state
+    topics keep the last ``depth`` samples instead.
+    """
     _, qos = TOPICS[key]
     depth = READER_DEPTH.get(key, max(qos.depth, MIN_READER_DEPTH))
-    return QosProfile(reliable=qos.reliable, transient_local=qos.transient_local, depth=depth)
+    return QosProfile(reliable=qos.reliable, transient_local=qos.transient_local, depth=depth,
+                      keep_all=key not in LOSSY)
 
 
 class NodeShell:

@@ -18,7 +18,7 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
-    GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
+    DDSException, GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
 )
 from cyclonedds.domain import DomainParticipant
 import cyclonedds.idl as idl
@@ -111,7 +111,8 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
     policies = [
         Policy.Reliability.Reliable(duration(seconds=1)) if profile.reliable
         else Policy.Reliability.BestEffort,
-        Policy.History.KeepLast(max(1, profile.depth)),
+        Policy.History.KeepAll if profile.keep_all and not writer
+        else Policy.History.KeepLast(max(1, profile.depth)),
         Policy.Userdata(user_data_for(type_hash)),
         Policy.DataRepresentation(use_cdrv0_representation=True),
     ]
@@ -127,24 +128,50 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
         policies.append(Policy.Durability.Volatile)
     if writer:
         policies.append(Policy.WriterDataLifecycle(autodispose=False))
+    elif profile.keep_all:
+        policies.append(Policy.ResourceLimits(max_samples=max(1, profile.depth),
+                                              max_instances=-1,
+                                              max_samples_per_instance=max(1, profile.depth)))
     return Qos(*policies)
 
 
 class _DdsPub(Publisher):
-    """A DataWriter of one ROS topic."""
+    """
+    A DataWriter of one ROS topic.
 
-    def __init__(self, writer: DataWriter, topic: str, cls: type = String):
+    A write that a full reader holds up beyond the reliability's blocking time (a flooded
+    node) is tried again up to ``WRITE_TRIES`` times, then logged as undelivered; it never
+    ends the node.
+    """
+
+    WRITE_TRIES = 5
+
+    def __init__(self, writer: DataWriter, topic: str, cls: type = String,
+                 logger: Any = None):
         self.writer = writer
         self.topic = topic
         self.cls = cls
+        self.logger = logger
+        self.undelivered = 0
 
     def publish(self, data: Any) -> None:
         if self.cls is String:
             if not isinstance(data, str):
                 raise TypeError('std_msgs/String data must be str')
-            self.writer.write(String(data=data))
+            sample = String(data=data)
         else:
-            self.writer.write(dds_types.to_struct(self.cls, data))
+            sample = dds_types.to_struct(self.cls, data)
+        for _ in range(self.WRITE_TRIES):
+            try:
+                self.writer.write(sample)
+                return
+            except DDSException:
+                continue  # timed out: a reader's history is full; it may drain meanwhile
+        self.undelivered += 1
+        if self.logger is not None:
+            self.logger.warning(f'{self.topic}: a sample could not be delivered (a reader '
+                                f'stayed full for {self.WRITE_TRIES} s); '
+                                f'{self.undelivered} so far')
 
     def matched(self) -> int:
         return len(self.writer.get_matched_subscriptions())
@@ -208,7 +235,7 @@ class DdsRuntime(Runtime):
                             qos=ros_qos(qos, type_hash, writer=True))
         self._writer_gids.append(writer.guid.bytes)
         self._announce()
-        return _DdsPub(writer, name, cls)
+        return _DdsPub(writer, name, cls, self.logger)
 
     def create_subscription(self, topic: str, callback: Callable[[Any], None],
                             qos: QosProfile = DEFAULT_QOS, msg_type: str = STRING) -> DataReader:

@@ -29,11 +29,18 @@ MESSAGE_TYPES = (STRING, 'std_msgs/msg/Float64MultiArray', 'sensor_msgs/msg/Join
 
 @dataclass(frozen=True)
 class QosProfile:
-    """The QoS subset we use: reliability, durability and history depth (KEEP_LAST)."""
+    """
+    The QoS subset we use: reliability, durability and history depth (KEEP_LAST).
+
+    ``keep_all`` (readers): KEEP_ALL, at most ``depth`` samples waiting to be taken; a
+    reliable writer then waits for room instead of overwriting samples not yet read, so a
+    flood is slowed down, never silently thinned out.
+    """
 
     reliable: bool = True
     transient_local: bool = False
     depth: int = 10
+    keep_all: bool = False
 
 
 #: rclpy's ``create_publisher(msg, topic, 10)``: RELIABLE, VOLATILE, KEEP_LAST 10.

@@ -82,7 +82,8 @@ def descriptor(name: str, spec: ParamSpec) -> ParameterDescriptor:
 
 def to_rclpy_qos(profile: QosProfile) -> QoSProfile:
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=max(1, profile.depth),
+        history=HistoryPolicy.KEEP_ALL if profile.keep_all else HistoryPolicy.KEEP_LAST,
+        depth=max(1, profile.depth),
         reliability=(ReliabilityPolicy.RELIABLE if profile.reliable
                      else ReliabilityPolicy.BEST_EFFORT),
         durability=(DurabilityPolicy.TRANSIENT_LOCAL if profile.transient_local

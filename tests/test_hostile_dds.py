@@ -1,0 +1,58 @@
+"""Hostile input on every subscribed topic of a live three-process session (dds backend).
+
+Each malformed payload (pf_ros.hostile's corpus: not JSON, wrong schema or version, missing and
+extra fields, wrong types, NaN and infinity, huge strings and arrays, giant integers, deep
+nesting, unknown, stale, future, forged-session and duplicate ids) and a flood is counted exactly
+once by every node that reads the topic; no node dies and the session's state is unchanged.
+"""
+import os
+import random
+
+import pytest
+
+pytest.importorskip('cyclonedds')
+
+from pf_ros import hostile  # noqa: E402
+from pf_ros.chaos import NodeProcs, SessionProbe  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+FAST = ['-p', 'n_samples:=200', '-p', 'restarts:=2', '-p', 'max_steps:=3']
+
+
+def test_every_topic_refuses_and_counts_its_corpus_once(monkeypatch, tmp_path):
+    uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
+    monkeypatch.setenv('CYCLONEDDS_URI', uri)
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
+    procs = NodeProcs(dict(os.environ), tmp_path, {
+        'learner': FAST, 'executor': ['-p', 'n_triplets:=300'],
+        'feedback': ['-p', 'mode:=topic']})
+    probe = SessionProbe()
+    try:
+        for name in ('executor', 'learner', 'feedback'):
+            procs.start(name)
+
+        def asking(qid):
+            st = probe.status.get('learner')
+            fb = probe.status.get('feedback')
+            return st is not None and st.open_query_id == qid and fb is not None \
+                and fb.open_query_id == qid and 'executor' in probe.status
+
+        assert probe.wait(lambda: asking(1), 60), probe.status
+        probe.publisher('feedback').publish('new')     # one answer, so duplicates exist
+        assert probe.wait(lambda: asking(2), 30), probe.status
+        before = probe.status['learner']
+        items = hostile.corpus(before.session, 2, before.best_policy_id + 2,
+                               before.best_policy_id)
+        result = hostile.send(probe, items, flood=100)
+        assert result['by_node'] == {n: (e, e) for n, (e, _) in result['by_node'].items()}, \
+            {n: probe.status[n].rejected for n in result['by_node']}
+        after = probe.status['learner']
+        assert (after.n_answers, after.open_query_id, after.best_policy_id, after.w_mean) == \
+            (before.n_answers, before.open_query_id, before.best_policy_id, before.w_mean)
+        assert probe.status['feedback'].open_query_id == 2  # still asked, and current
+        assert not procs.crashed(), procs.crashed()
+        probe.publisher('feedback').publish('best #2')   # the session goes on
+        assert probe.wait(lambda: probe.answers() == 2, 30)
+    finally:
+        procs.close()
+        probe.close()
