@@ -77,7 +77,7 @@ def send(probe: Any, items: Dict[str, List[Tuple[str, str]]], flood: int = 0,
     """
     nodes = sorted({n for key in items for n in READERS[key]})
     before = {n: probe.status[n].rejected_total for n in nodes}
-    expected = {n: 0 for n in nodes}
+    expected = dict.fromkeys(nodes, 0)
     for key, payloads in items.items():
         for _, payload in payloads:
             probe.publisher(key).publish(payload)

@@ -18,7 +18,8 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
-    DDSException, GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState, WaitSet,
+    DDSException, GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState,
+    ViewState, WaitSet,
 )
 from cyclonedds.domain import DomainParticipant
 import cyclonedds.idl as idl
