@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip('cyclonedds')
 
-from pf_ros.chaos import (  # noqa: E402
+from pf_sim_bridge.chaos import (  # noqa: E402
     audit, NodeProcs, SessionProbe, stored_answers, uninterrupted,
 )
 

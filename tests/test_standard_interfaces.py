@@ -119,7 +119,9 @@ def test_humanoid_executor_publishes_robot_description_and_joint_states(tmp_path
         world = node.core.world
         cand = Candidate(policy_id=0, task='nao_lattice13',
                          actions=[int(a) for a in world.intended_policy()])
-        node.publish_all(node.core.on_candidate(cand))
+        node.publish_all(node.core.on_candidate(cand, 0.0))  # held until the learner names it
+        node.publish_all(node.core.on_learner_status(
+            Status(node='learner', state='waiting_demonstration', pending_policy_id=0), 0.1))
         spin_all([rt, probe], lambda: False, max_rounds=3)
         assert len(joints) >= 5
         names = joints[0]['name']

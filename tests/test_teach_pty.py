@@ -69,7 +69,10 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
             del expected[2]
             d.pos = before_undo  # the re-opened query may show before the acknowledgement
             d.expect(r'== query #2 ==', 60)  # asked again
+            after_query = d.pos
+            d.pos = before_undo              # or after it
             d.expect(r'undone', 30)
+            d.pos = max(d.pos, after_query)
         else:  # the learner-side undo is not on this branch: refused, with the reason
             assert 'undo' in m.group(1)
         answer(d, 't', expected)

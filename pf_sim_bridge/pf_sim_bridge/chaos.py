@@ -83,7 +83,7 @@ class SessionProbe:
         self.rt = DdsRuntime(name, namespace)
         self.status: Dict[str, Status] = {}
         self.prefs: List[Tuple[float, Preference]] = []
-        self.candidates: Dict[int, Set[Tuple[int, ...]]] = {}
+        self.candidates: Dict[int, Set[int]] = {}  # policy id -> hashes of the actions sent
         self.candidate_times: Dict[int, float] = {}
         self._pubs: Dict[str, Any] = {}
         self._sub('status', Status, self._on_status)
@@ -105,7 +105,7 @@ class SessionProbe:
         self.status[st.node] = st
 
     def _on_candidate(self, c: Candidate) -> None:
-        self.candidates.setdefault(c.policy_id, set()).add(tuple(c.actions))
+        self.candidates.setdefault(c.policy_id, set()).add(hash(tuple(c.actions)))
         self.candidate_times.setdefault(c.policy_id, time.monotonic())
 
     def publisher(self, key: str) -> Any:
@@ -179,13 +179,13 @@ def audit(store_path: str, prefs: Sequence[Tuple[float, Preference]]) -> Dict[st
 
 
 def uninterrupted(params: Dict[str, Dict[str, Any]], answers: int,
-                  timeout_s: float = 300.0) -> Tuple[Dict[int, Tuple[int, ...]], List[str]]:
+                  timeout_s: float = 300.0) -> Tuple[Dict[int, int], List[str]]:
     """
     Run the same session in one process (local backend), never interrupted.
 
     ``params[name]``: each node's parameters. Returns the candidates sent (policy id ->
-    actions) and the first ``answers`` answers, the reference a killed-and-resumed session
-    is compared with.
+    hash of its actions) and the first ``answers`` answers, the reference a killed and
+    resumed session is compared with.
     """
     from pf_ros.feedback_node import FeedbackNode
     from pf_ros.learner_node import LearnerNode
@@ -194,11 +194,11 @@ def uninterrupted(params: Dict[str, Dict[str, Any]], answers: int,
     bus = LocalBus()
     rts = {n: LocalRuntime(n, bus, parameters=dict(params.get(n, {})))
            for n in ('executor', 'learner', 'feedback', 'probe')}
-    sent: Dict[int, Tuple[int, ...]] = {}
+    sent: Dict[int, int] = {}
 
     def on_candidate(data: str) -> None:
         c = decode(data, Candidate)
-        sent.setdefault(c.policy_id, tuple(c.actions))
+        sent.setdefault(c.policy_id, hash(tuple(c.actions)))
 
     rts['probe'].create_subscription(TOPICS['candidate'][0], on_candidate,
                                      reader_qos('candidate'))
