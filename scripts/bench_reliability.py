@@ -305,6 +305,8 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--only', default='', help='comma-separated sections: kills, '
                         'subsets, failovers, malformed, soak')
+    parser.add_argument('--keep', default='', metavar='DIR',
+                        help='work (session folders, node logs) in DIR and keep it')
     parser.add_argument('--json', default='')
     opts = parser.parse_args(argv)
     everything = {'kills', 'subsets', 'failovers', 'malformed', 'soak'}
@@ -313,7 +315,9 @@ def main(argv: List[str]) -> int:
     result: Dict[str, Any] = {}
     t0 = time.monotonic()
     crashes = lost = doubled = 0
-    with tempfile.TemporaryDirectory(prefix='pf_bench_reliability_') as workdir:
+    with tempfile.TemporaryDirectory(prefix='pf_bench_reliability_') as tmp:
+        workdir = opts.keep or tmp
+        os.makedirs(workdir, exist_ok=True)
         sections = [('kills', lambda: kills(workdir, opts.kills, rng)),
                     ('subsets', lambda: subsets(workdir, rng)),
                     ('failovers', lambda: failovers(workdir, opts.failovers)),

@@ -5,6 +5,8 @@ names it; a stale one (a latched sample after a restart) is refused and never as
 of another session is refused after the hold; an answer that overtakes its query is held until
 it comes, or expires with a counted reason; a lost answer is sent again.
 """
+from dataclasses import replace
+
 from pf_msgs_py import Candidate, Preference, Query, Score, Status
 from pf_ros import learner_core
 from pf_ros.feedback_core import ANSWER_HOLD_S, FeedbackConfig, FeedbackCore, RESEND_S
@@ -136,3 +138,21 @@ def test_the_learner_keeps_scores_resends_a_waiting_query_and_refuses_other_sess
     assert {k: v for k, v in st.rejected.items() if 'other_session' in k} == {
         'preference:other_session': 1, 'demonstration:other_session': 1,
         'score:other_session': 1}
+
+
+def test_the_score_relayed_is_the_one_of_the_run_the_learner_archived():
+    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3))
+    dead, alive = (ExecutorCore(ExecutorConfig(n_triplets=300, seed=s), node_name=n)
+                   for s, n in ((1, 'a'), (2, 'b')))
+    out = core.on_transitions(alive.describe())
+    for _ in range(2):
+        cand = [m for k, m in out if k == 'candidate'][0]
+        first = dict(dead.on_candidate(replace(cand, executor='a')))  # then it died
+        run = dict(alive.on_candidate(cand))    # the candidate re-sent to the other one
+        assert first['score'].run != run['score'].run
+        core.on_score(first['score'])
+        core.on_score(run['score'])
+        out = core.on_demonstration(run['demonstration'])
+        core.on_score(first['score'])            # late, and of the run not shown
+    relayed = {s.policy_id: s for k, s in out if k == 'score'}
+    assert relayed and all(s.run.startswith('b-') for s in relayed.values())

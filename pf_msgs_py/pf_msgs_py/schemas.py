@@ -58,6 +58,8 @@ class Demonstration:
     executor: str = ''
     #: version 3: the session of the candidate it demonstrates ('' = unknown, an old sender)
     session: str = ''
+    #: version 3: this run's id, shared with its Score ('' = unknown)
+    run: str = ''
 
 
 @dataclass
@@ -93,6 +95,8 @@ class Score:
     normalised: Optional[float] = None
     success: bool = False
     session: str = ''
+    #: version 2: the run (Demonstration.run) it scores ('' = unknown, or a recommendation)
+    run: str = ''
 
 
 @dataclass
@@ -200,7 +204,8 @@ SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
 VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
-                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2})
+                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2,
+                 'pf_msgs/Score': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
@@ -221,7 +226,8 @@ UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 2): added(executor=''),
     ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
-    ('pf_msgs/Demonstration', 2): added(session=''),
+    ('pf_msgs/Demonstration', 2): added(session='', run=''),
+    ('pf_msgs/Score', 1): added(run=''),
     ('pf_msgs/Status', 1): added(progress=None),
     ('pf_msgs/Status', 2): added(pending_policy_id=None),
     ('pf_msgs/Preference', 1): added(session=''),

@@ -132,6 +132,8 @@ class LearnerCore(RejectionCounter):
         if store is not None:
             self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
         self._early: List[Tuple[Callable[[Any], Out], Any]] = []
+        self._runs: Dict[int, str] = {}  # policy id -> the run archived (this process)
+        self._unmatched: Dict[Tuple[int, str], Score] = {}
         self._query_sent = -float('inf')
 
     def _bind_parameters(self, store: SessionStore) -> None:
@@ -288,19 +290,31 @@ class LearnerCore(RejectionCounter):
         """
         Keep a demonstration's score to send it again (never read: see the module).
 
-        Only the first score of a policy is kept: a second run of it is not what was shown.
+        The score kept is the one of the run the archive holds (``Score.run`` =
+        ``Demonstration.run``): a second run of a policy (its first executor died) is not
+        what was shown. Scores of runs not (yet) archived wait, at most MAX_EARLY of them.
         """
         if msg.subject != 'demonstration' or msg.policy_id in self.scores:
             return []
         if msg.session != self.session:
             return self.reject('score', 'other_session', f'{msg.session!r} for policy '
                                                          f'{msg.policy_id}')
+        runs = self._runs.get(msg.policy_id)
+        archived = self.loop is not None and msg.policy_id in self.loop.archive.demos
+        if archived and (not msg.run or not runs or msg.run == runs):
+            self._keep_score(msg)
+        elif not archived:
+            self._unmatched[(msg.policy_id, msg.run)] = msg
+            while len(self._unmatched) > MAX_EARLY:
+                del self._unmatched[next(iter(self._unmatched))]
+        return []
+
+    def _keep_score(self, msg: Score) -> None:
         self.scores[msg.policy_id] = msg
         if self.store is not None:
             body = to_dict(msg)
             del body['schema'], body['version']
             self.store.set_score(msg.policy_id, body)
-        return []
 
     def on_transitions(self, msg: Transitions) -> Out:
         """Build the optimiser from the world description; resume a stored session."""
@@ -372,6 +386,8 @@ class LearnerCore(RejectionCounter):
             expected = self.store.pending_expected()
             proposal = Proposal(pending[0], np.asarray(pending[1], dtype=int),
                                 None if expected is None else np.asarray(expected, dtype=float))
+        self._runs = {pid: info.get('run', '') for pid, _, info in
+                      self.store.demonstration_times()}
         reopened = self.store.get_meta('reopened')
         stored = self.store.belief()
         belief = None if stored is None else Belief(**stored)
@@ -389,11 +405,17 @@ class LearnerCore(RejectionCounter):
             return refused
         self._event_info = {'length': msg.length, 'wall_time_s': msg.wall_time_s,
                             'errors': msg.errors, 'frames_path': msg.frames_path,
-                            'executor': msg.executor}
+                            'executor': msg.executor, 'run': msg.run}
         try:
             self.loop.on_demonstration(msg.policy_id, msg.features, msg.transitions)
         except PFInputError as exc:
             return self.reject('demonstration', exc.code, str(exc))
+        self._runs[msg.policy_id] = msg.run
+        score = self._unmatched.pop((msg.policy_id, msg.run), None)
+        if score is not None:
+            self._keep_score(score)
+        for key in [k for k in self._unmatched if k[0] == msg.policy_id]:
+            del self._unmatched[key]  # other runs of it: not what was shown
         self.dispatcher.done(msg.policy_id, msg.executor, self.clock())
         return self._progress()
 
@@ -433,6 +455,7 @@ class LearnerCore(RejectionCounter):
             self.clear_rejections()
             self.scores = {}
             self._early = []
+            self._unmatched = {}
             world, self.loop = self.world, None
             if world is None:
                 return [('status', self.status())], (True, 'reset; waiting for the world')

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import os
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
+import uuid
 
 import numpy as np
 
@@ -93,6 +94,7 @@ class ExecutorCore(RejectionCounter):
         self.last_best: Optional[BestPolicy] = None
         self.last_best_table: Optional[np.ndarray] = None
         self.n_demonstrations = 0
+        self._instance = uuid.uuid4().hex[:8]  # run ids differ across restarts
         self._low: Optional[float] = None
         self._high: Optional[float] = None
         #: the shell's hook called with the robot at every control tick of a humanoid run
@@ -245,7 +247,7 @@ class ExecutorCore(RejectionCounter):
         key = (msg.session, msg.policy_id)
         if key in self.done:  # a re-delivered candidate: the same demonstration again
             demo, score = self.done[key]
-            return [('demonstration', demo), ('score', score)]
+            return [('score', score), ('demonstration', demo)]
         t0 = time.perf_counter()
         errors: List[str] = []
         frames_path = ''
@@ -259,17 +261,21 @@ class ExecutorCore(RejectionCounter):
             errors.append(f'{run.falls} fall(s)')
         y = np.asarray(run.y, dtype=float)
         length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
+        run_id = f'{self.node_name}-{self._instance}-{self.n_demonstrations}'
         demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
                              features=[float(v) for v in y], length=length,
                              wall_time_s=time.perf_counter() - t0, errors=errors,
                              frames_path=frames_path,
                              transitions=np.asarray(run.triplets, dtype=int).tolist(),
-                             executor=self.node_name, session=msg.session)
+                             executor=self.node_name, session=msg.session, run=run_id)
         score = Score(policy_id=msg.policy_id, task=msg.task, true_utility=float(run.utility),
-                      subject='demonstration', iteration=msg.iteration, session=msg.session)
+                      subject='demonstration', iteration=msg.iteration, session=msg.session,
+                      run=run_id)
         self.done[key] = (demo, score)
         self.n_demonstrations += 1
-        return [('demonstration', demo), ('score', score), ('status', self.status())]
+        # the score first: a demonstration the learner has is never without its score, even
+        # when this executor dies between the two
+        return [('score', score), ('demonstration', demo), ('status', self.status())]
 
     def _rendered_run(self, policy: np.ndarray, policy_id: int,
                       errors: List[str]) -> Tuple[Any, str]:
