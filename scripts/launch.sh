@@ -3,7 +3,8 @@
 #   pf_launch_init TASK TRANSPORT DIR   chooses how nodes run (`ros2 run` when ROS 2 is sourced
 #                                       and our packages are in the workspace, else the console
 #                                       scripts over dds), the discovery settings (loopback
-#                                       only, a private ROS_DOMAIN_ID unless one is set), the
+#                                       only, a free ROS_DOMAIN_ID in 1..101 unless one is
+#                                       set: pf_ros.domain), the
 #                                       session folder, and writes DIR/pf.env for a second
 #                                       terminal (`pf-say --session DIR new`).
 #   pf_start NAME PKG EXE ARGS...       starts a node in the background, log in DIR/NAME.log
@@ -28,8 +29,15 @@ pf_launch_init() {
   fi
   export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ROOT/config/cyclonedds_loopback.xml}"
   export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
-  # A private domain per session unless ROS_DOMAIN_ID is set (set it to watch with ros2 CLI).
-  export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( RANDOM % 213 + 20 ))}"
+  # A private domain per session unless ROS_DOMAIN_ID is set (set it to watch with ros2 CLI):
+  # one in the safe range 1..101 that no local process uses and no other session claimed
+  # (pf_ros.domain; the claim ends with this script).
+  PF_CLAIMED_DOMAIN=""
+  if [ -z "${ROS_DOMAIN_ID:-}" ]; then
+    ROS_DOMAIN_ID="$("$PY" -m pf_ros.domain --pid $$)" || exit 2
+    PF_CLAIMED_DOMAIN="$ROS_DOMAIN_ID"
+  fi
+  export ROS_DOMAIN_ID
   DIR="${DIR:-$ROOT/sessions/$task-$(date +%Y%m%d-%H%M%S)-$$}"
   mkdir -p "$DIR"
   DIR="$(cd "$DIR" && pwd)"
@@ -82,4 +90,7 @@ pf_cleanup() {
   done
   for pid in "${PIDS[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
   for pid in "${PIDS[@]}"; do wait "$pid" 2>/dev/null || true; done
+  if [ -n "${PF_CLAIMED_DOMAIN:-}" ]; then
+    "$PY" -m pf_ros.domain --release "$PF_CLAIMED_DOMAIN" || true
+  fi
 }
