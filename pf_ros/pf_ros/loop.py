@@ -85,6 +85,24 @@ class Proposal:
     expected: Optional[np.ndarray] = None  # E[Phi(policy)] under the learner's model
 
 
+def compact(a: Any, dtypes: Sequence[type] = (np.int8, np.int16, np.int32)) -> Any:
+    """
+    Return an integer array in the smallest of ``dtypes`` that holds its values.
+
+    The archive keeps one policy table (and the moves) per demonstration, for the whole
+    session: at 2,000 answers int64 tables alone are over 100 MB.
+    """
+    arr = np.asarray(a)
+    if arr.dtype.kind not in 'iu' or arr.size == 0:
+        return a
+    low, high = int(arr.min()), int(arr.max())
+    for dtype in dtypes:
+        info = np.iinfo(dtype)
+        if info.min <= low and high <= info.max:
+            return arr.astype(dtype)
+    return arr
+
+
 @dataclass(frozen=True)
 class DemoRecord:
     """One demonstration, as the archive (and the session store) keeps it."""
@@ -399,8 +417,8 @@ class PFLoop:
         y = self.check_features(features)
         moves = self._check_transitions(transitions)
         p = self.pending
-        return DemoRecord(p.policy_id, p.policy, y, y if p.expected is None else p.expected,
-                          moves)
+        return DemoRecord(p.policy_id, compact(p.policy), y,
+                          y if p.expected is None else p.expected, compact(moves))
 
     def check_answer(self, query_id: int, answer: str) -> Query:
         """
@@ -455,8 +473,8 @@ class PFLoop:
         for d in sorted(demos, key=lambda r: r.policy_id):
             y = self.check_features(d.features)
             records[int(d.policy_id)] = DemoRecord(
-                int(d.policy_id), d.policy, y, self.check_features(d.expected),
-                self._check_transitions(d.transitions))
+                int(d.policy_id), compact(d.policy), y, self.check_features(d.expected),
+                compact(self._check_transitions(d.transitions)))
         for rec in answers:
             if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')
