@@ -66,3 +66,13 @@ def test_an_unreadable_session_file_stops_the_learner_and_is_left_untouched(tmp_
     assert proc.returncode == 2 and 'not a usable session database' in proc.stderr
     assert 'Traceback' not in proc.stderr
     assert (tmp_path / 'session.sqlite').read_bytes() == garbage
+
+
+@pytest.mark.parametrize('text', [
+    'new #' + '9' * 5000, '{"winner": ' + '[' * 50000 + ']' * 50000 + '}', 'x' * 100000,
+    'new\x00', '{"winner": "new", "query_id": 1e400}', '#-3 new', 'NaN'])
+def test_pf_say_refuses_hostile_answers_with_a_reason(text, capsys):
+    from pf_ros import say
+    assert say.main([text, '--transport', 'local', '--timeout', '0.1']) == 1
+    err = capsys.readouterr().err
+    assert err.startswith('pf-say: ') and 'Traceback' not in err
