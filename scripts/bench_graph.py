@@ -21,6 +21,7 @@ from pf_msgs_py import decode, encode, Query, Status
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime.dds import DdsRuntime
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
+from pf_sim_bridge.benchmark import print_figures
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.dirname(sys.executable)
@@ -166,13 +167,7 @@ def main(argv: List[str]) -> int:
         'inprocess': 'same node shells and cores over the local backend, one process',
         'graph': 'pf-executor, pf-learner, pf-feedback as processes over dds (loopback)',
     }
-    width = max(len(k) for k in result)
-    for key, value in result.items():
-        print(f'{key:<{width}}  {value}')
-    if opts.json:
-        os.makedirs(os.path.dirname(os.path.abspath(opts.json)), exist_ok=True)
-        with open(opts.json, 'w', encoding='utf-8') as fh:
-            json.dump(result, fh, indent=1)
+    print_figures(result, opts.json)
     return 0
 
 

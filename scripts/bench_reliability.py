@@ -34,6 +34,7 @@ from typing import Any, Dict, List
 import numpy as np
 
 from pf_ros import hostile
+from pf_sim_bridge.benchmark import print_figures
 from pf_sim_bridge.chaos import (
     audit, kill_round, NodeProcs, SessionProbe, stored_answers, uninterrupted,
 )
@@ -336,13 +337,7 @@ def main(argv: List[str]) -> int:
     result = {'answers_lost': lost, 'answers_doubled': doubled, 'node_crashes': crashes,
               **result, 'wall_s': round(time.monotonic() - t0, 1),
               'config': os.path.relpath(CONFIG, ROOT), 'backend': 'dds (loopback)'}
-    width = max(len(k) for k in result)
-    for key, value in result.items():
-        print(f'{key:<{width}}  {value}')
-    if opts.json:
-        os.makedirs(os.path.dirname(os.path.abspath(opts.json)), exist_ok=True)
-        with open(opts.json, 'w', encoding='utf-8') as fh:
-            json.dump(result, fh, indent=1)
+    print_figures(result, opts.json)
     return 0
 
 

@@ -11,30 +11,16 @@ stopped. A progress bar with an ETA goes to stderr when it is a terminal.
 """
 import argparse
 import json
-import os
 import sys
 import time
 from typing import Dict, List
 
 from pf_msgs_py import decode, MessageError, Preference, Score, Status, to_dict
+from pf_ros.domain import alive
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime import install_signal_handlers, make_runtime
 from pf_ros.session_store import SessionStore
 from pf_sim_bridge.progress import progress
-
-
-def alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    try:  # a zombie child of our parent shell counts as dead
-        with open(f'/proc/{pid}/stat', encoding='ascii') as fh:
-            return fh.read().split(')')[-1].split()[0] != 'Z'
-    except OSError:
-        return True
 
 
 def main(argv: List[str]) -> int:

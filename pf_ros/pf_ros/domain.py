@@ -39,14 +39,19 @@ def bound_domains(tables: Iterable[str] = ('/proc/net/udp', '/proc/net/udp6')) -
     return out
 
 
-def _alive(pid: int) -> bool:
+def alive(pid: int) -> bool:
+    """Tell whether process ``pid`` runs (a zombie counts as dead)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    try:  # a zombie child of our parent shell counts as dead
+        with open(f'/proc/{pid}/stat', encoding='ascii') as fh:
+            return fh.read().split(')')[-1].split()[0] != 'Z'
+    except OSError:
+        return True
 
 
 def claim(domain: int, pid: int, folder: str = CLAIMS) -> bool:
@@ -62,7 +67,7 @@ def claim(domain: int, pid: int, folder: str = CLAIMS) -> bool:
                     holder = int(fh.read().strip() or 0)
             except (OSError, ValueError):
                 holder = 0
-            if holder and _alive(holder):
+            if holder and alive(holder):
                 return False
             try:
                 os.remove(path)  # a dead session's claim

@@ -143,13 +143,9 @@ class FeedbackCore(RejectionCounter):
 
     def _review(self, now: float) -> Out:
         """Ask the held queries the learner's status confirms; refuse the stale or expired."""
-        ready, refused = self.follower.review(now, self._decide)
-        out: Out = []
-        for q, reason, detail in refused:
-            out += self.reject('query', reason, f'#{q.query_id}: {detail}')
-        for q in ready:
-            out += self._open(q, now)
-        return out
+        return self.follower.review(
+            now, self._decide, lambda q: self._open(q, now),
+            lambda q, reason, detail: self.reject('query', reason, f'#{q.query_id}: {detail}'))
 
     @staticmethod
     def _decide(q: Query, st: Status) -> str:

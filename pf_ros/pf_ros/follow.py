@@ -54,17 +54,18 @@ class LearnerFollower:
         self.held[key] = (item, now)
         return None
 
-    def review(self, now: float, decide: Callable[[Any, Status], str]
-               ) -> Tuple[List[Any], List[Tuple[Any, str, str]]]:
+    def review(self, now: float, decide: Callable[[Any, Status], str],
+               act: Callable[[Any], List[Any]],
+               refuse: Callable[[Any, str, str], List[Any]]) -> List[Any]:
         """
-        Decide on every held item; return those to act on and those refused.
+        Decide on every held item; return what acting on it or refusing it gives.
 
         ``decide(item, status)`` is called with the learner's status of the item's session
         (``item.session``) and returns GO, WAIT or a refusal reason; without such a status
-        the item waits. Refusals are ``(item, reason, detail)``.
+        the item waits. ``act(item)`` and ``refuse(item, reason, detail)`` return what to
+        publish.
         """
-        ready: List[Any] = []
-        refused: List[Tuple[Any, str, str]] = []
+        out: List[Any] = []
         for key, (item, since) in list(self.held.items()):
             st = self.status
             verdict = WAIT
@@ -84,8 +85,5 @@ class LearnerFollower:
             if verdict == WAIT:
                 continue
             del self.held[key]
-            if verdict == GO:
-                ready.append(item)
-            else:
-                refused.append((item, verdict, detail))
-        return ready, refused
+            out += act(item) if verdict == GO else refuse(item, verdict, detail)
+        return out

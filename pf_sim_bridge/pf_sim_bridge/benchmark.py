@@ -219,6 +219,17 @@ def write_json(path: str, rows: List[Dict[str, Any]], **meta: Any) -> None:
         json.dump({'rows': rows, 'success_definition': SUCCESS_DEFINITION, **meta}, f, indent=1)
 
 
+def print_figures(result: Dict[str, Any], path: str = '') -> None:
+    """Print one figure a line (name, value) and write them as JSON to path, if given."""
+    width = max(len(k) for k in result)
+    for key, value in result.items():
+        print(f'{key:<{width}}  {value}')
+    if path:
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        with open(path, 'w', encoding='utf-8') as fh:
+            json.dump(result, fh, indent=1)
+
+
 def plot_curves(rows: List[Dict[str, Any]], prefix: str) -> List[str]:
     """Plot like the paper's Fig. 2(b) (true utility vs queries) and 2(c) (user error rate)."""
     import matplotlib

@@ -228,14 +228,12 @@ class ExecutorCore(RejectionCounter):
         return self._review(now) if self.follower is not None else []
 
     def _review(self, now: float) -> Out:
-        ready, refused = self.follower.review(now, self._decide)
-        out: Out = []
-        for msg, reason, detail in refused:
-            out += self.reject('candidate', reason, f'policy {msg.policy_id}: {detail}')
-        for msg in ready:
-            policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
-            out += bad if policy is None else self._demonstrate(msg, policy)
-        return out
+        return self.follower.review(now, self._decide, self._run_candidate, lambda m, reason, d:
+                                    self.reject('candidate', reason, f'policy {m.policy_id}: {d}'))
+
+    def _run_candidate(self, msg: Candidate) -> Out:
+        policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+        return bad if policy is None else self._demonstrate(msg, policy)
 
     @staticmethod
     def _decide(msg: Candidate, st: Status) -> str:
