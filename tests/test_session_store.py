@@ -214,3 +214,20 @@ def test_a_restart_between_two_writes_goes_on_exactly(tmp_path, killed):
     assert (again.policy_id, again.actions) == (nxt.policy_id, nxt.actions)
     np.testing.assert_array_equal(fresh.loop.posterior.samples, core.loop.posterior.samples)
     assert fresh.loop.rng.bit_generator.state == core.loop.rng.bit_generator.state
+
+
+def test_demonstration_arrays_are_kept_in_binary_and_old_rows_still_read(tmp_path):
+    store = SessionStore(str(tmp_path))
+    policy = [[3, 1, 0, 4], [2, 2, 1, 0]]
+    moves = [[0, 3, 1], [1, 1, 24]]
+    store.add_demonstration(0, policy, [0.5, 0.5], {}, [0.4, 0.6], moves)
+    with store._db:  # a row written before the binary column existed
+        store._db.execute('INSERT INTO demonstrations (policy_id, policy, features, info, t, '
+                          'transitions) VALUES (1, ?, ?, ?, 0, ?)',
+                          ('[1, 2]', '[0.1, 0.9]', '{}', '[]'))
+    first, old = store.demonstration_records()
+    assert first['policy'].dtype == np.int8 and first['transitions'].dtype == np.int8
+    np.testing.assert_array_equal(first['policy'], policy)
+    np.testing.assert_array_equal(first['transitions'], moves)
+    assert (old['policy'], old['transitions'], old['expected']) == ([1, 2], [], None)
+    assert store.demonstrations()[0] == (policy, [0.5, 0.5])  # the JSON copy stays

@@ -19,7 +19,7 @@ SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS demonstrations (
     policy_id INTEGER PRIMARY KEY, policy TEXT NOT NULL, features TEXT NOT NULL,
-    info TEXT NOT NULL, t REAL NOT NULL, expected TEXT, transitions TEXT);
+    info TEXT NOT NULL, t REAL NOT NULL, expected TEXT, transitions TEXT, arrays BLOB);
 CREATE TABLE IF NOT EXISTS answers (
     query_id INTEGER PRIMARY KEY, new_policy_id INTEGER NOT NULL,
     best_policy_id INTEGER NOT NULL, answer TEXT NOT NULL, source TEXT NOT NULL,
@@ -35,6 +35,32 @@ CREATE TABLE IF NOT EXISTS scores (policy_id INTEGER PRIMARY KEY, body TEXT NOT 
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, kind TEXT NOT NULL, body TEXT NOT NULL, t REAL NOT NULL);
 """
+
+
+def _arrays(policy: Any, moves: List[List[int]]) -> bytes:
+    """
+    Return a demonstration's policy table and moves as bytes, in the smallest integers.
+
+    A JSON header line (dtype and shape of each) and the raw arrays: reading them back
+    (:func:`_read_arrays`) costs microseconds, where the JSON tables cost milliseconds each.
+    """
+    from pf_ros.loop import compact
+    arrays = [np.ascontiguousarray(compact(np.asarray(policy))),
+              np.ascontiguousarray(compact(np.asarray(moves, dtype=np.int64).reshape(-1, 3)))]
+    head = json.dumps([[a.dtype.str, list(a.shape)] for a in arrays]).encode('ascii')
+    return b''.join([head, b'\n'] + [a.tobytes() for a in arrays])
+
+
+def _read_arrays(blob: bytes) -> List[np.ndarray]:
+    """Return the arrays :func:`_arrays` wrote."""
+    head, _, body = bytes(blob).partition(b'\n')
+    out, at = [], 0
+    for dtype, shape in json.loads(head):
+        n = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        out.append(np.frombuffer(body, dtype=dtype, count=int(np.prod(shape)),
+                                 offset=at).reshape(shape))
+        at += n
+    return out
 
 
 class SessionStore:
@@ -60,9 +86,10 @@ class SessionStore:
     def _migrate(self) -> None:
         """Add the columns a session written by an earlier version lacks (NULL = unknown)."""
         have = {row[1] for row in self._db.execute('PRAGMA table_info(demonstrations)')}
-        for column in ('expected', 'transitions'):
+        for column, kind in (('expected', 'TEXT'), ('transitions', 'TEXT'),
+                             ('arrays', 'BLOB')):
             if column not in have:
-                self._db.execute(f'ALTER TABLE demonstrations ADD COLUMN {column} TEXT')
+                self._db.execute(f'ALTER TABLE demonstrations ADD COLUMN {column} {kind}')
 
     # meta -------------------------------------------------------------------------------
     def set_meta(self, key: str, value: Any) -> None:
@@ -84,14 +111,15 @@ class SessionStore:
 
         The pending candidate clears.
         """
+        moves = [[int(v) for v in row] for row in (transitions or [])]
         with self._db:
             self._db.execute(
                 'INSERT INTO demonstrations (policy_id, policy, features, info, t, expected, '
-                'transitions) VALUES (?, ?, ?, ?, ?, ?, ?)',
+                'transitions, arrays) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
                 (int(policy_id), json.dumps(list(policy)),
                  json.dumps([float(v) for v in features]), json.dumps(info or {}), time.time(),
                  None if expected is None else json.dumps([float(v) for v in expected]),
-                 json.dumps([[int(v) for v in row] for row in (transitions or [])])))
+                 json.dumps(moves), _arrays(policy, moves)))
             self._db.execute("DELETE FROM meta WHERE key = 'pending'")
 
     def add_answer(self, query_id: int, new_policy_id: int, best_policy_id: int, answer: str,
@@ -205,12 +233,20 @@ class SessionStore:
 
         Expected features are None when not stored; the records are in policy-id order.
         """
-        rows = self._db.execute('SELECT policy_id, policy, features, expected, transitions '
+        rows = self._db.execute('SELECT policy_id, features, expected, arrays, '
+                                'CASE WHEN arrays IS NULL THEN policy END, '
+                                'CASE WHEN arrays IS NULL THEN transitions END '
                                 'FROM demonstrations ORDER BY policy_id')
-        return [{'policy_id': int(pid), 'policy': json.loads(p), 'features': json.loads(f),
-                 'expected': None if e is None else json.loads(e),
-                 'transitions': json.loads(tr) if tr else []}
-                for pid, p, f, e, tr in rows]
+        out = []
+        for pid, f, e, arrays, p, tr in rows:
+            if arrays is not None:  # binary copies: a resume reads no JSON tables
+                policy, moves = _read_arrays(arrays)
+            else:
+                policy, moves = json.loads(p), json.loads(tr) if tr else []
+            out.append({'policy_id': int(pid), 'policy': policy, 'features': json.loads(f),
+                        'expected': None if e is None else json.loads(e),
+                        'transitions': moves})
+        return out
 
     def demonstrations(self) -> Dict[int, Tuple[List[Any], List[float]]]:
         rows = self._db.execute(
@@ -246,7 +282,7 @@ class SessionStore:
         return int(self._db.execute('SELECT COUNT(*) FROM answers').fetchone()[0])
 
     def is_empty(self) -> bool:
-        return not self.demonstrations()
+        return self._db.execute('SELECT 1 FROM demonstrations LIMIT 1').fetchone() is None
 
     # housekeeping -----------------------------------------------------------------------
     def reset(self) -> None:
