@@ -156,3 +156,34 @@ def test_the_score_relayed_is_the_one_of_the_run_the_learner_archived():
         core.on_score(first['score'])            # late, and of the run not shown
     relayed = {s.policy_id: s for k, s in out if k == 'score'}
     assert relayed and all(s.run.startswith('b-') for s in relayed.values())
+
+
+def test_a_score_lost_with_every_node_that_had_it_is_asked_for_again():
+    clock = [0.0]
+    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3),
+                       clock=lambda: clock[0])
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    out = core.on_transitions(ex.describe())
+    for _ in range(2):
+        cand = [m for k, m in out if k == 'candidate'][0]
+        run = dict(ex.on_candidate(cand))
+        if cand.policy_id == 0:
+            core.on_score(run['score'])  # the second demonstration's score is lost
+        out = core.on_demonstration(run['demonstration'])
+    q = core.loop.open_query
+    for _ in range(4):
+        clock[0] += learner_core.RESEND_S
+        asked = [m for k, m in core.tick() if k == 'candidate']
+        if asked:
+            break
+    assert [(c.policy_id, c.score_only) for c in asked] == [(q.new_policy_id, True)]
+    assert 'no score of policy' in core.dispatch_note
+    fresh = ExecutorCore(ExecutorConfig(n_triplets=300), node_name='executor2',
+                         learner='learner')
+    fresh.on_learner_status(learner_status(open_id=q.query_id, session=core.session), 0.0)
+    out = fresh.on_candidate(asked[0], 0.0)
+    assert [k for k, _ in out] == ['score']   # a score only: no demonstration to refuse
+    core.on_score(out[0][1])
+    clock[0] += learner_core.RESEND_S
+    relayed = [m.policy_id for k, m in core.tick() if k == 'score']
+    assert sorted(relayed) == sorted([q.new_policy_id, q.best_policy_id])

@@ -167,7 +167,7 @@ def test_version_1_gets_the_defaults_of_the_new_fields():
     # a field that version 1 did not have, in a version-1 message
     ('{"schema": "pf_msgs/Candidate", "version": 1, "policy_id": 1, "task": "g", '
      '"actions": [0], "steps": 1}', 'unknown_field'),
-    ('{"schema": "pf_msgs/Candidate", "version": 4, "policy_id": 1, "task": "g", '
+    ('{"schema": "pf_msgs/Candidate", "version": 5, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),
     ('{"schema": "pf_msgs/Candidate", "version": 0, "policy_id": 1, "task": "g", '
      '"actions": [0]}', 'wrong_version'),

@@ -39,6 +39,9 @@ class Candidate:
     steps: int = 0
     #: version 3: the executor (node name) asked to run it; '' = any executor
     executor: str = ''
+    #: version 4: True: the policy is already demonstrated and only a Score of a run of it is
+    #: asked for (the archived run's score was lost with every node that had it)
+    score_only: bool = False
 
 
 @dataclass
@@ -203,7 +206,7 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 3, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
+VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
                  'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2,
                  'pf_msgs/Score': 2})
 
@@ -224,6 +227,7 @@ def added(**defaults: Any) -> Upgrade:
 UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 1): added(steps=0),
     ('pf_msgs/Candidate', 2): added(executor=''),
+    ('pf_msgs/Candidate', 3): added(score_only=False),
     ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
     ('pf_msgs/Demonstration', 2): added(session='', run=''),

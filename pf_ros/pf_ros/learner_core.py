@@ -45,6 +45,9 @@ Out = List[Tuple[str, Any]]
 RESEND_S = 2.0
 #: demonstrations and answers held until the world is built
 MAX_EARLY = 64
+#: seconds a waiting query goes without a score of one of its demonstrations before the
+#: learner asks an executor for a score of a new run of that policy
+SCORE_WAIT_S = 6.0
 
 
 @dataclass
@@ -133,6 +136,7 @@ class LearnerCore(RejectionCounter):
             self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
         self._early: List[Tuple[Callable[[Any], Out], Any]] = []
         self._runs: Dict[int, str] = {}  # policy id -> the run archived (this process)
+        self._score_wanted: Dict[int, float] = {}  # policy id -> since when
         self._unmatched: Dict[Tuple[int, str], Score] = {}
         self._query_sent = -float('inf')
 
@@ -209,7 +213,7 @@ class LearnerCore(RejectionCounter):
             return []
         now = self.clock()
         if self.loop.open_query is not None and now - self._query_sent >= RESEND_S:
-            return self._progress()
+            return self._progress() + self._ask_scores(now)
         if self.loop.pending is None:
             return []
         if not self.dispatcher.overdue(now):
@@ -220,6 +224,32 @@ class LearnerCore(RejectionCounter):
                               f'{late} after {self.dispatcher.timeout_s:g} s: re-sent to '
                               f'{name or "any executor"}')
         return [('candidate', self._candidate(self.loop.pending)), ('status', self.status())]
+
+    def _ask_scores(self, now: float) -> Out:
+        """
+        Ask for a score of a new run of an open query's policy whose score is nowhere.
+
+        (The executor that ran it, the feedback node and this learner died within
+        milliseconds of each other.) Scripted feedback then judges another run of the same
+        policy; asked again every SCORE_WAIT_S, logged.
+        """
+        q = self.loop.open_query
+        out: Out = []
+        for pid in (q.new_policy_id, q.best_policy_id):
+            if pid in self.scores:
+                continue
+            since = self._score_wanted.setdefault(pid, now)
+            if now - since < SCORE_WAIT_S:
+                continue
+            self._score_wanted[pid] = now
+            actions, steps = table_to_actions(self.loop.archive.demos[pid].policy)
+            out.append(('candidate', Candidate(
+                policy_id=pid, task=self.config.task, kind='tabular', actions=actions,
+                steps=steps, iteration=self.loop.n_answers, session=self.session,
+                score_only=True)))
+            self.dispatch_note = (f'no score of policy {pid} after {SCORE_WAIT_S:g} s (lost '
+                                  'with the nodes that had it): a score of a new run is asked')
+        return out
 
     def _query(self) -> Query:
         q = self.loop.open_query
@@ -301,7 +331,8 @@ class LearnerCore(RejectionCounter):
                                                          f'{msg.policy_id}')
         runs = self._runs.get(msg.policy_id)
         archived = self.loop is not None and msg.policy_id in self.loop.archive.demos
-        if archived and (not msg.run or not runs or msg.run == runs):
+        if archived and (not msg.run or not runs or msg.run == runs
+                         or msg.policy_id in self._score_wanted):
             self._keep_score(msg)
         elif not archived:
             self._unmatched[(msg.policy_id, msg.run)] = msg

@@ -208,6 +208,10 @@ class ExecutorCore(RejectionCounter):
         policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
         if policy is None:
             return bad
+        if msg.score_only:  # a score lost with the nodes that had it: no demonstration
+            if self.follower is not None and msg.session != self.follower.session:
+                return self.reject('candidate', 'other_session', f'{msg.session!r}')
+            return [(k, m) for k, m in self._demonstrate(msg, policy) if k == 'score']
         if self.follower is None:
             return self._demonstrate(msg, policy)
         now = time.monotonic() if now is None else now
