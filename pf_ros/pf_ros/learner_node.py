@@ -122,7 +122,24 @@ class LearnerNode(NodeShell):
             self.core.store.close()
 
 
+def return_freed_memory(threshold: int = 256 * 1024) -> bool:
+    """
+    Make glibc give large freed blocks back to the system at once (Linux; else a no-op).
+
+    The posterior's temporaries grow with the archive (answers x samples); with glibc's
+    dynamic mmap threshold they would come from the heap and stay there, so that a long
+    session's memory grew with its longest archive. M_MMAP_THRESHOLD set once keeps every
+    block above ``threshold`` bytes mmapped. Returns whether it was set.
+    """
+    try:
+        import ctypes
+        return bool(ctypes.CDLL('libc.so.6').mallopt(-3, int(threshold)))  # M_MMAP_THRESHOLD
+    except (OSError, AttributeError):
+        return False
+
+
 def main(args: Optional[List[str]] = None) -> int:
+    return_freed_memory()
     return run_node('learner', LearnerNode, args)
 
 

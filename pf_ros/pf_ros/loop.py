@@ -14,6 +14,7 @@ before mutation with the record of each event (what a session store keeps).
 """
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence
+import zlib
 
 import numpy as np
 
@@ -101,6 +102,39 @@ def compact(a: Any, dtypes: Sequence[type] = (np.int8, np.int16, np.int32)) -> A
         if info.min <= low and high <= info.max:
             return arr.astype(dtype)
     return arr
+
+
+class PackedTable:
+    """
+    An integer table kept zlib-compressed, in its smallest integer type.
+
+    What the archive keeps of each demonstration's policy table and moves: a few hundred
+    bytes where an int64 table of 300 steps takes 60 KB, so memory stays flat over a long
+    session. ``np.asarray(table)`` gives the array back.
+    """
+
+    __slots__ = ('_data', 'dtype', 'shape')
+
+    def __init__(self, table: Any):
+        arr = np.ascontiguousarray(compact(np.asarray(table)))
+        self.dtype, self.shape = arr.dtype, arr.shape
+        self._data = zlib.compress(arr.tobytes(), 1)
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        arr = np.frombuffer(zlib.decompress(self._data), dtype=self.dtype).reshape(self.shape)
+        return arr.astype(dtype if dtype is not None else arr.dtype)
+
+    def __len__(self) -> int:
+        return int(self.shape[0]) if self.shape else 0
+
+    def __eq__(self, other: Any) -> bool:
+        return np.array_equal(np.asarray(self), np.asarray(other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def tolist(self) -> list:
+        """Return the table as nested lists."""
+        return np.asarray(self).tolist()
 
 
 @dataclass(frozen=True)
@@ -227,7 +261,7 @@ class PFLoop:
         (It may have learned since the policy was proposed.)
         """
         expected = getattr(self.optimiser, 'expected_features', None)
-        return demo.expected if expected is None else np.asarray(expected(demo.policy))
+        return demo.expected if expected is None else np.asarray(expected(np.asarray(demo.policy)))
 
     def _log(self, kind: str, record: Any) -> None:
         if self.journal is not None:
@@ -417,8 +451,8 @@ class PFLoop:
         y = self.check_features(features)
         moves = self._check_transitions(transitions)
         p = self.pending
-        return DemoRecord(p.policy_id, compact(p.policy), y,
-                          y if p.expected is None else p.expected, compact(moves))
+        return DemoRecord(p.policy_id, PackedTable(p.policy), y,
+                          y if p.expected is None else p.expected, PackedTable(moves))
 
     def check_answer(self, query_id: int, answer: str) -> Query:
         """
@@ -473,8 +507,8 @@ class PFLoop:
         for d in sorted(demos, key=lambda r: r.policy_id):
             y = self.check_features(d.features)
             records[int(d.policy_id)] = DemoRecord(
-                int(d.policy_id), compact(d.policy), y, self.check_features(d.expected),
-                compact(self._check_transitions(d.transitions)))
+                int(d.policy_id), PackedTable(d.policy), y, self.check_features(d.expected),
+                PackedTable(self._check_transitions(d.transitions)))
         for rec in answers:
             if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')
