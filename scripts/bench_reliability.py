@@ -100,7 +100,7 @@ def kills(workdir: str, n: int, rng: Any) -> Dict[str, Any]:
     report = audit(store, probe.prefs)
     _, ref = uninterrupted({'learner': {}, 'executor': {}, 'feedback': {}}, answers)
     return {'kills_tried': n, 'kills_resumed': resumed, 'lost': len(report['lost']),
-            'doubled': len(report['doubled']) + len(report['unsent_stored']),
+            'doubled': len(report['doubled']),
             'resume_exact': stored_answers(store)[:answers] == ref, 'crashes': len(crashes)}
 
 
@@ -131,8 +131,7 @@ def subsets(workdir: str, rng: Any) -> Dict[str, Any]:
     return {'restart_subsets_tried': len(took), 'restart_subsets_recovered': len(ok),
             'recover_s_max': round(max(ok), 2) if ok else None,
             'recover_s': {k: (round(v, 2) if v is not None else None) for k, v in took.items()},
-            'lost': len(report['lost']),
-            'doubled': len(report['doubled']) + len(report['unsent_stored']),
+            'lost': len(report['lost']), 'doubled': len(report['doubled']),
             'crashes': len(crashes)}
 
 

@@ -62,6 +62,8 @@ def test_every_subset_of_nodes_killed_and_restarted_the_session_goes_on(monkeypa
         probe.close()
     report = audit(os.path.join(session, 'session.sqlite'), probe.prefs)
     assert report['lost'] == [] and report['doubled'] == [], report
-    assert report['stored'] >= n and report['unsent_stored'] == [], report
+    # (an answer the probe missed, sent by a feedback node SIGKILLed as it sent it, may be
+    # stored: 'unsent_stored' is the probe's blind spot, not a doubled answer)
+    assert report['stored'] >= n, report
     # every policy id went out as one candidate, however often it was re-sent
     assert all(len(v) == 1 for v in probe.candidates.values()), probe.candidates

@@ -155,7 +155,9 @@ def audit(store_path: str, prefs: Sequence[Tuple[float, Preference]]) -> Dict[st
 
     ``lost``: queries answered (sent) but not stored; ``doubled``: queries stored twice, or
     stored with an answer that was never sent; ``reasked``: queries sent with two different
-    answers (an answer lost with the nodes that held it, asked again: only one is stored).
+    answers (an answer lost with the nodes that held it, asked again: only one is stored);
+    ``unsent_stored``: stored answers the probe did not see sent (the probe's blind spot: a
+    feedback node SIGKILLed while sending reaches the learner and not the probe).
     """
     db = sqlite3.connect(store_path)
     try:
