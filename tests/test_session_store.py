@@ -231,3 +231,75 @@ def test_demonstration_arrays_are_kept_in_binary_and_old_rows_still_read(tmp_pat
     np.testing.assert_array_equal(first['transitions'], moves)
     assert (old['policy'], old['transitions'], old['expected']) == ([1, 2], [], None)
     assert store.demonstrations()[0] == (policy, [0.5, 0.5])  # the JSON copy stays
+
+
+class _Killed(Exception):
+    """The learner process dies before a store write commits."""
+
+
+def _session(folder, answers, kill_at=None):
+    """
+    Run a scripted session in one process with the learner killed before store write #kill_at.
+
+    The killed learner is replaced by a fresh one on the same folder, as a restart would; the
+    feedback side sends again an answer the restarted learner lacks. Returns the answers and
+    the candidates (policy id -> actions) sent.
+    """
+    from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    world = ex.describe()
+    fb = FeedbackCore(FeedbackConfig(mode='scripted'))
+    sent, writes = {}, [0]
+
+    def learner():
+        store = SessionStore(folder)
+        for name in ('add_answer', 'set_belief', 'set_pending', 'add_demonstration'):
+            def write(*a, _real=getattr(store, name), **k):
+                writes[0] += 1
+                if writes[0] == kill_at:
+                    raise _Killed()
+                return _real(*a, **k)
+            setattr(store, name, write)
+        return LearnerCore(LearnerConfig(session_dir=folder, **FAST), store)
+
+    def start():
+        core = learner()
+        try:
+            return core, list(core.on_transitions(world))
+        except _Killed:
+            core.store.close()
+            core = learner()
+            return core, list(core.on_transitions(world))
+
+    core, queue = start()
+    while core.loop.n_answers < answers and queue:
+        key, msg = queue.pop(0)
+        try:
+            if key == 'candidate':
+                sent.setdefault(msg.policy_id, msg.actions)
+                for k, m in ex.on_candidate(msg):
+                    queue += fb.on_score(m, 0.0) if k == 'score' else [
+                        ('demo', m)] if k == 'demonstration' else []
+            elif key == 'demo':
+                queue += core.on_demonstration(msg)
+            elif key == 'query':
+                queue += fb.on_query(msg, 0.0)
+            elif key == 'preference':
+                queue += core.on_preference(msg)
+        except _Killed:
+            core.store.close()
+            core, queue = start()
+            q = core.loop.open_query
+            if q is not None and q.query_id in fb.sent:
+                queue.append(('preference', fb.sent[q.query_id][0]))
+        queue = [(k, m) for k, m in queue if k in ('candidate', 'demo', 'query', 'preference')]
+    return [a.answer for a in core.loop.archive.answers][:answers], sent
+
+
+def test_a_learner_killed_before_any_store_write_resumes_exactly(tmp_path):
+    """Every write (answer, belief, proposal, demonstration) of 4 answers in turn."""
+    ref_answers, ref_sent = _session(str(tmp_path / 'ref'), 4)
+    for kill_at in range(1, 18):
+        answers, sent = _session(str(tmp_path / f'k{kill_at}'), 4, kill_at)
+        assert answers == ref_answers, kill_at
+        assert all(sent[p] == ref_sent[p] for p in sent if p in ref_sent), kill_at

@@ -384,7 +384,9 @@ class PFLoop:
         self.best_policy_id = self._best_after(self.archive.answers)
         if belief is not None and belief.n_answers <= self.n_answers:
             done = self.archive.answers[:belief.n_answers]
-            if self._best_after(done) == belief.best_policy_id:
+            # (a belief taken before the first demonstration has no best yet)
+            if belief.best_policy_id in (self._best_after(done),
+                                         None if belief.n_answers == 0 else -1):
                 try:
                     self.posterior.set_state(belief.posterior, self._gaps(done))
                     self.rng.bit_generator.state = belief.rng_state
