@@ -110,8 +110,11 @@ class SessionProbe:
 
     def publisher(self, key: str) -> Any:
         """Return a publisher on a topic of the graph, matched with every reader."""
-        if key not in self._pubs:
-            self._pubs[key] = self.rt.create_publisher(TOPICS[key][0], reader_qos(key))
+        if key not in self._pubs:  # KEEP_ALL: a burst (a corpus, a flood) arrives whole
+            qos = reader_qos(key)
+            self._pubs[key] = self.rt.create_publisher(TOPICS[key][0], QosProfile(
+                reliable=True, transient_local=qos.transient_local, depth=qos.depth,
+                keep_all=True))
             self.rt.wait_for_subscribers(self._pubs[key], 1, timeout_s=10)
             self.rt.spin(timeout_s=0.3)  # all the readers of the topic, not just the first
         return self._pubs[key]

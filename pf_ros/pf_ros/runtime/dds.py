@@ -112,7 +112,7 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
     policies = [
         Policy.Reliability.Reliable(duration(seconds=1)) if profile.reliable
         else Policy.Reliability.BestEffort,
-        Policy.History.KeepAll if profile.keep_all and not writer
+        Policy.History.KeepAll if profile.keep_all
         else Policy.History.KeepLast(max(1, profile.depth)),
         Policy.Userdata(user_data_for(type_hash)),
         Policy.DataRepresentation(use_cdrv0_representation=True),

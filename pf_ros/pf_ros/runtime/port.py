@@ -32,9 +32,10 @@ class QosProfile:
     """
     The QoS subset we use: reliability, durability and history depth (KEEP_LAST).
 
-    ``keep_all`` (readers): KEEP_ALL, at most ``depth`` samples waiting to be taken; a
+    ``keep_all``: KEEP_ALL. A reader keeps at most ``depth`` samples waiting to be taken; a
     reliable writer then waits for room instead of overwriting samples not yet read, so a
-    flood is slowed down, never silently thinned out.
+    flood is slowed down, never silently thinned out. A KEEP_ALL writer never replaces a
+    sample not yet acknowledged (a burst from one writer arrives whole).
     """
 
     reliable: bool = True
