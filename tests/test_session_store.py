@@ -159,10 +159,16 @@ def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
     out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
     for winner in ('new', 'best', 'new'):
         query = dict(out)['query']
+        kept = []  # the belief stored with the answer, before the proposal's (with `nxt`)
+        real = core.store.set_belief
+        core.store.set_belief = lambda *a, **k: (kept.append((a, k)), real(*a, **k))
         out = core.on_preference(Preference(query_id=query.query_id, winner=winner))
+        core.store.set_belief = real
         nxt = dict(out)['candidate']
         out = _step(core, ex, out)
     store = SessionStore(str(tmp_path))
+    (args, kwargs), = kept
+    store.set_belief(*args, **kwargs)
     with store._db:                      # as if the learner died before storing `nxt`
         store._db.execute("DELETE FROM meta WHERE key = 'pending'")
         store._db.execute('DELETE FROM demonstrations WHERE policy_id = ?', (nxt.policy_id,))
@@ -173,3 +179,127 @@ def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
         (nxt.policy_id, nxt.actions, nxt.steps)
     np.testing.assert_array_equal(fresh.loop.posterior.samples,
                                   core.loop.posterior.samples)
+
+
+@pytest.mark.parametrize('killed', ['after_the_answer', 'after_the_proposal'])
+def test_a_restart_between_two_writes_goes_on_exactly(tmp_path, killed):
+    """
+    Killed between storing an answer and its belief, or just after a proposal.
+
+    The stored belief is then older than the answers (it is refitted incrementally: the later
+    answers observed again with its random state), or it carries the draws the proposal
+    consumed; either way the restarted learner goes on as the uninterrupted one.
+    """
+    ex = ExecutorCore(ExecutorConfig(seed=2))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
+    for winner in ('new', 'best'):
+        out = _step(core, ex, core.on_preference(
+            Preference(query_id=dict(out)['query'].query_id, winner=winner)))
+    before = core.store.belief()      # stored with the last proposal: 2 answers
+    out = core.on_preference(Preference(query_id=dict(out)['query'].query_id, winner='new'))
+    nxt = dict(out)['candidate']
+    store = SessionStore(str(tmp_path))
+    if killed == 'after_the_answer':  # the answer is stored, its belief and `nxt` are not
+        store.set_belief(**before)
+        with store._db:
+            store._db.execute("DELETE FROM meta WHERE key = 'pending'")
+    assert store.n_answers() == 3 and store.belief()['n_answers'] == 3 - (
+        killed == 'after_the_answer')
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    again = dict(fresh.on_transitions(world))['candidate']
+    assert (again.policy_id, again.actions) == (nxt.policy_id, nxt.actions)
+    np.testing.assert_array_equal(fresh.loop.posterior.samples, core.loop.posterior.samples)
+    assert fresh.loop.rng.bit_generator.state == core.loop.rng.bit_generator.state
+
+
+def test_demonstration_arrays_are_kept_in_binary_and_old_rows_still_read(tmp_path):
+    store = SessionStore(str(tmp_path))
+    policy = [[3, 1, 0, 4], [2, 2, 1, 0]]
+    moves = [[0, 3, 1], [1, 1, 24]]
+    store.add_demonstration(0, policy, [0.5, 0.5], {}, [0.4, 0.6], moves)
+    with store._db:  # a row written before the binary column existed
+        store._db.execute('INSERT INTO demonstrations (policy_id, policy, features, info, t, '
+                          'transitions) VALUES (1, ?, ?, ?, 0, ?)',
+                          ('[1, 2]', '[0.1, 0.9]', '{}', '[]'))
+    first, old = store.demonstration_records()
+    assert first['policy'].dtype == np.int8 and first['transitions'].dtype == np.int8
+    np.testing.assert_array_equal(first['policy'], policy)
+    np.testing.assert_array_equal(first['transitions'], moves)
+    assert (old['policy'], old['transitions'], old['expected']) == ([1, 2], [], None)
+    assert store.demonstrations()[0] == (policy, [0.5, 0.5])  # the JSON copy stays
+
+
+class _Killed(Exception):
+    """The learner process dies before a store write commits."""
+
+
+def _session(folder, answers, kill_at=None):
+    """
+    Run a scripted session in one process with the learner killed before store write #kill_at.
+
+    The killed learner is replaced by a fresh one on the same folder, as a restart would; the
+    feedback side sends again an answer the restarted learner lacks. Returns the answers and
+    the candidates (policy id -> actions) sent.
+    """
+    from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    world = ex.describe()
+    fb = FeedbackCore(FeedbackConfig(mode='scripted'))
+    sent, writes = {}, [0]
+
+    def learner():
+        store = SessionStore(folder)
+        for name in ('add_answer', 'set_belief', 'set_pending', 'add_demonstration'):
+            def write(*a, _real=getattr(store, name), **k):
+                writes[0] += 1
+                if writes[0] == kill_at:
+                    raise _Killed()
+                return _real(*a, **k)
+            setattr(store, name, write)
+        return LearnerCore(LearnerConfig(session_dir=folder, **FAST), store)
+
+    def start():
+        core = learner()
+        try:
+            return core, list(core.on_transitions(world))
+        except _Killed:
+            core.store.close()
+            core = learner()
+            return core, list(core.on_transitions(world))
+
+    core, queue = start()
+    while core.loop.n_answers < answers and queue:
+        key, msg = queue.pop(0)
+        try:
+            if key == 'candidate':
+                sent.setdefault(msg.policy_id, msg.actions)
+                for k, m in ex.on_candidate(msg):
+                    queue += fb.on_score(m, 0.0) if k == 'score' else [
+                        ('demo', m)] if k == 'demonstration' else []
+            elif key == 'demo':
+                queue += core.on_demonstration(msg)
+            elif key == 'query':
+                queue += fb.on_query(msg, 0.0)
+            elif key == 'preference':
+                queue += core.on_preference(msg)
+        except _Killed:
+            core.store.close()
+            core, queue = start()
+            q = core.loop.open_query
+            if q is not None and q.query_id in fb.sent:
+                queue.append(('preference', fb.sent[q.query_id][0]))
+        queue = [(k, m) for k, m in queue if k in ('candidate', 'demo', 'query', 'preference')]
+    return [a.answer for a in core.loop.archive.answers][:answers], sent
+
+
+def test_a_learner_killed_before_any_store_write_resumes_exactly(tmp_path):
+    """Every write (answer, belief, proposal, demonstration) of 4 answers in turn."""
+    ref_answers, ref_sent = _session(str(tmp_path / 'ref'), 4)
+    for kill_at in range(1, 18):
+        answers, sent = _session(str(tmp_path / f'k{kill_at}'), 4, kill_at)
+        assert answers == ref_answers, kill_at
+        assert all(sent[p] == ref_sent[p] for p in sent if p in ref_sent), kill_at

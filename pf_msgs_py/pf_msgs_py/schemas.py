@@ -43,6 +43,9 @@ class Candidate:
     #: beside a ``vector`` policy, how far the robot's demonstration lands from the learner's
     #: nominal model shows in ``|features - expected|`` (empty: not given)
     expected: List[float] = field(default_factory=list)
+    #: version 4 (also): True: the policy is already demonstrated and only a Score of a run
+    #: of it is asked for (the archived run's score was lost with every node that had it)
+    score_only: bool = False
 
 
 @dataclass
@@ -60,6 +63,10 @@ class Demonstration:
     transitions: List[List[int]] = field(default_factory=list)
     #: version 2: which executor ran it (its node name)
     executor: str = ''
+    #: version 3: the session of the candidate it demonstrates ('' = unknown, an old sender)
+    session: str = ''
+    #: version 3: this run's id, shared with its Score ('' = unknown)
+    run: str = ''
 
 
 @dataclass
@@ -95,6 +102,8 @@ class Score:
     normalised: Optional[float] = None
     success: bool = False
     session: str = ''
+    #: version 2: the run (Demonstration.run) it scores ('' = unknown, or a recommendation)
+    run: str = ''
 
 
 @dataclass
@@ -116,6 +125,8 @@ class Preference:
     winner: str
     source: str = 'human'
     latency_s: float = 0.0
+    #: version 2: the session of the query it answers ('' = unknown, an old sender)
+    session: str = ''
 
 
 @dataclass
@@ -139,6 +150,8 @@ class Status:
     session: str = ''
     #: version 2: how far a long start-up task (the executor's triplets) is, 0..1; None: n/a
     progress: Optional[float] = None
+    #: version 3 (learner): the candidate whose demonstration it waits for, if any
+    pending_policy_id: Optional[int] = None
 
 
 @dataclass
@@ -197,8 +210,9 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 2, 'pf_msgs/Status': 2,
-                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2})
+VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
+                 'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2,
+                 'pf_msgs/Score': 2})
 
 Upgrade = Callable[[Dict[str, Any]], Dict[str, Any]]
 
@@ -217,9 +231,13 @@ def added(**defaults: Any) -> Upgrade:
 UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Candidate', 1): added(steps=0),
     ('pf_msgs/Candidate', 2): added(executor=''),
-    ('pf_msgs/Candidate', 3): added(expected=[]),
+    ('pf_msgs/Candidate', 3): added(expected=[], score_only=False),
     ('pf_msgs/Transitions', 1): added(executor=''),
     ('pf_msgs/Demonstration', 1): added(transitions=[], executor=''),
+    ('pf_msgs/Demonstration', 2): added(session='', run=''),
+    ('pf_msgs/Score', 1): added(run=''),
     ('pf_msgs/Status', 1): added(progress=None),
+    ('pf_msgs/Status', 2): added(pending_policy_id=None),
+    ('pf_msgs/Preference', 1): added(session=''),
     ('pf_msgs/BestPolicy', 1): added(steps=0),
 }

@@ -13,6 +13,14 @@ the world, e.g. its nominal humanoid) and is built at start-up (``begin``). Then
 demonstration -> query -> preference -> candidate ... A plugin's policies travel as parameter
 vectors (``kind='vector'``). Each demonstration and each answer is committed to the store
 before anything is published.
+
+Self-healing: a demonstration or answer that comes before the world (a restarted learner
+gets the latched ones first) is held until the world is built, then handled; while a query
+waits for its answer the learner sends it again every ``RESEND_S`` with the scores of its two
+demonstrations, so that a restarted feedback node (or one that lost a score with a killed
+executor) can answer. The learner keeps every demonstration's ``Score`` (the hidden true
+utility, for scripted feedback only) in the store to send it again; it never reads it.
+A preference or demonstration of another session is refused (``other_session``).
 """
 from dataclasses import dataclass, fields
 import sqlite3
@@ -24,7 +32,8 @@ import numpy as np
 import yaml
 
 from pf_msgs_py import (
-    BestPolicy, Candidate, Command, Demonstration, Preference, Query, Status, Transitions,
+    BestPolicy, Candidate, Command, Demonstration, Preference, Query, Score, Status,
+    to_dict, Transitions,
 )
 from pf_msgs_py.schemas import UNDO
 from pf_ros.dispatch import Dispatcher
@@ -38,6 +47,13 @@ from pf_ros.runtime.port import coerce
 from pf_ros.session_store import SessionStore
 
 Out = List[Tuple[str, Any]]
+#: seconds between two sendings of a query that waits for its answer
+RESEND_S = 2.0
+#: demonstrations and answers held until the world is built
+MAX_EARLY = 64
+#: seconds a waiting query goes without a score of one of its demonstrations before the
+#: learner asks an executor for a score of a new run of that policy
+SCORE_WAIT_S = 6.0
 
 
 @dataclass
@@ -139,6 +155,14 @@ class LearnerCore(RejectionCounter):
             self._bind_parameters(store)
         self.resumed = False
         self._event_info: Dict[str, Any] = {}
+        self.scores: Dict[int, Score] = {}
+        if store is not None:
+            self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
+        self._early: List[Tuple[Callable[[Any], Out], Any]] = []
+        self._runs: Dict[int, str] = {}  # policy id -> the run archived (this process)
+        self._score_wanted: Dict[int, float] = {}  # policy id -> since when
+        self._unmatched: Dict[Tuple[int, str], Score] = {}
+        self._query_sent = -float('inf')
 
     def _bind_parameters(self, store: SessionStore) -> None:
         """
@@ -187,6 +211,7 @@ class LearnerCore(RejectionCounter):
         st.n_answers = loop.n_answers
         st.n_queries = loop.n_answers + (1 if loop.open_query is not None else 0)
         st.open_query_id = loop.open_query.query_id if loop.open_query is not None else None
+        st.pending_policy_id = loop.pending.policy_id if loop.pending is not None else None
         st.best_policy_id = loop.best_policy_id
         st.w_mean = [float(v) for v in mean]
         st.w_spread = [float(v) for v in spread]
@@ -212,13 +237,19 @@ class LearnerCore(RejectionCounter):
 
     def tick(self) -> Out:
         """
-        Re-send an overdue candidate to the next executor.
+        Re-send an overdue candidate to the next executor, or the query waiting too long.
 
-        A dead executor's work is taken over; nothing happens when no candidate is overdue.
+        A dead executor's work is taken over; a restarted feedback node gets the open query
+        and its scores. Nothing happens when nothing is overdue.
         """
-        if self.loop is None or self.loop.pending is None:
+        self.dispatch_note = ''
+        if self.loop is None:
             return []
         now = self.clock()
+        if self.loop.open_query is not None and now - self._query_sent >= RESEND_S:
+            return self._progress() + self._ask_scores(now)
+        if self.loop.pending is None:
+            return []
         if not self.dispatcher.overdue(now):
             return []
         late = self.dispatcher.assignment[1] or 'any executor'
@@ -227,6 +258,32 @@ class LearnerCore(RejectionCounter):
                               f'{late} after {self.dispatcher.timeout_s:g} s: re-sent to '
                               f'{name or "any executor"}')
         return [('candidate', self._candidate(self.loop.pending)), ('status', self.status())]
+
+    def _ask_scores(self, now: float) -> Out:
+        """
+        Ask for a score of a new run of an open query's policy whose score is nowhere.
+
+        (The executor that ran it, the feedback node and this learner died within
+        milliseconds of each other.) Scripted feedback then judges another run of the same
+        policy; asked again every SCORE_WAIT_S, logged.
+        """
+        q = self.loop.open_query
+        out: Out = []
+        for pid in (q.new_policy_id, q.best_policy_id):
+            if pid in self.scores:
+                continue
+            since = self._score_wanted.setdefault(pid, now)
+            if now - since < SCORE_WAIT_S:
+                continue
+            self._score_wanted[pid] = now
+            actions, steps = table_to_actions(self.loop.archive.demos[pid].policy)
+            out.append(('candidate', Candidate(
+                policy_id=pid, task=self.config.task, kind='tabular', actions=actions,
+                steps=steps, iteration=self.loop.n_answers, session=self.session,
+                score_only=True)))
+            self.dispatch_note = (f'no score of policy {pid} after {SCORE_WAIT_S:g} s (lost '
+                                  'with the nodes that had it): a score of a new run is asked')
+        return out
 
     def _query(self) -> Query:
         q = self.loop.open_query
@@ -250,6 +307,10 @@ class LearnerCore(RejectionCounter):
         out: Out = []
         if self.loop.open_query is not None:
             out.append(('query', self._query()))
+            q = self.loop.open_query
+            out += [('score', self.scores[p]) for p in (q.new_policy_id, q.best_policy_id)
+                    if p in self.scores]
+            self._query_sent = self.clock()
         else:
             out.append(('candidate', self._candidate(self.loop.propose())))
         if with_best and self.loop.best_policy_id is not None and self.loop.n_answers > 0:
@@ -297,13 +358,63 @@ class LearnerCore(RejectionCounter):
                            np.random.default_rng(self.config.seed), journal=self._journal)
         if self.store is not None and not self.store.is_empty():
             self._restore()
-        return self._progress(with_best=self.resumed)
+        out = self._progress(with_best=self.resumed)
+        early, self._early = self._early, []
+        for handler, held in early:  # what came before the world
+            out += handler(held)
+        return out
 
     def close(self) -> None:
         """Release the optimiser's resources (a plugin's worker processes)."""
         close = getattr(getattr(self.loop, 'optimiser', None), 'close', None)
         if close is not None:
             close()
+
+    def _hold_early(self, topic: str, handler: Callable[[Any], Out], msg: Any) -> Out:
+        """Keep a message that came before the world; it is handled once the world is built."""
+        if len(self._early) >= MAX_EARLY:
+            return self.reject(topic, 'too_many_held', f'{MAX_EARLY} wait for the world '
+                                                       'already')
+        self._early.append((handler, msg))
+        return []
+
+    def _other_session(self, topic: str, msg: Any) -> Out:
+        """Refuse a message of another session (empty: an old sender, taken); [] if ours."""
+        if msg.session and msg.session != self.session:
+            return self.reject(topic, 'other_session', f'{msg.session!r}; this session is '
+                                                       f'{self.session!r}')
+        return []
+
+    def on_score(self, msg: Score) -> Out:
+        """
+        Keep a demonstration's score to send it again (never read: see the module).
+
+        The score kept is the one of the run the archive holds (``Score.run`` =
+        ``Demonstration.run``): a second run of a policy (its first executor died) is not
+        what was shown. Scores of runs not (yet) archived wait, at most MAX_EARLY of them.
+        """
+        if msg.subject != 'demonstration' or msg.policy_id in self.scores:
+            return []
+        if msg.session != self.session:
+            return self.reject('score', 'other_session', f'{msg.session!r} for policy '
+                                                         f'{msg.policy_id}')
+        runs = self._runs.get(msg.policy_id)
+        archived = self.loop is not None and msg.policy_id in self.loop.archive.demos
+        if archived and (not msg.run or not runs or msg.run == runs
+                         or msg.policy_id in self._score_wanted):
+            self._keep_score(msg)
+        elif not archived:
+            self._unmatched[(msg.policy_id, msg.run)] = msg
+            while len(self._unmatched) > MAX_EARLY:
+                del self._unmatched[next(iter(self._unmatched))]
+        return []
+
+    def _keep_score(self, msg: Score) -> None:
+        self.scores[msg.policy_id] = msg
+        if self.store is not None:
+            body = to_dict(msg)
+            del body['schema'], body['version']
+            self.store.set_score(msg.policy_id, body)
 
     def on_transitions(self, msg: Transitions) -> Out:
         """Build the optimiser from the world description; resume a stored session."""
@@ -338,8 +449,11 @@ class LearnerCore(RejectionCounter):
         if self.store is None:
             return
         if kind == 'proposal':
+            b = self.loop.belief()
             self.store.set_pending(record.policy_id, np.asarray(record.policy).tolist(),
-                                   np.asarray(record.expected).tolist())
+                                   np.asarray(record.expected).tolist(),
+                                   {'n_answers': b.n_answers, 'best_policy_id': b.best_policy_id,
+                                    'posterior': b.posterior, 'rng_state': b.rng_state})
         elif kind == 'demonstration':
             self.store.add_demonstration(
                 record.policy_id, np.asarray(record.policy).tolist(), record.features.tolist(),
@@ -368,6 +482,8 @@ class LearnerCore(RejectionCounter):
             expected = self.store.pending_expected()
             proposal = Proposal(pending[0], np.asarray(pending[1], dtype=kind),
                                 None if expected is None else np.asarray(expected, dtype=float))
+        self._runs = {pid: info.get('run', '') for pid, _, info in
+                      self.store.demonstration_times()}
         reopened = self.store.get_meta('reopened')
         stored = self.store.belief()
         belief = None if stored is None else Belief(**stored)
@@ -376,23 +492,35 @@ class LearnerCore(RejectionCounter):
         self.resumed = True
 
     def on_demonstration(self, msg: Demonstration) -> Out:
-        if self.loop is None:
-            return self.reject('demonstration', 'not_ready', 'no world description yet')
         if msg.task != self.config.task:
             return self.reject('demonstration', 'wrong_task', repr(msg.task))
+        if self.loop is None:
+            return self._hold_early('demonstration', self.on_demonstration, msg)
+        refused = self._other_session('demonstration', msg)
+        if refused:
+            return refused
         self._event_info = {'length': msg.length, 'wall_time_s': msg.wall_time_s,
                             'errors': msg.errors, 'frames_path': msg.frames_path,
-                            'executor': msg.executor}
+                            'executor': msg.executor, 'run': msg.run}
         try:
             self.loop.on_demonstration(msg.policy_id, msg.features, msg.transitions)
         except PFInputError as exc:
             return self.reject('demonstration', exc.code, str(exc))
+        self._runs[msg.policy_id] = msg.run
+        score = self._unmatched.pop((msg.policy_id, msg.run), None)
+        if score is not None:
+            self._keep_score(score)
+        for key in [k for k in self._unmatched if k[0] == msg.policy_id]:
+            del self._unmatched[key]  # other runs of it: not what was shown
         self.dispatcher.done(msg.policy_id, msg.executor, self.clock())
         return self._progress()
 
     def on_preference(self, msg: Preference) -> Out:
         if self.loop is None:
-            return self.reject('preference', 'not_ready', 'no session yet')
+            return self._hold_early('preference', self.on_preference, msg)
+        refused = self._other_session('preference', msg)
+        if refused:
+            return refused
         self._event_info = {'source': msg.source, 'latency_s': msg.latency_s}
         try:
             if msg.winner == UNDO:
@@ -421,6 +549,9 @@ class LearnerCore(RejectionCounter):
             if self.store is not None:
                 self.store.set_meta('session', self.session)
             self.clear_rejections()
+            self.scores = {}
+            self._early = []
+            self._unmatched = {}
             old, world, self.loop = self.loop, self.world, None
             if self.config.optimiser:  # the plugin's model (and its rollouts) carries over
                 out = self.begin() if old is None else self._start(old.optimiser)

@@ -14,6 +14,7 @@ before mutation with the record of each event (what a session store keeps).
 """
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Optional, Sequence
+import zlib
 
 import numpy as np
 
@@ -85,6 +86,57 @@ class Proposal:
     expected: Optional[np.ndarray] = None  # E[Phi(policy)] under the learner's model
 
 
+def compact(a: Any, dtypes: Sequence[type] = (np.int8, np.int16, np.int32)) -> Any:
+    """
+    Return an integer array in the smallest of ``dtypes`` that holds its values.
+
+    The archive keeps one policy table (and the moves) per demonstration, for the whole
+    session: at 2,000 answers int64 tables alone are over 100 MB.
+    """
+    arr = np.asarray(a)
+    if arr.dtype.kind not in 'iu' or arr.size == 0:
+        return a
+    low, high = int(arr.min()), int(arr.max())
+    for dtype in dtypes:
+        info = np.iinfo(dtype)
+        if info.min <= low and high <= info.max:
+            return arr.astype(dtype)
+    return arr
+
+
+class PackedTable:
+    """
+    An integer table kept zlib-compressed, in its smallest integer type.
+
+    What the archive keeps of each demonstration's policy table and moves: a few hundred
+    bytes where an int64 table of 300 steps takes 60 KB, so memory stays flat over a long
+    session. ``np.asarray(table)`` gives the array back.
+    """
+
+    __slots__ = ('_data', 'dtype', 'shape')
+
+    def __init__(self, table: Any):
+        arr = np.ascontiguousarray(compact(np.asarray(table)))
+        self.dtype, self.shape = arr.dtype, arr.shape
+        self._data = zlib.compress(arr.tobytes(), 1)
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        arr = np.frombuffer(zlib.decompress(self._data), dtype=self.dtype).reshape(self.shape)
+        return arr.astype(dtype if dtype is not None else arr.dtype)
+
+    def __len__(self) -> int:
+        return int(self.shape[0]) if self.shape else 0
+
+    def __eq__(self, other: Any) -> bool:
+        return np.array_equal(np.asarray(self), np.asarray(other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def tolist(self) -> list:
+        """Return the table as nested lists."""
+        return np.asarray(self).tolist()
+
+
 @dataclass(frozen=True)
 class DemoRecord:
     """One demonstration, as the archive (and the session store) keeps it."""
@@ -124,7 +176,8 @@ class Belief:
 #: 'answer' or 'undo' (AnswerRecord): called after an event is validated and before anything
 #: changes, so a journal that raises (a full disk, a duplicate in the store) leaves the loop as
 #: it was. After an answer or an undo has changed the belief, journal('belief', Belief) lets a
-#: store keep it, so a restart need not refit it.
+#: store keep it, so a restart need not refit it; a proposal has consumed random draws, so a
+#: store keeps the belief (its random state) with it too (Proposal record + PFLoop.belief()).
 Journal = Callable[[str, Any], None]
 
 
@@ -207,7 +260,7 @@ class PFLoop:
         (It may have learned since the policy was proposed.)
         """
         expected = getattr(self.optimiser, 'expected_features', None)
-        return demo.expected if expected is None else np.asarray(expected(demo.policy))
+        return demo.expected if expected is None else np.asarray(expected(np.asarray(demo.policy)))
 
     def _log(self, kind: str, record: Any) -> None:
         if self.journal is not None:
@@ -311,27 +364,38 @@ class PFLoop:
         gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
         return np.array(gaps).reshape(-1, self.dim)
 
+    def _best_after(self, answers: Sequence[AnswerRecord]) -> Optional[int]:
+        """Return the best policy so far after ``answers`` (the first demonstration before)."""
+        best = min(self.archive.demos) if self.archive.demos else None
+        for rec in answers:
+            if rec.answer == 'new':
+                best = rec.new_policy_id
+        return best
+
     def _refit(self, belief: Optional[Belief] = None) -> None:
         """
         Restore the belief and best so far from the archive's answers.
 
-        That is the stored belief when it is of these answers (exact, and fast), else refitted
-        from the prior.
+        From the stored belief when it is of these answers or of their first ones (exact, and
+        fast: only the answers after it are observed again, with its random state, as they
+        were); else refitted from the prior.
         """
-        self.best_policy_id = min(self.archive.demos) if self.archive.demos else None
-        for rec in self.archive.answers:
-            if rec.answer == 'new':
-                self.best_policy_id = rec.new_policy_id
-        gaps = self._gaps(self.archive.answers)
-        if belief is not None and belief.n_answers == self.n_answers and \
-                belief.best_policy_id == self.best_policy_id:
-            try:
-                self.posterior.set_state(belief.posterior, gaps)
-                self.rng.bit_generator.state = belief.rng_state
-                return
-            except (ValueError, TypeError, KeyError):
-                pass  # a belief of another configuration: refit
-        self.posterior.rebuild(gaps)
+        self.best_policy_id = self._best_after(self.archive.answers)
+        if belief is not None and belief.n_answers <= self.n_answers:
+            done = self.archive.answers[:belief.n_answers]
+            # (a belief taken before the first demonstration has no best yet)
+            if belief.best_policy_id in (self._best_after(done),
+                                         None if belief.n_answers == 0 else -1):
+                try:
+                    self.posterior.set_state(belief.posterior, self._gaps(done))
+                    self.rng.bit_generator.state = belief.rng_state
+                except (ValueError, TypeError, KeyError):
+                    pass  # a belief of another configuration: refit
+                else:
+                    for gap in self._gaps(self.archive.answers[belief.n_answers:]):
+                        self.posterior.observe(gap)
+                    return
+        self.posterior.rebuild(self._gaps(self.archive.answers))
 
     def recommend(self) -> Any:
         """Return the policy optimal for the posterior-mean utility (the paper's final output)."""
@@ -388,8 +452,8 @@ class PFLoop:
         y = self.check_features(features)
         moves = self._check_transitions(transitions)
         p = self.pending
-        return DemoRecord(p.policy_id, p.policy, y, y if p.expected is None else p.expected,
-                          moves)
+        return DemoRecord(p.policy_id, PackedTable(p.policy), y,
+                          y if p.expected is None else p.expected, PackedTable(moves))
 
     def check_answer(self, query_id: int, answer: str) -> Query:
         """
@@ -444,8 +508,8 @@ class PFLoop:
         for d in sorted(demos, key=lambda r: r.policy_id):
             y = self.check_features(d.features)
             records[int(d.policy_id)] = DemoRecord(
-                int(d.policy_id), d.policy, y, self.check_features(d.expected),
-                self._check_transitions(d.transitions))
+                int(d.policy_id), PackedTable(d.policy), y, self.check_features(d.expected),
+                PackedTable(self._check_transitions(d.transitions)))
         for rec in answers:
             if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
                 raise PFInputError(f'archive answer {rec!r} does not fit the archive')

@@ -12,17 +12,23 @@ candidate it publishes the demonstration's features and, for scripted feedback o
 hidden true utility (``Score``). For every recommended policy (``BestPolicy``) it publishes its
 normalised true value (exact on a discrete world; on a continuous one the mean of the world's
 fixed-seed runs against its recorded optimum), which is how a session knows it has succeeded.
+
+Given the learner's node name (the node does), a candidate runs only once the learner's
+status names it pending (``pf_ros.follow``): a restarted executor never re-runs a candidate
+already demonstrated from the latched ``pf/candidate``, and one of another session is refused.
 """
 from dataclasses import dataclass
 import os
 import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
+import uuid
 
 import numpy as np
 
 from pf_msgs_py import (
     BestPolicy, Candidate, Command, Demonstration, Query, Score, Status, Transitions,
 )
+from pf_ros.follow import GO, HOLD_S, LearnerFollower, MAX_HELD, WAIT
 from pf_ros.mdp import InvalidPolicyError, PolicyShapeError, table_from_actions
 from pf_ros.rejections import RejectionCounter
 
@@ -92,8 +98,10 @@ class ExecutorConfig:
 class ExecutorCore(RejectionCounter):
     """Runs candidates in the world; one demonstration per policy id (re-sent if asked twice)."""
 
-    def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor'):
+    def __init__(self, config: ExecutorConfig, world: Any = None, node_name: str = 'executor',
+                 learner: Optional[str] = None, hold_s: float = HOLD_S):
         self.config = config
+        self.follower = LearnerFollower(learner, hold_s) if learner else None
         self.world = world if world is not None else make_world(config.task, config.target)
         rng = np.random.default_rng(config.seed)
         self.triplet_rng, self.demo_rng = (np.random.default_rng(s)
@@ -104,6 +112,7 @@ class ExecutorCore(RejectionCounter):
         self.last_best: Optional[BestPolicy] = None
         self.last_best_table: Optional[np.ndarray] = None
         self.n_demonstrations = 0
+        self._instance = uuid.uuid4().hex[:8]  # run ids differ across restarts
         self._low: Optional[float] = None
         self._high: Optional[float] = None
         #: the shell's hook called with the robot at every control tick of a humanoid run
@@ -224,16 +233,55 @@ class ExecutorCore(RejectionCounter):
         span = self._high - self._low
         return float((value - self._low) / span) if span > 0 else 0.0
 
-    def on_candidate(self, msg: Candidate) -> Out:
+    def on_candidate(self, msg: Candidate, now: Optional[float] = None) -> Out:
+        """Run a candidate (once the learner's status names it, when following one)."""
         if msg.executor and msg.executor != self.node_name:
             return []  # another executor's work (several executors serve one learner)
         policy, bad = self._policy('candidate', msg)
         if policy is None:
             return bad
+        if msg.score_only:  # a score lost with the nodes that had it: no demonstration
+            if self.follower is not None and msg.session != self.follower.session:
+                return self.reject('candidate', 'other_session', f'{msg.session!r}')
+            return [(k, m) for k, m in self._demonstrate(msg, policy) if k == 'score']
+        if self.follower is None:
+            return self._demonstrate(msg, policy)
+        now = time.monotonic() if now is None else now
+        refusal = self.follower.hold(('candidate', msg.session, msg.policy_id), msg, now)
+        if refusal is not None:
+            return self.reject('candidate', refusal, f'policy {msg.policy_id}: {MAX_HELD} '
+                                                     'wait already')
+        return self._review(now)
+
+    def on_learner_status(self, msg: Status, now: float) -> Out:
+        """Take any node's status; the learner's confirms held candidates."""
+        if self.follower is None or not self.follower.on_status(msg):
+            return []
+        return self._review(now)
+
+    def tick(self, now: float) -> Out:
+        """Refuse held candidates that waited too long."""
+        return self._review(now) if self.follower is not None else []
+
+    def _review(self, now: float) -> Out:
+        return self.follower.review(now, self._decide, self._run_candidate, lambda m, reason, d:
+                                    self.reject('candidate', reason, f'policy {m.policy_id}: {d}'))
+
+    def _run_candidate(self, msg: Candidate) -> Out:
+        policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+        return bad if policy is None else self._demonstrate(msg, policy)
+
+    @staticmethod
+    def _decide(msg: Candidate, st: Status) -> str:
+        if st.pending_policy_id == msg.policy_id:
+            return GO
+        return 'stale_policy' if st.n_answers > msg.iteration else WAIT
+
+    def _demonstrate(self, msg: Candidate, policy: np.ndarray) -> Out:
         key = (msg.session, msg.policy_id)
         if key in self.done:  # a re-delivered candidate: the same demonstration again
             demo, score = self.done[key]
-            return [('demonstration', demo), ('score', score)]
+            return [('score', score), ('demonstration', demo)]
         t0 = time.perf_counter()
         errors: List[str] = []
         frames_path = ''
@@ -250,18 +298,22 @@ class ExecutorCore(RejectionCounter):
             length = len(run.trajectory.t)
         else:
             length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
+        run_id = f'{self.node_name}-{self._instance}-{self.n_demonstrations}'
         demo = Demonstration(policy_id=msg.policy_id, task=msg.task,
                              features=[float(v) for v in y], length=length,
                              wall_time_s=time.perf_counter() - t0, errors=errors,
                              frames_path=frames_path,
                              transitions=np.asarray(getattr(run, 'triplets', []),
                                                     dtype=int).reshape(-1, 3).tolist(),
-                             executor=self.node_name)
+                             executor=self.node_name, session=msg.session, run=run_id)
         score = Score(policy_id=msg.policy_id, task=msg.task, true_utility=float(run.utility),
-                      subject='demonstration', iteration=msg.iteration, session=msg.session)
+                      subject='demonstration', iteration=msg.iteration, session=msg.session,
+                      run=run_id)
         self.done[key] = (demo, score)
         self.n_demonstrations += 1
-        return [('demonstration', demo), ('score', score), ('status', self.status())]
+        # the score first: a demonstration the learner has is never without its score, even
+        # when this executor dies between the two
+        return [('score', score), ('demonstration', demo), ('status', self.status())]
 
     def _rendered_run(self, policy: np.ndarray, policy_id: int,
                       errors: List[str]) -> Tuple[Any, str]:
