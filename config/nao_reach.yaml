@@ -30,6 +30,7 @@ executor:
     n_triplets: 1000       # discrete worlds only (a continuous world sends no triplets)
     success_tolerance: 0.05  # within this of the recorded optimum (0..1 scale) = success
     render_dir: ""         # "" = off; else each demonstration is written as render_dir/policy_<id>.gif
+    learner: learner       # the node whose status confirms a candidate before it runs
 feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal

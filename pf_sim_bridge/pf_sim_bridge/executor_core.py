@@ -268,7 +268,7 @@ class ExecutorCore(RejectionCounter):
                                     self.reject('candidate', reason, f'policy {m.policy_id}: {d}'))
 
     def _run_candidate(self, msg: Candidate) -> Out:
-        policy, bad = self._policy('candidate', msg.task, msg.kind, msg.actions, msg.steps)
+        policy, bad = self._policy('candidate', msg)
         return bad if policy is None else self._demonstrate(msg, policy)
 
     @staticmethod
