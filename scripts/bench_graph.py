@@ -139,7 +139,7 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--queries', type=int, default=100)
     parser.add_argument('--repeat', type=int, default=3, help='median over interleaved runs')
     parser.add_argument('--rtt-samples', type=int, default=500)
-    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
     parser.add_argument('--json', default='')
     opts = parser.parse_args(argv)
     params = {'seed': opts.seed}

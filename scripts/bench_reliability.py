@@ -302,7 +302,7 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--flood', type=int, default=200)
     parser.add_argument('--soak-answers', type=int, default=2000)
     parser.add_argument('--resume-at', type=int, default=1000)
-    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
     parser.add_argument('--only', default='', help='comma-separated sections: kills, '
                         'subsets, failovers, malformed, soak')
     parser.add_argument('--keep', default='', metavar='DIR',
