@@ -155,9 +155,13 @@ class LearnerCore(RejectionCounter):
             self._bind_parameters(store)
         self.resumed = False
         self._event_info: Dict[str, Any] = {}
-        self.scores: Dict[int, Score] = {}
+        self._forget_session()
         if store is not None:
             self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
+
+    def _forget_session(self) -> None:
+        """Start the per-session bookkeeping afresh (at start-up and on a reset)."""
+        self.scores: Dict[int, Score] = {}
         self._early: List[Tuple[Callable[[Any], Out], Any]] = []
         self._runs: Dict[int, str] = {}  # policy id -> the run archived (this process)
         self._score_wanted: Dict[int, float] = {}  # policy id -> since when
@@ -549,9 +553,7 @@ class LearnerCore(RejectionCounter):
             if self.store is not None:
                 self.store.set_meta('session', self.session)
             self.clear_rejections()
-            self.scores = {}
-            self._early = []
-            self._unmatched = {}
+            self._forget_session()
             old, world, self.loop = self.loop, self.world, None
             if self.config.optimiser:  # the plugin's model (and its rollouts) carries over
                 out = self.begin() if old is None else self._start(old.optimiser)
