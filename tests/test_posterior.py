@@ -54,27 +54,50 @@ def test_mean_and_credible_mass_match_grid(dim, n_answers, competence):
         assert sample_mass == pytest.approx(grid_mass, abs=0.04)
 
 
-def _heavy_tailed_direction_mass(grid, step=20):
-    """Prior mass of each grid direction under the heavy-tailed law (integrated along rays)."""
+def _direction_mass(grid, prior='heavy_tailed', step=20):
+    """Prior mass of each grid direction under a latent law (integrated along rays)."""
     radii = np.linspace(1e-3, 60, 6000)
-    log_prior = PRIORS['heavy_tailed'][1]
+    log_prior = PRIORS[prior][1]
     dens = np.array([np.trapezoid(np.exp(log_prior(radii[:, None] * g)) * radii ** (len(g) - 1),
                                   radii) for g in grid[::step]])
     mass = np.repeat(dens, step)
     return mass / mass.sum()
 
 
-def test_heavy_tailed_prior_matches_its_grid_posterior():
+@pytest.mark.parametrize('prior,w_true', [('heavy_tailed', (0.6, 0.8)),
+                                          ('skewed', (0.6, 0.8)), ('skewed', (-0.8, 0.6))])
+def test_latent_prior_matches_its_grid_posterior(prior, w_true):
     dim, rng = 2, np.random.default_rng(11)
-    diffs = _answers(dim, rng, np.array([0.6, 0.8]), 6, 0.25)
-    post = Posterior(dim, np.random.default_rng(3), n_samples=4000, prior='heavy_tailed')
+    diffs = _answers(dim, rng, np.array(w_true), 6, 0.25)
+    post = Posterior(dim, np.random.default_rng(3), n_samples=4000, prior=prior)
     for d in diffs:
         post.observe(d)
     grid = _grid(dim)
     logp = np.log(answer_likelihood(grid @ diffs.T, 0.25, post.lapse)).sum(axis=1)
-    p = _heavy_tailed_direction_mass(grid) * np.exp(logp - logp.max())
+    p = _direction_mass(grid, prior) * np.exp(logp - logp.max())
     p /= p.sum()
     np.testing.assert_allclose(post.mean(), p @ grid, atol=0.05)
+
+
+@pytest.mark.parametrize('name', sorted(PRIORS))
+def test_each_latent_sampler_draws_its_density(name):
+    """A latent law's sampler and its log density are one law (the MCMC needs both)."""
+    sampler, log_density = PRIORS[name]
+    v = sampler(np.random.default_rng(5), (200_000, 1))[:, 0]
+    edges = np.linspace(-4, 4, 17)
+    x = np.linspace(-4, 4, 8001)
+    dens = np.exp(log_density(x[:, None]))
+    cdf = np.concatenate([[0.0], np.cumsum((dens[1:] + dens[:-1]) / 2 * np.diff(x))])
+    ratio = np.interp(edges, x, cdf)
+    ratio = np.diff(ratio) / np.diff(ratio).sum()   # shapes compared inside [-4, 4]
+    hist = np.histogram(v, edges)[0]
+    np.testing.assert_allclose(hist / hist.sum(), ratio, atol=0.004)
+
+
+def test_skewed_prior_wants_things_more_than_it_avoids_them():
+    """Under 'skewed' a large positive weight is common, a large negative one rare."""
+    v = PRIORS['skewed'][0](np.random.default_rng(6), (100_000,))
+    assert np.mean(v > 3) > 0.08 and np.mean(v < -3) < 0.002
 
 
 @pytest.mark.parametrize('w_true', [(0.6, 0.8), (1.0, 0.02)])
@@ -88,7 +111,7 @@ def test_mixture_prior_matches_its_grid_posterior(w_true):
         post.observe(d)
     grid = _grid(dim)
     like = np.exp(np.log(answer_likelihood(grid @ diffs.T, 0.25, post.lapse)).sum(axis=1))
-    joint = np.stack([np.full(len(grid), 1.0 / len(grid)), _heavy_tailed_direction_mass(grid)])
+    joint = np.stack([np.full(len(grid), 1.0 / len(grid)), _direction_mass(grid)])
     joint = 0.5 * joint * like
     np.testing.assert_allclose(post.component_posterior(), joint.sum(axis=1) / joint.sum(),
                                atol=0.05)

@@ -186,10 +186,10 @@ class PFConfig:
     """
     Learner parameters (documented in config/*.yaml and the README).
 
-    The defaults are this suite's: a heavy-tailed prior made smooth over the state graph when
-    the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model that learns from
-    every demonstration's moves. PAPER_CONFIG is the paper's set-up (uniform prior on the
-    sphere, no smoothing, 10 restarts, a model from the random triplets only).
+    The defaults are this suite's: a prior heavy-tailed upward (`skewed`) made smooth over the
+    state graph when the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model
+    that learns from every demonstration's moves. PAPER_CONFIG is the paper's set-up (uniform
+    prior on the sphere, no smoothing, 10 restarts, a model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -202,7 +202,7 @@ class PFConfig:
     max_steps: int = 10
     pool: int = 0
     learn_moves: bool = True
-    prior: str = 'heavy_tailed'
+    prior: str = 'skewed'
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
     def __post_init__(self):

@@ -17,14 +17,24 @@ import numpy as np
 #: Latent laws of v, as (sampler(rng, shape), log density of v up to a constant).
 #: 'sphere' is uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy
 #: coordinates) favours utilities where a few features matter much more than the rest, such
-#: as reaching a target region: it explores far-away features as readily as near ones and is
-#: not misled by coin-flip answers between equally bad demonstrations (README, "Beyond the
-#: paper").
+#: as reaching a target region: it explores far-away features as readily as near ones.
+#: 'skewed' (the default) is heavy-tailed upward only (half-Cauchy above 0, half-Gaussian
+#: below): a few features may be wanted much more than the rest, but none is much more
+#: disliked than the rest. With time-share features (they sum to one, so adding a constant to
+#: w changes no answer) a strong dislike of one state is a cheap way for a symmetric law to
+#: explain a coin-flip answer between two equally bad demonstrations ("the loser spent time
+#: there"), and the belief then steers the robot away from where the target may be; a person
+#: teaching a robot mostly says what they want (README, "Beyond the paper").
 PRIORS: Dict[str, Tuple[Callable, Callable]] = {
     'sphere': (lambda rng, shape: rng.standard_normal(shape),
                lambda v: -0.5 * np.sum(v * v, axis=-1)),
     'heavy_tailed': (lambda rng, shape: rng.standard_cauchy(shape),
                      lambda v: -np.sum(np.log1p(v * v), axis=-1)),
+    'skewed': (lambda rng, shape: np.where(rng.random(shape) < 0.5,
+                                           np.abs(rng.standard_cauchy(shape)),
+                                           -np.abs(rng.standard_normal(shape))),
+               lambda v: np.sum(np.where(v > 0, -np.log1p(v * v) - np.log(np.pi),
+                                         -0.5 * v * v - 0.5 * np.log(2 * np.pi)), axis=-1)),
 }
 
 #: Priors that are mixtures of the latent laws above: the posterior weighs each component by
