@@ -6,7 +6,7 @@ learner:
   ros__parameters:
     task: nao_reach        # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
-    prior: skewed          # latent law of w: skewed (a few wanted most) | heavy_tailed | sphere | mixture
+    prior: auto            # latent law of w: auto (skewed for time shares, else heavy_tailed) | skewed | heavy_tailed | sphere | mixture
     smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
     n_samples: 2000        # weighted posterior samples of w
     mcmc_steps: 20         # Metropolis moves per rejuvenation (when ESS < n_samples / 2)

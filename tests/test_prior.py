@@ -6,7 +6,8 @@ from pf_ros.loop import PFConfig, PFLoop
 from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.prior import diffusion_bases, direction, feature_graph, PRIORS
+from pf_ros.prior import (AUTO, diffusion_bases, direction, feature_graph, PRIORS,
+                          resolve_prior)
 
 
 def _path(n):
@@ -88,3 +89,18 @@ def test_loop_builds_bases_from_the_optimisers_graph_only_when_asked():
     loop = PFLoop(opt, PFConfig(smoothness=(0.0, 2.0), n_samples=50), np.random.default_rng(0))
     np.testing.assert_allclose(loop.posterior.bases, diffusion_bases(_path(4), [0.0, 2.0]))
     assert PFLoop(opt, PFConfig(smoothness=(), n_samples=50)).posterior.bases is None
+
+
+def test_auto_prior_is_skewed_for_time_shares_and_heavy_tailed_elsewhere():
+    """The default prior follows the world's features: shares of time, or anything else."""
+    assert PFConfig().prior == AUTO
+    assert resolve_prior(AUTO, True) == 'skewed' and resolve_prior(AUTO, False) == 'heavy_tailed'
+    assert resolve_prior('sphere', True) == 'sphere'
+    p = np.full((2, 3, 3), 1.0 / 3)
+    shares = TabularOptimiser(p, np.eye(3), 0, 0.9, 5)
+    assert shares.time_shares
+    assert PFLoop(shares, PFConfig(n_samples=50)).posterior.prior == 'skewed'
+    bumps = TabularOptimiser(p, np.eye(3) * 0.5, 0, 0.9, 5)   # features that are not shares
+    assert not bumps.time_shares
+    assert PFLoop(bumps, PFConfig(n_samples=50)).posterior.prior == 'heavy_tailed'
+    assert PFLoop(shares, PFConfig(n_samples=50, prior='sphere')).posterior.prior == 'sphere'

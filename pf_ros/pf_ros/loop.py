@@ -20,7 +20,7 @@ import numpy as np
 
 from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
-from pf_ros.prior import check_scales, diffusion_bases, prior_components
+from pf_ros.prior import AUTO, check_scales, diffusion_bases, prior_components, resolve_prior
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -186,7 +186,8 @@ class PFConfig:
     """
     Learner parameters (documented in config/*.yaml and the README).
 
-    The defaults are this suite's: a prior heavy-tailed upward (`skewed`) made smooth over the
+    The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
+    are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model
     that learns from every demonstration's moves. PAPER_CONFIG is the paper's set-up (uniform
     prior on the sphere, no smoothing, 10 restarts, a model from the random triplets only).
@@ -202,7 +203,7 @@ class PFConfig:
     max_steps: int = 10
     pool: int = 0
     learn_moves: bool = True
-    prior: str = 'skewed'
+    prior: str = AUTO
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
     def __post_init__(self):
@@ -243,7 +244,9 @@ class PFLoop:
         self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
                                    competence=c.competence, competence_grid=c.competence_grid,
                                    lapse=c.lapse, mcmc_steps=c.mcmc_steps,
-                                   mcmc_budget=c.mcmc_budget, prior=c.prior,
+                                   mcmc_budget=c.mcmc_budget,
+                                   prior=resolve_prior(c.prior, bool(getattr(
+                                       optimiser, 'time_shares', False))),
                                    bases=bases)
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None

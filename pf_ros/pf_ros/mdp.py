@@ -337,6 +337,11 @@ class TabularOptimiser:
         return expected_features(self.transitions, policy, self.start, self.features,
                                  self.gamma, self.horizon)
 
+    @property
+    def time_shares(self) -> bool:
+        """Whether expected features are shares of time (every state's features sum to one)."""
+        return bool(np.allclose(np.asarray(self.features).sum(axis=1), 1.0))
+
     def feature_graph(self) -> np.ndarray:
         """Adjacency between features from the model (for a prior smooth over the states)."""
         return feature_graph(self.transitions, self.features)

@@ -14,17 +14,17 @@ from typing import Callable, Dict, Sequence, Tuple
 
 import numpy as np
 
-#: Latent laws of v, as (sampler(rng, shape), log density of v up to a constant).
-#: 'sphere' is uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy
-#: coordinates) favours utilities where a few features matter much more than the rest, such
-#: as reaching a target region: it explores far-away features as readily as near ones.
-#: 'skewed' (the default) is heavy-tailed upward only (half-Cauchy above 0, half-Gaussian
-#: below): a few features may be wanted much more than the rest, but none is much more
-#: disliked than the rest. With time-share features (they sum to one, so adding a constant to
-#: w changes no answer) a strong dislike of one state is a cheap way for a symmetric law to
-#: explain a coin-flip answer between two equally bad demonstrations ("the loser spent time
-#: there"), and the belief then steers the robot away from where the target may be; a person
-#: teaching a robot mostly says what they want (README, "Beyond the paper").
+#: Latent laws of v, as (sampler(rng, shape), log density of v up to a constant). 'sphere' is
+#: uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy coordinates) favours
+#: utilities where a few features matter much more than the rest, such as reaching a target region:
+#: it explores far-away features as readily as near ones. 'skewed' (the default for time-share
+#: features, see AUTO) is heavy-tailed upward only (half-Cauchy above 0, half-Gaussian below): a
+#: few features may be wanted much more than the rest, but none is much more disliked than the
+#: rest. With time-share features (they sum to one, so adding a constant to w changes no answer) a
+#: strong dislike of one state is a cheap way for a symmetric law to explain a coin-flip answer
+#: between two equally bad demonstrations ("the loser spent time there"), and the belief then
+#: steers the robot away from where the target may be; a person teaching a robot mostly says what
+#: they want (README, "Beyond the paper").
 PRIORS: Dict[str, Tuple[Callable, Callable]] = {
     'sphere': (lambda rng, shape: rng.standard_normal(shape),
                lambda v: -0.5 * np.sum(v * v, axis=-1)),
@@ -42,12 +42,26 @@ PRIORS: Dict[str, Tuple[Callable, Callable]] = {
 #: the heavy-tailed law where a few features matter and as sure as the sphere where many do.
 MIXTURES: Dict[str, Tuple[str, ...]] = {'mixture': ('sphere', 'heavy_tailed')}
 
+#: The default prior's name: 'skewed' where the features are shares of time (a world whose
+#: optimiser says ``time_shares``: its features sum to one, so a strong dislike of one state is
+#: a cheap explanation of a coin flip), 'heavy_tailed' elsewhere (continuous worlds' features,
+#: where avoiding a region is as sayable as wanting one).
+AUTO = 'auto'
+
 #: Every prior name a learner accepts.
-PRIOR_NAMES: Tuple[str, ...] = tuple(sorted(PRIORS)) + tuple(sorted(MIXTURES))
+PRIOR_NAMES: Tuple[str, ...] = (AUTO,) + tuple(sorted(PRIORS)) + tuple(sorted(MIXTURES))
+
+
+def resolve_prior(name: str, time_shares: bool) -> str:
+    """Return the prior a name means for a world (AUTO by its features, else the name)."""
+    if name == AUTO:
+        return 'skewed' if time_shares else 'heavy_tailed'
+    return name
 
 
 def prior_components(name: str) -> Tuple[str, ...]:
     """Return the latent laws (PRIORS keys) a prior name is made of; ValueError if unknown."""
+    name = resolve_prior(name, True)
     if name in PRIORS:
         return (name,)
     if name in MIXTURES:
