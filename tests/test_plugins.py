@@ -96,3 +96,32 @@ def test_the_humanoid_plugin_is_named_by_its_task():
                          processes=1)
     assert opt.dim == 23 and opt.n_params == 22
     opt.model.close()
+
+
+@pytest.mark.parametrize('task', ['reach', 'wave', 'balance'])
+def test_a_humanoid_task_file_gives_its_plugin_default_budget(task):
+    # a query's latency is its rollouts: the shipped file and the plugin agree on the bound
+    import inspect
+
+    import yaml
+
+    from pf_ros.runtime.params import load_params_file
+    from pf_sim_bridge.humanoid.model import learner_cmaes
+    root = pathlib.Path(__file__).resolve().parents[1]
+    params = load_params_file(str(root / 'config' / f'nao_{task}.yaml'), 'learner')
+    options = yaml.safe_load(params['optimiser_options'])
+    assert params['optimiser'] == f'nao_{task}_cmaes'
+    assert options['budget'] == inspect.signature(learner_cmaes).parameters['budget'].default
+
+
+def test_the_humanoid_plugin_spends_at_most_its_budget_per_call():
+    opt = load_optimiser('nao_reach_cmaes', np.random.default_rng(0), duration=0.2,
+                         processes=1, budget=10, initial_random=4)
+    try:
+        opt.optimise(np.random.default_rng(1).normal(size=(3, 23)))
+        for k in range(3):
+            before = opt.rollouts_run
+            opt.optimise(np.random.default_rng(2 + k).normal(size=(3, 23)))
+            assert 0 < opt.rollouts_run - before <= 10
+    finally:
+        opt.model.close()
