@@ -26,23 +26,27 @@ from pf_sim_bridge.experiment import run_scripted_session
 WORLDS = ('cartpole', 'bicycle', 'nao_reach', 'nao_wave', 'nao_balance')
 
 
-def _humanoid_cmaes(world, rng, processes: int = 1):
+def _humanoid_cmaes(world, rng, processes: int = 1, model_budget: int = 0):
     from pf_sim_bridge.humanoid.model import learner_cmaes
-    return learner_cmaes(rng, world.task, world.duration, processes=processes)
+    options = {'budget': model_budget} if model_budget else {}
+    return learner_cmaes(rng, world.task, world.duration, processes=processes, **options)
 
 
-def _world(name: str, model_processes: int = 1) -> tuple:
+def _world(name: str, model_processes: int = 1, bicycle_features: str = 'quadratic',
+           model_budget: int = 0) -> tuple:
     """(world factory, {optimiser name: factory(world, rng)}, default budget in queries)."""
     if name.startswith('nao_'):
         from pf_sim_bridge.humanoid.continuous import ContinuousTask
         return (partial(ContinuousTask, name[len('nao_'):]),
-                {'cmaes': partial(_humanoid_cmaes, processes=model_processes)}, 15)
+                {'cmaes': partial(_humanoid_cmaes, processes=model_processes,
+                                  model_budget=model_budget)}, 15)
     if name == 'cartpole':
         from pf_sim_bridge import cartpole
         return (cartpole.CartPole, {'lspi': cartpole.lspi_optimiser,
                                     'cmaes': cartpole.cmaes_optimiser}, 15)
     from pf_sim_bridge import bicycle
-    return bicycle.Bicycle, {'cmaes': bicycle.cmaes_optimiser}, 20
+    return (partial(bicycle.Bicycle, features=bicycle_features),
+            {'cmaes': bicycle.cmaes_optimiser}, 20)
 
 
 def settings(base: PFConfig) -> List[Setting]:
@@ -51,8 +55,8 @@ def settings(base: PFConfig) -> List[Setting]:
 
 
 def _one(job: tuple) -> Dict[str, Any]:
-    world_name, opt_name, setting, seed, budget, model_processes = job
-    factory, optimisers, _ = _world(world_name, model_processes)
+    world_name, opt_name, setting, seed, budget, model_processes, bicycle_features, mbudget = job
+    factory, optimisers, _ = _world(world_name, model_processes, bicycle_features, mbudget)
     make: Callable = optimisers[opt_name]
     made: List[Any] = []
 
@@ -84,6 +88,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--model-processes', type=int, default=0,
                     help="humanoid: the learner model's rollout processes (default: the cores "
                     'left per run, at least 1)')
+    ap.add_argument('--model-budget', type=int, default=0,
+                    help="humanoid: rollouts per optimise call (default: the plugin's)")
+    ap.add_argument('--bicycle-features', default='quadratic',
+                    help="the bicycle's features: quadratic (default) or bumps (the first set)")
     ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                     help='override a learner parameter (PFConfig field), e.g. prior=sphere')
     args = ap.parse_args(argv)
@@ -92,6 +100,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     except ValueError as exc:
         ap.error(str(exc))
     worlds = [w for w in args.worlds.split(',') if w]
+    from pf_sim_bridge.bicycle import FEATURE_SETS
+    if args.bicycle_features not in FEATURE_SETS:
+        ap.error(f'--bicycle-features must be one of {sorted(FEATURE_SETS)}')
     if any(w not in WORLDS for w in worlds) or args.seeds < 1:
         ap.error(f'--worlds must name some of {WORLDS}; --seeds must be positive')
     wanted_opt = {o for o in args.optimisers.split(',') if o}
@@ -108,7 +119,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                 rows_spec.append((w, opt, s, args.budget or budget))
     runs_at_once = args.processes or os.cpu_count() or 1
     model_processes = args.model_processes or max(1, (os.cpu_count() or 1) // runs_at_once)
-    jobs = [(w, o, s, seed, b, model_processes) for w, o, s, b in rows_spec
+    jobs = [(w, o, s, seed, b, model_processes, args.bicycle_features, args.model_budget)
+            for w, o, s, b in rows_spec
             for seed in range(args.first_seed, args.first_seed + args.seeds)]
     start = time.time()
     runs, complete = run_jobs(_one, jobs, 'continuous', args.processes)
@@ -128,7 +140,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     print_table(rows, extra=('p90_queries_to_success', 'rollouts_run',
                              'rollouts_saved_by_archive'))
     write_json(args.json, rows, command='scripts/bench_continuous.sh', seeds=args.seeds,
-               first_seed=args.first_seed, overrides=args.set, wall_time_s=time.time() - start,
+               first_seed=args.first_seed, overrides=args.set,
+               bicycle_features=args.bicycle_features, model_budget=args.model_budget,
+               wall_time_s=time.time() - start,
                note='rollouts_* are means per run (learner side); latency is per query',
                complete=complete)
     print(f'\nwrote {args.json} in {time.time() - start:.0f} s')

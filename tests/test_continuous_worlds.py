@@ -82,6 +82,34 @@ def test_bicycle_network_size_and_a_fall_without_control():
         world.run(np.full(bicycle.N_PARAMS, np.nan), np.random.default_rng(0))
 
 
+def test_bicycle_quadratic_features_hold_the_true_utility_linearly():
+    # 1 - (omega / 12 deg)^2 per step ridden, averaged over the demonstration: y_1 - y_3
+    world = bicycle.Bicycle(n_steps=1500)
+    assert world.dim == 6 == bicycle.FEATURE_SETS['quadratic']
+    x = np.random.default_rng(3).normal(0, 0.5, (6, bicycle.N_PARAMS))
+    runs = [world.run(p, np.random.default_rng(i)) for i, p in enumerate(x)]
+    assert len({r.steps for r in runs}) > 1  # rides of different lengths
+    for run in runs:
+        assert run.y[0] == pytest.approx(run.steps / 1500)
+        assert run.y[0] - run.y[2] == pytest.approx(run.utility, abs=1e-12)
+        assert np.all(np.abs(run.y) <= 1.0)
+
+
+def test_bicycle_bump_features_kept_as_an_option():
+    bumps = bicycle.Bicycle(n_steps=300, features='bumps')
+    quad = bicycle.Bicycle(n_steps=300)
+    assert bumps.dim == 9
+    x = np.random.default_rng(4).normal(0, 0.5, bicycle.N_PARAMS)
+    a, b = bumps.run(x, np.random.default_rng(0)), quad.run(x, np.random.default_rng(0))
+    assert a.steps == b.steps and a.utility == b.utility  # the same ride, other features
+    assert a.y.shape == (9,) and np.linalg.norm(a.y) <= 1.0
+    opt = bicycle.learner_cmaes(np.random.default_rng(0), horizon=50, validate_horizon=60,
+                                features='bumps')
+    assert opt.dim == 9
+    with pytest.raises(ValueError, match='features'):
+        bicycle.Bicycle(features='cubic')
+
+
 def test_bicycle_batched_simulation_equals_one_by_one(monkeypatch):
     monkeypatch.setattr(bicycle, 'NOISE', 0.0)  # the same ride whatever the noise stream
     world = bicycle.Bicycle(n_steps=400)

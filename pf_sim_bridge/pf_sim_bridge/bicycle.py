@@ -22,13 +22,23 @@ tanh hidden and output units scaled to the action ranges, inputs scaled by (12 d
 80 deg, 5 rad/s): 205 weights (the paper's "about 210"). A demonstration lasts up to 30,000
 steps (5 minutes), cut at a fall.
 
-Features (D = 9, our choice): Gaussian bumps of width 0.5 over the scaled tilt and tilt rate
-(omega / 12 deg, omega' / 1 rad/s) at the grid {-0.5, 0, 0.5} x {-1, 0, 1}, averaged over
-the 30,000 steps (0 after a fall: a fall early leaves small features), times 2/3 so that y
-lies in the unit ball. True utility (the scripted user's [0, 1] scale): the mean over the
-30,000 steps of 1 - (omega / 12 deg)^2, counting 0 after a fall; 1 is the upper bound (upright
-for the whole demonstration), a random policy scores about 0.005. The centre bump is close to
-the utility's integrand near upright, so the utility is nearly, not exactly, linear in y.
+Features (our choice; two sets, ``FEATURE_SETS``), per step while upright, 0 after a fall,
+averaged over the 30,000 steps (a fall early leaves small features):
+
+- ``quadratic`` (the default, D = 6): with u = omega / 12 deg and v = omega' / 2 rad/s
+  clipped to [-1, 1], the monomials (1, u, u^2, v, v^2, u v) of degree <= 2 of the tilt and
+  its rate, the state part of Lagoudakis & Parr's (2003) polynomial basis for this bicycle.
+  The first is the fraction of the demonstration ridden. |y| <= sqrt(6); about 1 for a ride.
+- ``bumps`` (D = 9, the first choice): Gaussian bumps of width 0.5 over (u, omega' / 1 rad/s)
+  at the grid {-0.5, 0, 0.5} x {-1, 0, 1}, times 2/3 so that y lies in the unit ball.
+
+True utility (the scripted user's [0, 1] scale): the mean over the 30,000 steps of
+1 - (omega / 12 deg)^2, counting 0 after a fall; 1 is the upper bound (upright for the whole
+demonstration), a random policy scores about 0.005. Under ``quadratic`` features it is
+linear in y (y_1 - y_3): a learner that infers w from answers can represent it exactly.
+Under ``bumps`` it is nearly, not exactly, linear (the centre bump is close to the integrand
+near upright), and a leaning ride (one off-centre bump) is hard to tell from an upright one
+from noisy answers: README, "Bicycle at M = 1".
 """
 from dataclasses import dataclass
 from typing import Optional, Tuple
@@ -56,7 +66,10 @@ N_PARAMS = N_HIDDEN * N_IN + N_HIDDEN + N_OUT * N_HIDDEN + N_OUT
 _TILT_CENTRES, _RATE_CENTRES = np.array([-0.5, 0.0, 0.5]), np.array([-1.0, 0.0, 1.0])
 CENTRES = np.array([(a, b) for a in _TILT_CENTRES for b in _RATE_CENTRES])
 BUMP_WIDTH, FEATURE_SCALE = 0.5, 2.0 / 3.0
-N_FEATURES = len(CENTRES)
+RATE_SCALE = 2.0  # rad/s: the tilt rate's unit in the quadratic features
+#: the feature sets and their dimensions; the default first
+FEATURE_SETS = {'quadratic': 6, 'bumps': len(CENTRES)}
+N_FEATURES = FEATURE_SETS['quadratic']
 
 
 def unpack(params: np.ndarray) -> Tuple[np.ndarray, ...]:
@@ -119,11 +132,21 @@ def step(states: np.ndarray, torque: np.ndarray, displacement: np.ndarray,
 
 
 def bumps(states: np.ndarray) -> np.ndarray:
-    """Return the 9 per-step features of each state (N, 4) -> (N, 9), before averaging."""
+    """Return the 9 per-step bump features of each state (N, 4) -> (N, 9), before averaging."""
     k = -0.5 / BUMP_WIDTH ** 2
     tilt = np.exp(k * (states[:, :1] / OMEGA_FALL - _TILT_CENTRES) ** 2)    # (N, 3)
     rate = np.exp(k * (states[:, 1:2] - _RATE_CENTRES) ** 2)                # (N, 3)
     return FEATURE_SCALE * (tilt[:, :, None] * rate[:, None, :]).reshape(len(states), -1)
+
+
+def quadratic(states: np.ndarray) -> np.ndarray:
+    """Return the 6 per-step monomials (1, u, u^2, v, v^2, u v) of each state (N, 4) -> (N, 6)."""
+    u = states[:, 0] / OMEGA_FALL
+    v = np.clip(states[:, 1] / RATE_SCALE, -1.0, 1.0)
+    return np.stack([np.ones_like(u), u, u * u, v, v * v, u * v], axis=1)
+
+
+_PER_STEP = {'quadratic': quadratic, 'bumps': bumps}
 
 
 @dataclass
@@ -141,9 +164,14 @@ class Bicycle(SeededValue):
 
     check_policies = staticmethod(check_policies)
 
-    def __init__(self, n_steps: int = 30000, n_eval: int = 4, eval_seed: int = 19980724):
+    def __init__(self, n_steps: int = 30000, n_eval: int = 4, eval_seed: int = 19980724,
+                 features: str = 'quadratic'):
+        if features not in FEATURE_SETS:
+            raise ValueError(f'features must be one of {sorted(FEATURE_SETS)}, got {features!r}')
         self.n_steps, self.n_eval, self.eval_seed = int(n_steps), int(n_eval), int(eval_seed)
-        self.dim = N_FEATURES
+        self.features = features
+        self.dim = FEATURE_SETS[features]
+        self._per_step = _PER_STEP[features]
         self.n_params = N_PARAMS
         self._random_value: Optional[float] = None
 
@@ -152,7 +180,7 @@ class Bicycle(SeededValue):
         """
         Ride every policy (N, 205) in parallel from upright rest, cut at its fall.
 
-        Returns the per-step sums of the features (N, 9) and of 1 - (omega / 12 deg)^2 (N,)
+        Returns the per-step sums of the features (N, dim) and of 1 - (omega / 12 deg)^2 (N,)
         and the steps ridden (N,). `controller(idx, states) -> (T, d)` replaces the networks.
         """
         n_steps = self.n_steps if n_steps is None else int(n_steps)
@@ -164,7 +192,7 @@ class Bicycle(SeededValue):
         else:
             n = int(params)
         s = np.zeros((n, 4))
-        feat = np.zeros((n, N_FEATURES))
+        feat = np.zeros((n, self.dim))
         upright = np.zeros(n)
         steps = np.zeros(n, dtype=int)
         idx = np.arange(n)
@@ -183,7 +211,7 @@ class Bicycle(SeededValue):
                         sub = tuple(p[ok] for p in sub)
                     if len(idx) == 0:
                         break
-                feat[idx] += bumps(s)
+                feat[idx] += self._per_step(s)
                 upright[idx] += 1.0 - (s[:, 0] / OMEGA_FALL) ** 2
                 steps[idx] += 1
         return feat, upright, steps
@@ -274,7 +302,7 @@ def default_config() -> CMAESConfig:
 
 
 def learner_cmaes(rng: np.random.Generator, horizon: int = 500,
-                  validate_horizon: int = 3000) -> CMAESOptimiser:
+                  validate_horizon: int = 3000, features: str = 'quadratic') -> CMAESOptimiser:
     """Plugin `bicycle_cmaes` (pf_ros.plugins): CMA-ES on the learner's copy of the simulator."""
-    model = BicycleModel(Bicycle(), int(horizon), int(validate_horizon))
+    model = BicycleModel(Bicycle(features=str(features)), int(horizon), int(validate_horizon))
     return CMAESOptimiser(model, rng, default_config())
