@@ -21,7 +21,7 @@ learner:
     override_session: false  # resume a stored session although its parameters differ
     demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
     optimiser: nao_reach_cmaes  # plugin with the learner's own model: the nominal robot (100 Hz)
-    optimiser_options: "{budget: 16, processes: 2}"  # rollouts per optimise call; worker processes
+    optimiser_options: "{budget: 24, processes: 2}"  # rollouts per optimise call; worker processes
 executor:
   ros__parameters:
     task: nao_reach        # gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance

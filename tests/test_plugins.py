@@ -45,7 +45,7 @@ def test_importing_the_learner_loads_no_world_until_a_plugin_is_asked_for():
 def test_plugins_resolve_by_entry_point_and_by_dotted_path():
     rng = np.random.default_rng(0)
     opt = load_optimiser('bicycle_cmaes', rng, horizon=50, validate_horizon=100)
-    assert opt.dim == 9 and opt.n_params == 205
+    assert opt.dim == 6 and opt.n_params == 205  # the quadratic features
     assert resolve('pf_sim_bridge.cartpole:learner_cmaes') is resolve('cartpole_cmaes')
 
 

@@ -73,7 +73,7 @@ class LearnerConfig(PFConfig):
     #: continuous worlds: the optimiser plugin (pf_ros.plugins) with the learner's own model;
     #: '' = policy iteration on the model the executor's triplets describe (discrete worlds)
     optimiser: str = ''
-    #: the plugin's options as a YAML mapping, e.g. '{budget: 16, processes: 2}'
+    #: the plugin's options as a YAML mapping, e.g. '{budget: 24, processes: 2}'
     optimiser_options: str = ''
 
     def __post_init__(self):

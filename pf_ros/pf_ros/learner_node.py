@@ -60,7 +60,7 @@ _SPECS = {
                            'pf_ros.optimisers, or module:factory); empty: policy iteration on '
                            "the executor's triplets"),
     'optimiser_options': ParamSpec(_D['optimiser_options'], "the plugin's options, a YAML "
-                                   'mapping such as "{budget: 16}"'),
+                                   'mapping such as "{budget: 24}"'),
 }
 #: every LearnerConfig field but the grid is declared; one missing above gets a bare, read-only
 #: spec (tests/test_runtime_params.py checks that none is missing)

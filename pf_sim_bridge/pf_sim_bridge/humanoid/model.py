@@ -87,17 +87,17 @@ class HumanoidModel:
 
 
 def learner_cmaes(rng: np.random.Generator, task: str = 'reach', duration: float = 4.0,
-                  processes: int = 2, budget: int = 16, popsize: int = 12,
+                  processes: int = 2, budget: int = 24, popsize: int = 12,
                   reuse_cosine: float = 0.999, initial_random: int = 48) -> CMAESOptimiser:
     """
     Return CMA-ES on the learner's nominal robot.
 
     Plugins `nao_reach_cmaes`, `nao_wave_cmaes`, `nao_balance_cmaes`; ybar is one rollout
     (the only noise is the start phase). A query's latency is its rollouts (about 0.1 s each
-    on one core, unloaded), so each optimise call spends at most `budget` (16: one generation
-    of 5 around the archive's best for each of 3 restarts; 24 gave a median latency of 6.7 s
-    against 4.9 s, README), a search stops at its first
-    generation without gain, and a utility within `reuse_cosine` of one already searched is
+    on one core, unloaded), so each optimise call spends at most `budget` (24: one generation
+    of 8 around the archive's best for each of 3 restarts; 16 cut the median latency from 6.7
+    to 4.9 s but reach at M = 1 then succeeded in 2 of 5 runs, not 4: README), a search stops
+    at its first generation without gain, and a utility within `reuse_cosine` of one already searched is
     answered by the archive (the PF sequence's later steps move w little). Searches start from
     the archive's best for their w, so the archive, not one search, carries the optimisation
     from query to query; it is seeded once with `initial_random` motions uniform in the
