@@ -97,11 +97,12 @@ def learner_cmaes(rng: np.random.Generator, task: str = 'reach', duration: float
     on one core, unloaded), so each optimise call spends at most `budget` (24: one generation
     of 8 around the archive's best for each of 3 restarts; 16 cut the median latency from 6.7
     to 4.9 s but reach at M = 1 then succeeded in 2 of 5 runs, not 4: README), a search stops
-    at its first generation without gain, and a utility within `reuse_cosine` of one already searched is
-    answered by the archive (the PF sequence's later steps move w little). Searches start from
-    the archive's best for their w, so the archive, not one search, carries the optimisation
-    from query to query; it is seeded once with `initial_random` motions uniform in the
-    parameter box (a raised hand is far from the resting x0: random motions raise it often).
+    at its first generation without gain, and a utility within `reuse_cosine` of one already
+    searched is answered by the archive (the PF sequence's later steps move w little).
+    Searches start from the archive's best for their w, so the archive, not one search,
+    carries the optimisation from query to query; it is seeded once with `initial_random`
+    motions uniform in the parameter box (a raised hand is far from the resting x0: random
+    motions raise it often).
     """
     model = HumanoidModel(task, duration, processes=processes)
     return CMAESOptimiser(model, rng, CMAESConfig(budget=int(budget), popsize=int(popsize),
