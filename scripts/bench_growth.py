@@ -19,7 +19,7 @@ from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from pf_ros.loop import AnswerRecord, PFConfig, PFLoop
+from pf_ros.loop import AnswerRecord, DemoRecord, PFConfig, PFLoop
 from pf_ros.noise import ScriptedUser
 
 
@@ -58,12 +58,10 @@ def measure(dim: int, answers: int, queries: int, seed: int,
     post.diffs = diffs
     post.log_weights = post.log_likelihood(post.samples, post.competences)
     post.rejuvenate()
-    policies = {k: int(v) for k, v in enumerate(np.concatenate([a, b]))}
-    feats = {k: y[v] for k, v in policies.items()}
-    records = [AnswerRecord(q + 1, q, answers + q, 'new' if n else 'best')
-               for q, n in enumerate(new)]
-    loop.archive.policies, loop.archive.features = policies, feats
-    loop.archive.expected, loop.archive.answers = dict(feats), records
+    loop.archive.demos = {k: DemoRecord(k, int(v), y[v], y[v])
+                          for k, v in enumerate(np.concatenate([a, b]))}
+    loop.archive.answers = [AnswerRecord(q + 1, q, answers + q, 'new' if n else 'best')
+                            for q, n in enumerate(new)]
     loop.best_policy_id = int(answers)
     loop._next_policy_id, loop._next_query_id = 2 * answers, answers + 1
     candidate = loop.propose()
@@ -78,7 +76,8 @@ def measure(dim: int, answers: int, queries: int, seed: int,
     post.rejuvenate()   # the worst case of an answer: one resample-move over the archive
     rejuvenation = time.perf_counter() - start
     held = (post.samples.nbytes + post.log_weights.nbytes + post.diffs.nbytes
-            + post._latent.nbytes + sum(v.nbytes for v in loop.archive.features.values()) * 2)
+            + post._latent.nbytes
+            + sum(d.features.nbytes + d.expected.nbytes for d in loop.archive.demos.values()))
     return {'dim': dim, 'answers': answers, 'queries': queries,
             'latency_median_s': float(np.median(latencies)),
             'latency_p95_s': float(np.percentile(latencies, 95)),
