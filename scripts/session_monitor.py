@@ -11,6 +11,7 @@ stopped. A progress bar with an ETA goes to stderr when it is a terminal.
 """
 import argparse
 import json
+import os
 import sys
 import time
 from typing import Dict, List
@@ -18,7 +19,7 @@ from typing import Dict, List
 from pf_msgs_py import decode, MessageError, Preference, Score, Status, to_dict
 from pf_ros.domain import alive
 from pf_ros.graph import reader_qos, TOPICS
-from pf_ros.runtime import install_signal_handlers, make_runtime
+from pf_ros.runtime import install_signal_handlers, make_runtime, shutdown_within
 from pf_ros.session_store import SessionStore
 from pf_sim_bridge.progress import progress
 
@@ -154,7 +155,10 @@ def main(argv: List[str]) -> int:
     if opts.json:
         with open(opts.json, 'w', encoding='utf-8') as fh:
             json.dump(summary, fh, indent=1)
-    rt.shutdown()
+    if not shutdown_within(rt):
+        print('session: the middleware did not close within 5 s; leaving without it',
+              flush=True)
+        os._exit(code)
     return code
 
 

@@ -1,9 +1,11 @@
 """The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
 import json
+import threading
+import time
 
 import pytest
 
-from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available
+from pf_ros.runtime import latched, LATCHED_QOS, make_runtime, rclpy_available, shutdown_within
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
 
 
@@ -154,3 +156,26 @@ def test_rclpy_standard_message_types_round_trip():
         assert json.loads(json.dumps(got)) == json.loads(json.dumps(sent))
     finally:
         rt.shutdown()
+
+
+def test_shutdown_within_gives_up_on_a_hung_middleware_and_reports_it():
+    """A runtime whose shutdown never returns is left behind after the time given."""
+    release = threading.Event()
+
+    class Hung:
+
+        def shutdown(self):
+            release.wait(30)
+
+    class Quick:
+
+        closed = False
+
+        def shutdown(self):
+            Quick.closed = True
+
+    start = time.monotonic()
+    assert shutdown_within(Hung(), 0.2) is False
+    assert time.monotonic() - start < 5
+    release.set()
+    assert shutdown_within(Quick(), 5.0) is True and Quick.closed

@@ -1,6 +1,7 @@
 """Runtime port and backends (rclpy, dds, local), chosen with ``--transport``."""
 import os
 import signal
+import threading
 from typing import Optional, Sequence, Tuple
 
 from pf_ros.runtime import names
@@ -11,7 +12,7 @@ from pf_ros.runtime.port import (
 
 __all__ = [
     'DEFAULT_QOS', 'LATCHED_QOS', 'latched', 'make_runtime', 'Publisher', 'QosProfile',
-    'rclpy_available', 'Runtime', 'RosArgs',
+    'rclpy_available', 'Runtime', 'RosArgs', 'shutdown_within',
 ]
 
 
@@ -66,3 +67,17 @@ def install_signal_handlers(rt: Runtime) -> None:
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)
+
+
+def shutdown_within(rt: Runtime, seconds: float = 5.0) -> bool:
+    """
+    Shut a runtime down, giving up after ``seconds``; return True when it finished.
+
+    Cyclone DDS was seen once (under heavy load) to hang for good deleting a reader at exit. A
+    process whose results are written must still exit: on False a caller flushes its output
+    and leaves with os._exit.
+    """
+    closing = threading.Thread(target=rt.shutdown, name='shutdown', daemon=True)
+    closing.start()
+    closing.join(seconds)
+    return not closing.is_alive()
