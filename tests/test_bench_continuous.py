@@ -1,23 +1,10 @@
 """scripts/bench_continuous.py: its world options reach the worlds and plugins."""
-import importlib.util
-import os
-
 import numpy as np
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
-
-def _bench():
-    spec = importlib.util.spec_from_file_location(
-        'bench_continuous', os.path.join(ROOT, 'scripts', 'bench_continuous.py'))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_bicycle_features_and_humanoid_budget_options_reach_the_world_and_plugin():
-    bench = _bench()
+def test_bicycle_features_and_humanoid_budget_options_reach_the_world_and_plugin(script):
+    bench = script('bench_continuous')
     for features, dim in (('bumps', 9), ('quadratic', 6)):
         factory, optimisers, _ = bench._world('bicycle', bicycle_features=features)
         world = factory()
@@ -32,7 +19,7 @@ def test_bicycle_features_and_humanoid_budget_options_reach_the_world_and_plugin
         world.close()
 
 
-def test_an_unknown_feature_set_is_refused():
+def test_an_unknown_feature_set_is_refused(script):
     with pytest.raises(SystemExit) as exc:
-        _bench().main(['--bicycle-features', 'cubic', '--worlds', 'bicycle'])
+        script('bench_continuous').main(['--bicycle-features', 'cubic', '--worlds', 'bicycle'])
     assert exc.value.code == 2

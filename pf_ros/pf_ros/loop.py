@@ -208,7 +208,7 @@ class PFConfig:
 
     def __post_init__(self):
         check_scales(self.smoothness)
-        prior_components(self.prior)  # ValueError when unknown
+        prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False)

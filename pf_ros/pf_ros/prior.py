@@ -61,7 +61,6 @@ def resolve_prior(name: str, time_shares: bool) -> str:
 
 def prior_components(name: str) -> Tuple[str, ...]:
     """Return the latent laws (PRIORS keys) a prior name is made of; ValueError if unknown."""
-    name = resolve_prior(name, True)
     if name in PRIORS:
         return (name,)
     if name in MIXTURES:
