@@ -59,9 +59,14 @@ MON=(--budget "$BUDGET" --timeout "$TIMEOUT" --task "$TASK" --confirm "$CONFIRM"
      --pids "$(IFS=,; echo "${PIDS[*]}")" --json "${JSON:-$DIR/summary.json}")
 [ "$MODE" = scripts ] && MON+=(--transport "$TRANSPORT")
 set +e
-"$PY" "$ROOT/scripts/session_monitor.py" "${MON[@]}"
+# the monitor ends itself at --timeout; `timeout` is the guard should it hang in the middleware
+timeout --foreground -k 10 "$((${TIMEOUT%.*} + 60))" "$PY" "$ROOT/scripts/session_monitor.py" "${MON[@]}"
 CODE=$?
 set -e
+if [ "$CODE" = 124 ] || [ "$CODE" = 137 ]; then
+  echo "session: the monitor hung past its timeout and was stopped" >&2
+  CODE=3
+fi
 if [ "$CODE" != 0 ]; then
   echo "session: failed (exit $CODE); node logs in $DIR" >&2
   tail -n 5 "$DIR"/*.log >&2 || true

@@ -1,5 +1,7 @@
 """The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
 import json
+import subprocess
+import sys
 import threading
 import time
 
@@ -179,3 +181,26 @@ def test_shutdown_within_gives_up_on_a_hung_middleware_and_reports_it():
     assert time.monotonic() - start < 5
     release.set()
     assert shutdown_within(Quick(), 5.0) is True and Quick.closed
+
+
+def test_a_node_whose_middleware_hangs_at_exit_still_exits(tmp_path):
+    """run_node leaves (status 0, a warning) when the runtime's shutdown never returns."""
+    script = tmp_path / 'hung_node.py'
+    script.write_text(
+        'import threading, sys\n'
+        'from pf_ros.graph import run_node\n'
+        'from pf_ros.runtime.local import LocalRuntime\n'
+        'LocalRuntime.shutdown = lambda self: threading.Event().wait(600)\n'
+        'class Node:\n'
+        '    def __init__(self, rt):\n'
+        '        rt.request_shutdown()\n'
+        '    def close(self):\n'
+        '        print("node closed", flush=True)\n'
+        "sys.exit(run_node('hung', Node, ['--transport', 'local']))\n")
+    start = time.monotonic()
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert 'node closed' in proc.stdout
+    assert 'did not close within 5 s' in proc.stdout + proc.stderr
+    assert time.monotonic() - start < 30
