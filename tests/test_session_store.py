@@ -303,3 +303,23 @@ def test_a_learner_killed_before_any_store_write_resumes_exactly(tmp_path):
         answers, sent = _session(str(tmp_path / f'k{kill_at}'), 4, kill_at)
         assert answers == ref_answers, kill_at
         assert all(sent[p] == ref_sent[p] for p in sent if p in ref_sent), kill_at
+
+
+def test_an_event_is_stored_whole_or_not_at_all(tmp_path, monkeypatch):
+    """A failure (a kill) between two statements of one event leaves none of it stored."""
+    store = SessionStore(str(tmp_path))
+    belief = {'n_answers': 0, 'best_policy_id': None, 'posterior': {'x': np.zeros(2)},
+              'rng_state': {'state': 1}}
+    store.set_belief(**belief)
+
+    def killed(*args, **kwargs):
+        raise KeyboardInterrupt  # the process dies after the pending row, before the belief
+
+    monkeypatch.setattr(store, '_write_belief', killed)
+    with pytest.raises(KeyboardInterrupt):
+        store.set_pending(3, [[0, 1]], [0.5, 0.5], dict(belief, rng_state={'state': 2}))
+    assert store.pending() is None
+    assert store.belief()['rng_state'] == {'state': 1}
+    monkeypatch.undo()
+    store.set_pending(3, [[0, 1]], [0.5, 0.5], dict(belief, rng_state={'state': 2}))
+    assert store.pending()[0] == 3 and store.belief()['rng_state'] == {'state': 2}

@@ -6,12 +6,14 @@ the event is on disk: the learner node stores an answer before it acknowledges i
 restarted on the same folder reads back the world, demonstrations, answers, the pending
 candidate and the parameters, and resumes.
 """
+import contextlib
 import io
 import json
 import os
 import sqlite3
+import threading
 import time
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, Iterator, List, Optional, Tuple
 
 import numpy as np
 
@@ -73,6 +75,7 @@ class SessionStore:
         os.makedirs(folder, exist_ok=True)
         self.path = os.path.join(folder, self.FILE)
         self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
+        self._lock = threading.Lock()
         try:
             self._db.execute('PRAGMA journal_mode=WAL')
             self._db.execute('PRAGMA synchronous=FULL')
@@ -91,9 +94,27 @@ class SessionStore:
             if column not in have:
                 self._db.execute(f'ALTER TABLE demonstrations ADD COLUMN {column} {kind}')
 
+    @contextlib.contextmanager
+    def _transaction(self) -> Iterator[None]:
+        """
+        Make the statements inside one atomic write.
+
+        The connection autocommits each statement (isolation_level=None), so without this a
+        kill between two statements of one event would keep half of it: a pending candidate
+        without the belief it consumed random draws from, an answer both retracted and not.
+        """
+        with self._lock:  # one connection, possibly shared by a node's threads
+            self._db.execute('BEGIN IMMEDIATE')
+            done = False
+            try:
+                yield
+                done = True
+            finally:  # whatever stopped it (an error, an interrupt): none of it is kept
+                self._db.execute('COMMIT' if done else 'ROLLBACK')
+
     # meta -------------------------------------------------------------------------------
     def set_meta(self, key: str, value: Any) -> None:
-        with self._db:
+        with self._transaction():
             self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)',
                              (key, json.dumps(value)))
 
@@ -112,7 +133,7 @@ class SessionStore:
         The pending candidate clears.
         """
         moves = [[int(v) for v in row] for row in (transitions or [])]
-        with self._db:
+        with self._transaction():
             self._db.execute(
                 'INSERT INTO demonstrations (policy_id, policy, features, info, t, expected, '
                 'transitions, arrays) VALUES (?, ?, ?, ?, ?, ?, ?, ?)',
@@ -125,7 +146,7 @@ class SessionStore:
     def add_answer(self, query_id: int, new_policy_id: int, best_policy_id: int, answer: str,
                    source: str = 'human', latency_s: float = 0.0) -> None:
         """Commit one answer; raises sqlite3.IntegrityError if the query was answered."""
-        with self._db:
+        with self._transaction():
             self._db.execute('INSERT INTO answers VALUES (?, ?, ?, ?, ?, ?, ?)',
                              (int(query_id), int(new_policy_id), int(best_policy_id), answer,
                               source, float(latency_s), time.time()))
@@ -137,7 +158,7 @@ class SessionStore:
 
         Its query is remembered as re-opened, so a restart asks it again.
         """
-        with self._db:
+        with self._transaction():
             row = self._db.execute('SELECT * FROM answers WHERE query_id = ?',
                                    (int(query_id),)).fetchone()
             if row is None:
@@ -153,7 +174,7 @@ class SessionStore:
     def set_belief(self, n_answers: int, best_policy_id: Optional[int],
                    posterior: Dict[str, np.ndarray], rng_state: Dict[str, Any]) -> None:
         """Keep the learner's latest belief (one row, replaced), so a restart need not refit."""
-        with self._db:
+        with self._transaction():
             self._write_belief(n_answers, best_policy_id, posterior, rng_state)
 
     def _write_belief(self, n_answers: int, best_policy_id: Optional[int],
@@ -181,7 +202,7 @@ class SessionStore:
 
         The learner never reads it; it sends it again to a restarted feedback node.
         """
-        with self._db:
+        with self._transaction():
             self._db.execute('INSERT OR REPLACE INTO scores VALUES (?, ?)',
                              (int(policy_id), json.dumps(body)))
 
@@ -204,7 +225,7 @@ class SessionStore:
         ``belief`` (set_belief's arguments): the belief after proposing it, kept in the same
         transaction (proposing consumed random draws a restart must not draw again).
         """
-        with self._db:
+        with self._transaction():
             self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)', (
                 'pending', json.dumps({'policy_id': int(policy_id), 'policy': list(policy),
                                        'expected': expected})))
@@ -222,7 +243,7 @@ class SessionStore:
         return None if p is None else p.get('expected')
 
     def log_event(self, kind: str, body: Dict[str, Any]) -> None:
-        with self._db:
+        with self._transaction():
             self._db.execute('INSERT INTO events (kind, body, t) VALUES (?, ?, ?)',
                              (kind, json.dumps(body), time.time()))
 
@@ -287,7 +308,7 @@ class SessionStore:
     # housekeeping -----------------------------------------------------------------------
     def reset(self) -> None:
         """Forget the session (a new one starts in the same folder)."""
-        with self._db:
+        with self._transaction():
             for table in ('meta', 'demonstrations', 'answers', 'retracted', 'belief', 'scores'):
                 self._db.execute(f'DELETE FROM {table}')
         self.log_event('reset', {})
