@@ -294,17 +294,29 @@ def test_two_executors_serve_one_learner_and_one_dies(env, tmp_path):
             st = probe.status.get('learner')
             return st.n_answers if st is not None else 0
 
-        assert probe.wait(lambda: answers() >= 3, 60), (graph.alive(), probe.status)
+        def ran():
+            if not os.path.exists(os.path.join(session, 'session.sqlite')):
+                return []
+            db = sqlite3.connect(os.path.join(session, 'session.sqlite'))
+            try:
+                return [json.loads(info).get('executor') for (info,) in
+                        db.execute('SELECT info FROM demonstrations ORDER BY policy_id')]
+            except sqlite3.OperationalError:  # the learner has not made its tables yet
+                return []
+            finally:
+                db.close()
+
+        # whichever executor describes the world first serves first; once both are known the
+        # work goes to executor_a (name order): kill it once it has served
+        assert probe.wait(lambda: answers() >= 3 and 'executor_a' in ran(), 60), (
+            graph.alive(), probe.status, ran())
         graph.procs['executor_a'].kill()          # SIGKILL: no goodbye
         graph.procs.pop('executor_a').wait(timeout=10)
+        before = len(ran())
         reached = answers()
         assert probe.wait(lambda: answers() >= reached + 3, 60), probe.status.get('learner')
-        db = sqlite3.connect(os.path.join(session, 'session.sqlite'))
-        ran = [json.loads(info).get('executor') for (info,) in
-               db.execute('SELECT info FROM demonstrations ORDER BY policy_id')]
-        assert set(ran) == {'executor_a', 'executor_b'}, ran
-        assert ran[-1] == 'executor_b'             # the survivor took the work over
-        assert 'executor_a' in ran[:3]             # and the first one served first
+        after = ran()[before + 1:]  # (the one after the kill may be a's last, in flight)
+        assert after and set(after) == {'executor_b'}, ran()  # the survivor took the work over
     finally:
         graph.close()
         probe.rt.shutdown()
