@@ -21,8 +21,13 @@ from pf_ros.noise import answer_likelihood
 from pf_ros.prior import direction, prior_components, PRIORS
 from pf_ros.sampling import draw_log, systematic_resample
 
-#: Competences the learner considers when it learns M_A (uniform prior over them).
-DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0, 2.0)
+#: Competences the learner considers when it learns M_A (uniform prior over them), up to the
+#: paper's noisiest user (M = 1). With 2.0 in the grid as well, the coin-flip answers between
+#: equally good demonstrations early in a session made the learner doubt every answer for
+#: long (gridworld corner, M_E = .25: median 25.5 queries against 16 without it; M_E = 1: 48
+#: against 35); a user noisier than M = 1 tells almost nothing apart, and the lapse rate
+#: still covers a stray answer.
+DEFAULT_COMPETENCE_GRID = (0.05, 0.1, 0.25, 0.5, 1.0)
 
 
 class Posterior:
