@@ -11,7 +11,6 @@ stopped. A progress bar with an ETA goes to stderr when it is a terminal.
 """
 import argparse
 import json
-import os
 import sys
 import time
 from typing import Dict, List
@@ -19,7 +18,7 @@ from typing import Dict, List
 from pf_msgs_py import decode, MessageError, Preference, Score, Status, to_dict
 from pf_ros.domain import alive
 from pf_ros.graph import reader_qos, TOPICS
-from pf_ros.runtime import install_signal_handlers, make_runtime, shutdown_within
+from pf_ros.runtime import install_signal_handlers, make_runtime, shutdown_or_leave
 from pf_ros.session_store import SessionStore
 from pf_sim_bridge.progress import progress
 
@@ -155,10 +154,7 @@ def main(argv: List[str]) -> int:
     if opts.json:
         with open(opts.json, 'w', encoding='utf-8') as fh:
             json.dump(summary, fh, indent=1)
-    if not shutdown_within(rt):
-        print('session: the middleware did not close within 5 s; leaving without it',
-              flush=True)
-        os._exit(code)
+    shutdown_or_leave(rt, code)
     return code
 
 

@@ -8,7 +8,6 @@ Everything travels as JSON in std_msgs/msg/String. State topics are transient lo
 joiner (or a restarted node) gets the latest sample; ``pf/feedback`` and ``pf/command`` are
 volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
 """
-import os
 import sys
 from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
@@ -16,7 +15,7 @@ from pf_msgs_py import decode, encode, MessageError, Status
 from pf_ros import standard_msgs
 from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
-from pf_ros.runtime import make_runtime, QosProfile, Runtime, shutdown_within
+from pf_ros.runtime import make_runtime, QosProfile, Runtime, shutdown_or_leave
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.runtime.port import STRING
 
@@ -183,13 +182,7 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
         pass
     finally:
         node.close()
-        if not shutdown_within(rt):
-            # a node must exit when stopped, even if the middleware hangs closing (seen once in
-            # Cyclone DDS under load): its state is already closed and durable
-            rt.logger.warning('the middleware did not close within 5 s; leaving without it')
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(0)
+        shutdown_or_leave(rt, 0)
     return 0
 
 

@@ -1,6 +1,7 @@
 """Runtime port and backends (rclpy, dds, local), chosen with ``--transport``."""
 import os
 import signal
+import sys
 import threading
 from typing import Optional, Sequence, Tuple
 
@@ -12,7 +13,7 @@ from pf_ros.runtime.port import (
 
 __all__ = [
     'DEFAULT_QOS', 'LATCHED_QOS', 'latched', 'make_runtime', 'Publisher', 'QosProfile',
-    'rclpy_available', 'Runtime', 'RosArgs', 'shutdown_within',
+    'rclpy_available', 'Runtime', 'RosArgs', 'shutdown_or_leave', 'shutdown_within',
 ]
 
 
@@ -81,3 +82,18 @@ def shutdown_within(rt: Runtime, seconds: float = 5.0) -> bool:
     closing.start()
     closing.join(seconds)
     return not closing.is_alive()
+
+
+def shutdown_or_leave(rt: Runtime, code: int, seconds: float = 5.0) -> None:
+    """
+    Shut a runtime down at the end of a process; if it hangs, say so and exit with ``code``.
+
+    For a process whose state is already closed and durable (a node, the session monitor):
+    it must exit when stopped, even when the middleware does not close (see shutdown_within).
+    """
+    if shutdown_within(rt, seconds):
+        return
+    rt.logger.warning(f'the middleware did not close within {seconds:g} s; leaving without it')
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
