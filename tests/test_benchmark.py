@@ -54,3 +54,32 @@ def test_rows_pool_every_target_then_one_row_per_target_with_the_tail():
     assert rows[1]['queries_to_success'] == [2, None] and rows[2]['first_seed'] == 5
     single = rows_of('w', [setting], runs[2:], 10, 'b')
     assert len(single) == 1 and 'partial' not in single[0]
+
+
+def _probe_script():
+    import importlib.util
+    import pathlib
+    path = pathlib.Path(__file__).resolve().parents[1] / 'scripts' / 'probe_plateau.py'
+    spec = importlib.util.spec_from_file_location('probe_plateau', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_session_keeps_its_learner_only_when_asked_and_a_probe_goes_on_from_it():
+    import copy
+
+    from pf_sim_bridge.experiment import run_scripted_session
+    world = GridWorld()
+    config = PFConfig(n_samples=200)
+    assert run_scripted_session(world, .25, config, 2, 0).loop is None
+    kept = run_scripted_session(world, .25, config, 3, 0, keep_loop=True).loop
+    assert kept.n_answers == 3
+    probe = _probe_script()
+    for kind in probe.PROBES:
+        loop = copy.deepcopy(kept)
+        before = len(loop.posterior.diffs)
+        scores = probe.probe(world, loop, kind, 4, .25, seed=0)
+        assert len(scores) == 4 and all(np.isfinite(s) and s <= 1 + 1e-9 for s in scores)
+        assert len(loop.posterior.diffs) == before + 4  # every probe answer was learned from
+    assert len(kept.posterior.diffs) <= 3  # the kept learner itself is untouched

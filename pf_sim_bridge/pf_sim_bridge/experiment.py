@@ -57,6 +57,7 @@ class SessionResult:
     queries_to_success: Optional[int] = None
     error_rate: float = 0.0
     counters: Dict[str, int] = field(default_factory=dict)  # the optimiser's, if it counts
+    loop: Optional[PFLoop] = None  # the learner at the end, when asked for (keep_loop)
 
 
 def run_scripted_session(world: Any, user_competence: float, config: PFConfig, budget: int,
@@ -64,13 +65,14 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                          make_optimiser: Callable[[Any, np.random.Generator], Any] = (
                              tabular_optimiser),
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
-                         learn_moves: bool = True) -> SessionResult:
+                         learn_moves: bool = True, keep_loop: bool = False) -> SessionResult:
     """
     Run `budget` queries of PF against `world` with a scripted user of competence M_E.
 
     The world's ``run(policy, rng)`` gives each demonstration (features, true utility, moves);
     with learn_moves the moves refine the learner's model. on_query(query number, normalised
-    utility, latency, answered new) is called after each query.
+    utility, latency, answered new) is called after each query. keep_loop keeps the learner in
+    the result (for probes that go on from its final belief).
     """
     rng = np.random.default_rng(seed)
     world_rng, learner_rng, user_rng = (np.random.default_rng(s)
@@ -106,4 +108,5 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     result.error_rate = user.error_rate
     counters = getattr(loop.optimiser, 'counters', None)
     result.counters = dict(counters()) if callable(counters) else {}
+    result.loop = loop if keep_loop else None
     return result

@@ -1,0 +1,112 @@
+"""Probe the runs stuck short of success: which answers would lift them.
+
+Can answers about the right pair of demonstrations lift a run stuck below success?
+
+Runs the default learner on a gridworld target family (M_E = M_A = .25 unless --set), and
+for every run that ends short of success goes on from its final belief in two ways, each for
+--answers more answers of the same scripted user: ``pairs`` compares a fresh run of the true
+optimum with a fresh run of the current recommendation (what a learner that knew which pair
+to ask about could get); ``vs_best`` compares a fresh run of the optimum with the stored best
+demonstration (the PF protocol's "better than the best so far?", the best replaced on "new").
+Reports after how many answers each probe's recommendation reaches success and stays there
+(README, "Where the plateau comes from"). Prints a table and writes JSON (--json).
+"""
+import argparse
+import copy
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+from pf_ros.noise import ScriptedUser
+from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
+from pf_sim_bridge.experiment import queries_to_success, run_scripted_session
+from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
+
+PROBES = ('pairs', 'vs_best')
+
+
+def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: float,
+          seed: int) -> List[float]:
+    """Go on from the learner's belief for `answers` answers; return the normalised scores."""
+    rng = np.random.default_rng([seed, 4242])
+    user = ScriptedUser(competence, rng)
+    low, high = world.random_policy_value(), world.optimal_value()
+    optimum = world.optimal_policy()
+    best = loop.archive.demos[loop.best_policy_id]
+    best_y, best_u = best.features, world.true_utility(best.features)
+    scores = []
+    for _ in range(answers):
+        new = world.run(optimum, rng)
+        if kind == 'pairs':
+            other = world.run(loop.recommend(), rng)
+            best_y, best_u = other.y, other.utility
+        won = user.prefers_new(new.utility, best_u)
+        loop.posterior.observe(new.y - best_y if won else best_y - new.y)
+        if won and kind == 'vs_best':
+            best_y, best_u = new.y, new.utility
+        scores.append((world.policy_value(loop.recommend()) - low) / (high - low))
+    return scores
+
+
+def one_seed(job: tuple) -> Dict[str, Any]:
+    targets, seed, config, competence, budget, answers = job
+    world = GridWorld.for_seed(targets, seed)
+    result = run_scripted_session(world, competence, config, budget, seed, keep_loop=True)
+    record: Dict[str, Any] = {'seed': seed, 'target': world.target_name,
+                              'queries_to_success': result.queries_to_success,
+                              'final': result.normalised[-1]}
+    if result.queries_to_success is None:
+        for kind in PROBES:
+            scores = probe(world, copy.deepcopy(result.loop), kind, answers, competence, seed)
+            record[kind] = queries_to_success(scores)
+            record[f'{kind}_final'] = scores[-1]
+    return record
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--targets', default='corner', choices=TARGET_FAMILIES)
+    parser.add_argument('--seeds', type=int, default=42, help='runs (default 42)')
+    parser.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
+    parser.add_argument('--budget', type=int, default=60, help='queries per run (default 60)')
+    parser.add_argument('--answers', type=int, default=30, help='answers per probe (default 30)')
+    parser.add_argument('--user-competence', type=float, default=0.25, help='M_E')
+    parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
+                        help='override a learner parameter (PFConfig field)')
+    parser.add_argument('--processes', type=int, default=None, help='worker processes')
+    parser.add_argument('--json', default='results/probe_plateau.json', help='output JSON')
+    args = parser.parse_args()
+    if min(args.seeds, args.budget, args.answers) < 1 or args.first_seed < 0:
+        parser.error('--seeds, --budget and --answers must be positive')
+    try:
+        config = learner_config(args.set)
+    except ValueError as exc:
+        parser.error(str(exc))
+    start = time.time()
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    jobs = [(args.targets, s, config, args.user_competence, args.budget, args.answers)
+            for s in seeds]
+    records, complete = run_jobs(one_seed, jobs, f'probe {args.targets}', args.processes)
+    records.sort(key=lambda r: r['seed'])
+    stuck = [r for r in records if r['queries_to_success'] is None]
+    rows: List[Dict[str, Optional[Any]]] = [
+        {'seed': r['seed'], 'target': r['target'], 'final': round(r['final'], 3),
+         **{k: r[k] for k in PROBES},
+         **{f'{k}_final': round(r[f'{k}_final'], 3) for k in PROBES}} for r in stuck]
+    summary = {'targets': args.targets, 'first_seed': args.first_seed, 'runs': len(records),
+               'stuck': len(stuck),
+               **{f'{k}_lifted': sum(r[k] is not None for r in stuck) for k in PROBES}}
+    if rows:
+        print_table(rows, extra=list(rows[0]))
+    else:
+        print('no run ended short of success')
+    print(', '.join(f'{k} {v}' for k, v in summary.items()))
+    write_json(args.json, rows, summary=summary, command='scripts/probe_plateau.sh',
+               overrides=args.set, answers=args.answers, budget=args.budget,
+               complete=complete, wall_time_s=time.time() - start)
+    print(f'\nwrote {args.json} in {time.time() - start:.0f} s')
+
+
+if __name__ == '__main__':
+    main()

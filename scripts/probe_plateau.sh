@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Probe the runs that end short of success: which answers would lift them (README).
+# Options: --targets corner|random, --seeds N (default 42), --first-seed S, --budget Q,
+# --answers K (default 30), --user-competence M, --set KEY=VALUE, --json PATH.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/scripts/setup.sh"
+cd "$ROOT"
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
+exec "$PF_PYTHON" scripts/probe_plateau.py "$@"
