@@ -1,7 +1,5 @@
 """Probe the runs stuck short of success: which answers would lift them.
 
-Can answers about the right pair of demonstrations lift a run stuck below success?
-
 Runs the default learner on a gridworld target family (M_E = M_A = .25 unless --set), and
 for every run that ends short of success goes on from its final belief in two ways, each for
 --answers more answers of the same scripted user: ``pairs`` compares a fresh run of the true
@@ -20,7 +18,8 @@ import numpy as np
 
 from pf_ros.noise import ScriptedUser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
-from pf_sim_bridge.experiment import queries_to_success, run_scripted_session
+from pf_sim_bridge.experiment import normalised_scale, queries_to_success
+from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
 
 PROBES = ('pairs', 'vs_best')
@@ -31,7 +30,7 @@ def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: floa
     """Go on from the learner's belief for `answers` answers; return the normalised scores."""
     rng = np.random.default_rng([seed, 4242])
     user = ScriptedUser(competence, rng)
-    low, high = world.random_policy_value(), world.optimal_value()
+    normalised = normalised_scale(world)
     optimum = world.optimal_policy()
     best = loop.archive.demos[loop.best_policy_id]
     best_y, best_u = best.features, world.true_utility(best.features)
@@ -45,7 +44,7 @@ def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: floa
         loop.posterior.observe(new.y - best_y if won else best_y - new.y)
         if won and kind == 'vs_best':
             best_y, best_u = new.y, new.utility
-        scores.append((world.policy_value(loop.recommend()) - low) / (high - low))
+        scores.append(normalised(loop.recommend()))
     return scores
 
 

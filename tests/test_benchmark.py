@@ -1,9 +1,12 @@
 """Benchmark plumbing: target families, rows pooled over targets, the tail of the runs."""
+import copy
+
 import numpy as np
 import pytest
 
 from pf_ros.loop import PFConfig
 from pf_sim_bridge.benchmark import rows_of, Setting
+from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
 
 
@@ -56,26 +59,13 @@ def test_rows_pool_every_target_then_one_row_per_target_with_the_tail():
     assert len(single) == 1 and 'partial' not in single[0]
 
 
-def _probe_script():
-    import importlib.util
-    import pathlib
-    path = pathlib.Path(__file__).resolve().parents[1] / 'scripts' / 'probe_plateau.py'
-    spec = importlib.util.spec_from_file_location('probe_plateau', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_a_session_keeps_its_learner_only_when_asked_and_a_probe_goes_on_from_it():
-    import copy
-
-    from pf_sim_bridge.experiment import run_scripted_session
+def test_a_session_keeps_its_learner_only_when_asked_and_a_probe_goes_on_from_it(script):
     world = GridWorld()
     config = PFConfig(n_samples=200)
     assert run_scripted_session(world, .25, config, 2, 0).loop is None
     kept = run_scripted_session(world, .25, config, 3, 0, keep_loop=True).loop
     assert kept.n_answers == 3
-    probe = _probe_script()
+    probe = script('probe_plateau')
     for kind in probe.PROBES:
         loop = copy.deepcopy(kept)
         before = len(loop.posterior.diffs)

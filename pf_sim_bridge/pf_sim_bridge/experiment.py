@@ -34,6 +34,12 @@ def queries_to_success(normalised: List[float],
     return int(failures[-1]) + 2 if len(failures) else 1
 
 
+def normalised_scale(world: Any) -> Callable[[Any], float]:
+    """Return policy -> its true utility on the normalised scale (random policy 0, optimum 1)."""
+    low, high = world.random_policy_value(), world.optimal_value()
+    return lambda policy: (world.policy_value(policy) - low) / (high - low)
+
+
 def tabular_optimiser(world: Any, rng: np.random.Generator,
                       n_triplets: int = 1000) -> TabularOptimiser:
     """
@@ -79,7 +85,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                                         for s in rng.bit_generator.seed_seq.spawn(3))
     loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng)
     user = ScriptedUser(user_competence, user_rng)
-    low, high = world.random_policy_value(), world.optimal_value()
+    normalised = normalised_scale(world)
     result = SessionResult()
 
     def demonstrate(candidate):
@@ -99,7 +105,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
         candidate = loop.on_answer(query.query_id, 'new' if new else 'best')
         result.latencies.append(time.perf_counter() - start)
         result.user_errors.append(user.errors > errors_before)
-        score = (world.policy_value(loop.recommend()) - low) / (high - low)
+        score = normalised(loop.recommend())
         result.normalised.append(float(score))
         result.competence_estimates.append(loop.posterior.competence_mean())
         if on_query is not None:
