@@ -9,7 +9,6 @@ Prints a table and writes JSON (``--json``): graph_over_inprocess_ratio, rtt_med
 import argparse
 import json
 import os
-import random
 import statistics
 import subprocess
 import sys
@@ -18,6 +17,7 @@ import time
 from typing import Dict, List
 
 from pf_msgs_py import decode, encode, Query, Status
+from pf_ros.domain import free_domain
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime.dds import DdsRuntime
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
@@ -49,7 +49,8 @@ def graph(task: str, queries: int, params: Dict, workdir: str) -> Dict:
     env = dict(os.environ)
     env.setdefault('CYCLONEDDS_URI', 'file://' + os.path.join(ROOT, 'config',
                                                               'cyclonedds_loopback.xml'))
-    env.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 232)))
+    if not env.get('ROS_DOMAIN_ID'):  # a free one, claimed while this process lives
+        env['ROS_DOMAIN_ID'] = str(free_domain(os.getpid()))
     os.environ.update({k: env[k] for k in ('CYCLONEDDS_URI', 'ROS_DOMAIN_ID')})
     args = ['--transport', 'dds', '--ros-args', '-p', f'task:={task}']
     for k, v in params.items():

@@ -23,7 +23,6 @@ import bisect
 import itertools
 import json
 import os
-import random
 import sqlite3
 import statistics
 import sys
@@ -34,6 +33,7 @@ from typing import Any, Dict, List
 import numpy as np
 
 from pf_ros import hostile
+from pf_ros.domain import free_domain
 from pf_sim_bridge.benchmark import print_figures
 from pf_sim_bridge.chaos import (
     audit, kill_round, NodeProcs, SessionProbe, stored_answers, uninterrupted,
@@ -46,7 +46,7 @@ NODES = ('learner', 'executor', 'feedback')
 
 def fresh_domain() -> None:
     """Use a domain of our own in the safe range (the nodes inherit the environment)."""
-    os.environ['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 101))
+    os.environ['ROS_DOMAIN_ID'] = str(free_domain(os.getpid()))  # claimed while we live
     os.environ.setdefault('CYCLONEDDS_URI', 'file://' + os.path.join(
         ROOT, 'config', 'cyclonedds_loopback.xml'))
 

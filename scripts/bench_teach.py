@@ -10,7 +10,6 @@ benchmarks (``world``, ``median_queries_to_success``, ``success_rate``) plus
 """
 import argparse
 import os
-import random
 import sys
 import time
 from typing import Any, Dict, List
@@ -32,9 +31,9 @@ from teach_driver import QUESTION, ROOT, TeachDriver  # noqa: E402, I100
 def one_seed(task: str, seed: int, budget: int, competence: float, folder: str,
              bar: Any) -> Dict[str, Any]:
     """One teaching session: answers by key until ``budget`` answers; its record."""
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(20, 232)),
-               PF_NO_VIEWER='1', PF_TRANSPORT='dds')
-    env.pop('CYCLONEDDS_URI', None)
+    env = dict(os.environ, PF_NO_VIEWER='1', PF_TRANSPORT='dds')
+    for name in ('CYCLONEDDS_URI', 'ROS_DOMAIN_ID'):  # teach.sh chooses its own (free) ones
+        env.pop(name, None)
     d = TeachDriver(task, ['--dir', folder, '--seed', str(seed), '--transport', 'dds'],
                     env=env, log=os.path.join(folder + '.screen.log'))
     user = ScriptedUser(competence, np.random.default_rng(1000 + seed))

@@ -5,6 +5,7 @@ import os
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+LOOPBACK = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
 
 
 @pytest.fixture
@@ -26,3 +27,20 @@ def robot():
     r = Humanoid()
     yield r
     r.close()
+
+
+@pytest.fixture
+def dds_domain(monkeypatch):
+    """
+    Give the test a ROS_DOMAIN_ID no process here uses (claimed) and loopback DDS.
+
+    Both are set in os.environ (for the test's own participants and the processes it starts);
+    the domain is the value. A random domain could meet another run's nodes (a second CI job,
+    a lingering process) and their messages would count in this test's figures.
+    """
+    from pf_ros.domain import free_domain, release
+    domain = free_domain(os.getpid())
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+    monkeypatch.setenv('CYCLONEDDS_URI', LOOPBACK)
+    yield str(domain)
+    release(domain)

@@ -4,7 +4,6 @@ The client here speaks rmw_cyclonedds' wire format (rq/<node>/<service>Request, 
 {guid, seq} header in the payload, rcl_interfaces type names); the type hashes are the
 published Jazzy ones (from rosidl-generated rcl_interfaces sources).
 """
-import random
 import time
 
 import pytest
@@ -38,13 +37,7 @@ PUBLISHED = {  # rosidl_generator_c *__description.c of rcl_interfaces (Jazzy)
 }
 
 
-@pytest.fixture(autouse=True)
-def _private_domain(monkeypatch):
-    import os
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    monkeypatch.setenv('CYCLONEDDS_URI',
-                       'file://' + os.path.join(root, 'config', 'cyclonedds_loopback.xml'))
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 232)))
+pytestmark = pytest.mark.usefixtures('dds_domain')
 
 
 def test_type_hashes_are_the_published_ones():

@@ -18,7 +18,8 @@ def test_bound_domains_read_from_the_udp_tables(tmp_path):
     assert domain.bound_domains([str(table)]) == {0, 7}
 
 
-def test_two_sessions_never_get_one_domain_and_a_dead_claim_is_void(tmp_path):
+def test_two_sessions_never_get_one_domain_and_a_dead_claim_is_void(monkeypatch, tmp_path):
+    monkeypatch.setattr(domain, 'bound_domains', set)  # this process's own sockets aside
     folder = str(tmp_path / 'claims')
     me = os.getpid()
     got = {domain.free_domain(me, random.Random(1), folder, candidates=[5, 6]) for _ in '12'}

@@ -6,7 +6,6 @@ nesting, unknown, stale, future, forged-session and duplicate ids) and a flood i
 once by every node that reads the topic; no node dies and the session's state is unchanged.
 """
 import os
-import random
 
 import pytest
 
@@ -15,14 +14,10 @@ pytest.importorskip('cyclonedds')
 from pf_ros import hostile  # noqa: E402
 from pf_sim_bridge.chaos import NodeProcs, SessionProbe  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FAST = ['-p', 'n_samples:=200', '-p', 'restarts:=2', '-p', 'max_steps:=3']
 
 
-def test_every_topic_refuses_and_counts_its_corpus_once(monkeypatch, tmp_path):
-    uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
-    monkeypatch.setenv('CYCLONEDDS_URI', uri)
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
+def test_every_topic_refuses_and_counts_its_corpus_once(dds_domain, tmp_path):
     procs = NodeProcs(dict(os.environ), tmp_path, {
         'learner': FAST, 'executor': ['-p', 'n_triplets:=300'],
         'feedback': ['-p', 'mode:=topic']})
@@ -43,9 +38,12 @@ def test_every_topic_refuses_and_counts_its_corpus_once(monkeypatch, tmp_path):
         before = probe.status['learner']
         items = hostile.corpus(before.session, 2, before.best_policy_id + 2,
                                before.best_policy_id)
+        counts = {n: dict(probe.status[n].rejected) for n in ('learner', 'executor', 'feedback')}
         result = hostile.send(probe, items, flood=100)
+        grown = {n: {k: v - counts[n].get(k, 0) for k, v in probe.status[n].rejected.items()
+                     if v != counts[n].get(k, 0)} for n in counts}
         assert result['by_node'] == {n: (e, e) for n, (e, _) in result['by_node'].items()}, \
-            {n: probe.status[n].rejected for n in result['by_node']}
+            grown
         after = probe.status['learner']
         assert (after.n_answers, after.open_query_id, after.best_policy_id, after.w_mean) == \
             (before.n_answers, before.open_query_id, before.best_policy_id, before.w_mean)

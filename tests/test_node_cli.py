@@ -17,6 +17,7 @@ BACKENDS = [
     pytest.param('rclpy', marks=pytest.mark.skipif(
         not rclpy_available(), reason='rclpy (ROS 2) is not installed')),
 ]
+pytestmark = pytest.mark.usefixtures('dds_domain')  # never domain 0, a user's graph
 L, F, E = 'pf_ros.learner_node', 'pf_ros.feedback_node', 'pf_sim_bridge.executor_node'
 CASES = [
     (L, ['-p', 'competence:=abc'], 'parameter competence: expected a double, got string'),

@@ -5,7 +5,6 @@ of it; pf-say answers; a restarted learner resumes its session from the store.
 """
 import json
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -37,12 +36,8 @@ def command(name):
 
 
 @pytest.fixture
-def env(monkeypatch, tmp_path):
-    domain = str(random.SystemRandom().randint(1, 232))  # apart from parallel runs
-    uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
-    monkeypatch.setenv('CYCLONEDDS_URI', uri)
-    monkeypatch.setenv('ROS_DOMAIN_ID', domain)
-    return dict(os.environ, CYCLONEDDS_URI=uri, ROS_DOMAIN_ID=domain)
+def env(dds_domain):
+    return dict(os.environ)
 
 
 class Graph:

@@ -6,7 +6,6 @@ it knows; the cheap ones run. Sourcing scripts/setup.sh leaves the caller's shel
 they were.
 """
 import os
-import random
 import re
 import shlex
 import subprocess
@@ -81,13 +80,12 @@ def test_sourcing_setup_keeps_the_callers_shell_options():
     assert proc.stdout.strip().endswith('pf-say')
 
 
-def test_the_gridworld_session_example_runs_as_printed(tmp_path):
+def test_the_gridworld_session_example_runs_as_printed(dds_domain, tmp_path):
     pytest.importorskip('cyclonedds')
     (line, words), = [(ln, w) for ln, w in EXAMPLES if w[:2] == ['scripts/session.sh',
                                                                  'gridworld']]
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(1, 232)),
-               PF_TRANSPORT='dds')
-    env.pop('CYCLONEDDS_URI', None)
+    env = dict(os.environ, PF_TRANSPORT='dds')
+    env.pop('CYCLONEDDS_URI', None)  # session.sh sets the loopback config itself
     proc = subprocess.run(['bash', os.path.join(ROOT, words[0])] + words[1:]
                           + ['--dir', str(tmp_path / 's')], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=600)

@@ -5,7 +5,6 @@ Its every image exists and decodes, and headless Chromium loads it with all its 
 pf-status's screen and its no-answer exit.
 """
 import os
-import random
 import re
 import shutil
 import subprocess
@@ -104,12 +103,9 @@ def test_pf_status_screen_shows_the_graph():
         assert part in text, text
 
 
-def test_pf_status_says_when_nothing_answers(tmp_path):
+def test_pf_status_says_when_nothing_answers(dds_domain, tmp_path):
     pytest.importorskip('cyclonedds')
-    uri = 'file://' + os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'config',
-                                   'cyclonedds_loopback.xml')
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(1, 232)),
-               CYCLONEDDS_URI=uri)
+    env = dict(os.environ)
     code = 'import sys; from pf_ros.status_cli import main; sys.exit(main())'
     proc = subprocess.run([sys.executable, '-P', '-c', code, '--transport', 'dds',
                            '--timeout', '1'], env=env, capture_output=True, text=True,

@@ -29,10 +29,7 @@ def ros_args(params):
     return out
 
 
-def test_learner_killed_at_10_random_points_resumes_exactly(monkeypatch, tmp_path):
-    uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
-    monkeypatch.setenv('CYCLONEDDS_URI', uri)
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 101)))
+def test_learner_killed_at_10_random_points_resumes_exactly(dds_domain, tmp_path):
     params = {'learner': dict(FAST), 'executor': {'n_triplets': 300},
               'feedback': {'mode': 'scripted'}}
     ref_candidates, ref_answers = uninterrupted(params, ANSWERS)

@@ -5,7 +5,6 @@ The XCDR1 bytes are built here by hand from the CDR rules (encapsulation header 
 aligned to its size, 8-byte types to 8 in XCDR1) and compared with what the backend sends.
 """
 import os
-import random
 import struct
 import subprocess
 import sys
@@ -26,10 +25,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LOOPBACK = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
 
 
-@pytest.fixture(autouse=True)
-def _private_domain(monkeypatch):
-    monkeypatch.setenv('CYCLONEDDS_URI', LOOPBACK)
-    monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 232)))
+pytestmark = pytest.mark.usefixtures('dds_domain')
 
 
 def cdr_string(body: bytes, offset: int) -> bytes:

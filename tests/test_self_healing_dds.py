@@ -7,7 +7,6 @@ holds exactly the answers the feedback side sent: none lost, none doubled.
 """
 import itertools
 import os
-import random
 
 import numpy as np
 import pytest
@@ -21,14 +20,6 @@ FAST = ['-p', 'n_samples:=200', '-p', 'restarts:=2', '-p', 'max_steps:=3']
 NODES = ('learner', 'executor', 'feedback')
 
 
-def session_env(monkeypatch):
-    domain = str(random.SystemRandom().randint(1, 101))
-    uri = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
-    monkeypatch.setenv('CYCLONEDDS_URI', uri)
-    monkeypatch.setenv('ROS_DOMAIN_ID', domain)
-    return dict(os.environ)
-
-
 def node_args(session):
     return {'learner': FAST + ['-p', f'session_dir:={session}',
                                '-p', 'demonstration_timeout_s:=3.0'],
@@ -36,8 +27,8 @@ def node_args(session):
             'feedback': ['-p', 'mode:=scripted']}
 
 
-def test_every_subset_of_nodes_killed_and_restarted_the_session_goes_on(monkeypatch, tmp_path):
-    env = session_env(monkeypatch)
+def test_every_subset_of_nodes_killed_and_restarted_the_session_goes_on(dds_domain, tmp_path):
+    env = dict(os.environ)
     session = str(tmp_path / 'session')
     procs = NodeProcs(env, tmp_path, node_args(session))
     probe = SessionProbe()

@@ -5,19 +5,18 @@ scripts/session.sh: three real processes over the dds backend; success within th
 """
 import json
 import os
-import random
 import subprocess
 
 import pytest
 
 pytest.importorskip('cyclonedds')
+pytestmark = pytest.mark.usefixtures('dds_domain')
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def run_session(tmp_path, task, *args, timeout=600):
-    domain = str(random.SystemRandom().randint(1, 232))  # apart from parallel runs
-    env = dict(os.environ, ROS_DOMAIN_ID=domain, PF_TRANSPORT='dds')
+    env = dict(os.environ, PF_TRANSPORT='dds')  # ROS_DOMAIN_ID: the dds_domain fixture's
     env.pop('CYCLONEDDS_URI', None)  # session.sh sets the loopback config itself
     folder = tmp_path / task
     proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), task,

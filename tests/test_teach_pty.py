@@ -5,7 +5,6 @@ A person's keys answer, undo, Ctrl-C while an answer is in flight, a restart res
 the session's SQLite archive holds exactly the answers the terminal showed as taken.
 """
 import os
-import random
 import sqlite3
 import subprocess
 import sys
@@ -46,10 +45,9 @@ def answer(d, key, expected):
     return int(m.group(1))
 
 
-def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(random.SystemRandom().randint(1, 232)),
-               PF_NO_VIEWER='1', PF_TRANSPORT='dds')
-    env.pop('CYCLONEDDS_URI', None)
+def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(dds_domain, tmp_path):
+    env = dict(os.environ, PF_NO_VIEWER='1', PF_TRANSPORT='dds')
+    env.pop('CYCLONEDDS_URI', None)  # teach.sh sets the loopback config itself
     folder = tmp_path / 'teach'
     args = ['--dir', str(folder), '--transport', 'dds']
     expected = {}

@@ -93,6 +93,14 @@ def free_domain(pid: int, rng: Optional[random.Random] = None, folder: str = CLA
     raise RuntimeError(f'no free ROS_DOMAIN_ID in {candidates}: set one by hand')
 
 
+def release(domain: int, folder: Optional[str] = None) -> None:
+    """Remove ``domain``'s claim (none: nothing to do)."""
+    try:
+        os.remove(os.path.join(folder or CLAIMS, f'{domain}.claim'))
+    except FileNotFoundError:
+        pass
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     parser = argparse.ArgumentParser(description='print a free ROS_DOMAIN_ID (1..101), '
                                                  'claimed for --pid')
@@ -102,10 +110,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                         help="remove this domain's claim instead")
     opts = parser.parse_args(argv)
     if opts.release is not None:
-        try:
-            os.remove(os.path.join(CLAIMS, f'{opts.release}.claim'))
-        except FileNotFoundError:
-            pass
+        release(opts.release)
         return 0
     try:
         print(free_domain(opts.pid))
