@@ -137,6 +137,34 @@ def test_in_process_pub_sub_and_latched_late_joiner():
     b.shutdown()
 
 
+def test_shutdown_deletes_every_entity_of_the_node_at_once_and_no_other():
+    from cyclonedds.core import Entity
+
+    def of(rt):
+        return [e for e in list(Entity._entities.values()) if e is not rt.participant
+                and e.get_participant() is rt.participant]
+
+    a = DdsRuntime('a')
+    b = DdsRuntime('b')
+    pub = a.create_publisher('/pf/test_gone')
+    b.create_subscription('/pf/test_gone', lambda d: None)
+    mine, theirs = of(a), of(b)
+    assert len(mine) >= 4 and len(theirs) >= 4  # topics, readers, writers, waitset, guard
+    a.shutdown()
+    assert a.participant is None
+    assert not [e for e in mine if e._ref in Entity._entities]  # deleted now, not at exit
+    assert [e._ref for e in of(b)] == [e._ref for e in theirs]
+    got = []
+    b2 = b.create_publisher('/pf/test_still')
+    b.create_subscription('/pf/test_still', got.append)
+    assert b.wait_for_subscribers(b2, timeout_s=10)
+    b2.publish('here')
+    assert b.spin(until=lambda: got, timeout_s=10) and got == ['here']
+    pub.publish('after')  # a node's publisher after shutdown: not delivered, no exception
+    assert pub.undelivered == 1
+    b.shutdown()
+
+
 CHILD = textwrap.dedent("""
     import sys
     from pf_ros.runtime.dds import DdsRuntime

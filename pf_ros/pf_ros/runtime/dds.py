@@ -18,7 +18,7 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from cyclonedds.core import (
-    DDSException, GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState,
+    DDSException, Entity, GuardCondition, InstanceState, Policy, Qos, ReadCondition, SampleState,
     ViewState, WaitSet,
 )
 from cyclonedds.domain import DomainParticipant
@@ -178,6 +178,28 @@ class _DdsPub(Publisher):
         return len(self.writer.get_matched_subscriptions())
 
 
+def delete_participant(participant: DomainParticipant) -> None:
+    """
+    Delete a participant and every entity in it, now, in one call.
+
+    Left to the garbage collector, entities go one by one when their last wrapper does. For
+    the readers, writers, waitset and guard a node holds, that is at interpreter exit, which is
+    outside the bound a caller puts on shutdown (shutdown_within). Cyclone DDS was seen to hang
+    there: a session monitor printed its summary, then did not exit for 6 minutes. The
+    children's wrappers are forgotten, so their finalisers do not delete them again.
+    """
+    children = []
+    for entity in list(Entity._entities.values()):
+        try:
+            if entity is not participant and entity.get_participant() is participant:
+                children.append(entity)
+        except DDSException:
+            continue
+    participant.__del__()  # dds_delete: the participant and all its children
+    for entity in children:
+        Entity._entities.pop(entity._ref, None)
+
+
 class DdsRuntime(Runtime):
     """A ROS-2-compatible node over Cyclone DDS, one participant per node."""
 
@@ -323,5 +345,6 @@ class DdsRuntime(Runtime):
         self._stopped = True
         self._readers = []
         self._topics = {}
-        # Entities are deleted with the participant when it is garbage collected.
-        self.participant = None
+        participant, self.participant = self.participant, None
+        if participant is not None:
+            delete_participant(participant)
