@@ -160,8 +160,10 @@ def test_shutdown_deletes_every_entity_of_the_node_at_once_and_no_other():
     assert b.wait_for_subscribers(b2, timeout_s=10)
     b2.publish('here')
     assert b.spin(until=lambda: got, timeout_s=10) and got == ['here']
+    said = []
+    pub.logger = type('Log', (), {'warning': staticmethod(said.append)})
     pub.publish('after')  # a node's publisher after shutdown: not delivered, no exception
-    assert pub.undelivered == 1
+    assert pub.undelivered == 1 and 'the node has shut down' in said[0], said
     b.shutdown()
 
 

@@ -136,6 +136,11 @@ def ros_qos(profile: QosProfile, type_hash: str, writer: bool) -> Qos:
     return Qos(*policies)
 
 
+#: what writing with a deleted writer (a node that has shut down) returns: not worth retrying
+GONE = (DDSException.DDS_RETCODE_BAD_PARAMETER, DDSException.DDS_RETCODE_ALREADY_DELETED,
+        DDSException.DDS_RETCODE_PRECONDITION_NOT_MET)
+
+
 class _DdsPub(Publisher):
     """
     A DataWriter of one ROS topic.
@@ -162,16 +167,19 @@ class _DdsPub(Publisher):
             sample = String(data=data)
         else:
             sample = dds_types.to_struct(self.cls, data)
+        why = f'a reader stayed full for {self.WRITE_TRIES} s'
         for _ in range(self.WRITE_TRIES):
             try:
                 self.writer.write(sample)
                 return
-            except DDSException:
-                continue  # timed out: a reader's history is full; it may drain meanwhile
+            except DDSException as exc:
+                if exc.code in GONE:
+                    why = 'the node has shut down'
+                    break
+                # else timed out: a reader's history is full; it may drain meanwhile
         self.undelivered += 1
         if self.logger is not None:
-            self.logger.warning(f'{self.topic}: a sample could not be delivered (a reader '
-                                f'stayed full for {self.WRITE_TRIES} s); '
+            self.logger.warning(f'{self.topic}: a sample could not be delivered ({why}); '
                                 f'{self.undelivered} so far')
 
     def matched(self) -> int:
