@@ -21,7 +21,6 @@ from pf_msgs_py import (  # noqa: E402
 from pf_ros.graph import reader_qos, TOPICS  # noqa: E402
 from pf_ros.runtime.dds import DdsRuntime  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.dirname(sys.executable)
 FAST = ['-p', 'n_samples:=200', '-p', 'restarts:=2', '-p', 'max_steps:=3']
 

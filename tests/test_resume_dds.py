@@ -17,7 +17,6 @@ from pf_sim_bridge.chaos import (  # noqa: E402
     audit, NodeProcs, SessionProbe, stored_answers, uninterrupted,
 )
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FAST = {'n_samples': 200, 'restarts': 2, 'max_steps': 3}
 ANSWERS = 16
 

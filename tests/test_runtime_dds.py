@@ -4,7 +4,6 @@ The XCDR1 bytes are built here by hand from the CDR rules (encapsulation header 
 = CDR little endian; uint32 length including the NUL; the bytes; the NUL; each primitive
 aligned to its size, 8-byte types to 8 in XCDR1) and compared with what the backend sends.
 """
-import os
 import struct
 import subprocess
 import sys
@@ -20,10 +19,6 @@ from pf_ros.runtime.dds import (  # noqa: E402
     DdsRuntime, ParticipantEntitiesInfo, ros_qos, String, string_payload, TriggerResponse,
 )
 from pf_ros.runtime.port import DEFAULT_QOS, LATCHED_QOS  # noqa: E402
-
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LOOPBACK = 'file://' + os.path.join(ROOT, 'config', 'cyclonedds_loopback.xml')
-
 
 pytestmark = pytest.mark.usefixtures('dds_domain')
 

@@ -15,7 +15,6 @@ pytest.importorskip('cyclonedds')
 
 from pf_sim_bridge.chaos import audit, kill_round, NodeProcs, SessionProbe  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FAST = ['-p', 'n_samples:=200', '-p', 'restarts:=2', '-p', 'max_steps:=3']
 NODES = ('learner', 'executor', 'feedback')
 
