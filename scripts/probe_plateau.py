@@ -18,8 +18,7 @@ import numpy as np
 
 from pf_ros.noise import ScriptedUser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
-from pf_sim_bridge.experiment import normalised_scale, queries_to_success
-from pf_sim_bridge.experiment import run_scripted_session
+from pf_sim_bridge.experiment import normalised_scale, queries_to_success, run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
 
 PROBES = ('pairs', 'vs_best')
