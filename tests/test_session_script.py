@@ -28,6 +28,7 @@ def run_session(tmp_path, task, *args, timeout=600):
         assert not os.path.exists(f'/proc/{pid}') or \
             open(f'/proc/{pid}/stat').read().split(')')[-1].split()[0] == 'Z'
     assert len(pids) == 3
+    assert (folder / 'summary.json').exists(), proc.stdout + proc.stderr
     summary = json.loads((folder / 'summary.json').read_text())
     return proc, summary
 

@@ -3,6 +3,7 @@
 WAL SQLite, answers on disk before acknowledgement, a restarted learner resumes (same archive, same
 open query or pending candidate).
 """
+import multiprocessing
 import sqlite3
 
 import numpy as np
@@ -41,6 +42,32 @@ def _step(core, ex, out):
         demo = dict(ex.on_candidate(msgs['candidate']))['demonstration']
         return core.on_demonstration(demo)
     return None
+
+
+def _open_together(folder, barrier, results):
+    barrier.wait()
+    try:
+        SessionStore(folder)
+        results.put('ok')
+    except ValueError as exc:
+        results.put(str(exc))
+
+
+def test_processes_opening_one_new_store_together_all_get_it(tmp_path):
+    # the learner and a session monitor start at once: SQLite refuses one of two set-ups of a
+    # new store at once (locked) about one time in fifteen, and the store waits for the other
+    ctx = multiprocessing.get_context('fork')
+    got = []
+    for k in range(12):
+        barrier, results = ctx.Barrier(3), ctx.Queue()
+        procs = [ctx.Process(target=_open_together,
+                             args=(str(tmp_path / str(k)), barrier, results)) for _ in range(3)]
+        for p in procs:
+            p.start()
+        got += [results.get(timeout=30) for _ in procs]
+        for p in procs:
+            p.join(timeout=30)
+    assert got == ['ok'] * 36, [g for g in got if g != 'ok']
 
 
 def test_answer_committed_before_acknowledged_and_resume(tmp_path):

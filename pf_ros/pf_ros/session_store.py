@@ -69,6 +69,8 @@ class SessionStore:
     """A session folder holding ``session.sqlite`` (and whatever else the session renders)."""
 
     FILE = 'session.sqlite'
+    #: how long opening waits for another process that is setting up the same store
+    OPEN_WAIT_S = 10.0
 
     def __init__(self, folder: str):
         self.folder = folder
@@ -76,14 +78,25 @@ class SessionStore:
         self.path = os.path.join(folder, self.FILE)
         self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
         self._lock = threading.Lock()
-        try:
-            self._db.execute('PRAGMA journal_mode=WAL')
-            self._db.execute('PRAGMA synchronous=FULL')
-            self._db.executescript(SCHEMA)
-            self._migrate()
-        except sqlite3.DatabaseError as exc:  # never write over a file we cannot read
+        deadline = time.monotonic() + self.OPEN_WAIT_S
+        while True:
+            try:
+                self._db.execute('PRAGMA journal_mode=WAL')
+                self._db.execute('PRAGMA synchronous=FULL')
+                self._db.executescript(SCHEMA)
+                self._migrate()
+                return
+            except sqlite3.OperationalError as exc:
+                # another process setting up the same new store (the learner and a session
+                # monitor start together): SQLite refuses at once rather than wait; so we do
+                if 'locked' in str(exc) and time.monotonic() < deadline:
+                    time.sleep(0.05)
+                    continue
+                error = exc
+            except sqlite3.DatabaseError as exc:  # never write over a file we cannot read
+                error = exc
             self._db.close()
-            raise ValueError(f'{self.path} is not a usable session database ({exc}); '
+            raise ValueError(f'{self.path} is not a usable session database ({error}); '
                              f'move it away or choose another session_dir') from None
 
     def _migrate(self) -> None:
