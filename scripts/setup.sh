@@ -29,15 +29,22 @@ _pf_setup() (
   HASH="$(cat "$ROOT"/*/setup.py "$ROOT/scripts/requirements-dev.txt" | sha256sum | cut -c1-16)"
   if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$HASH" ]; then
     echo "[setup] installing packages into $VENV (a few minutes the first time)" >&2
-    # pip's warnings about this machine's unused local indexes are noise; its exit code is kept.
+    # Noise dropped from pip's messages (its exit code is kept): warnings about this machine's
+    # unused local indexes, and setuptools' note on every editable install that a folder named
+    # like the package may shadow it (each package's folder does; the tests run with -P).
     pip_install() {
-      "$VENV/bin/python" -m pip install -q "$@" 2> >(grep -v "is ignored: it is neither" >&2)
+      "$VENV/bin/python" -m pip install -q "$@" 2> >(awk '
+        /is ignored: it is neither/ { next }
+        /BuildBackendWarning: Editable installation/ { skip = 12 }
+        skip > 0 { skip--; if (/with strategy, WheelFile/) skip = 0; next }
+        { print }' >&2)
     }
     pip_install --upgrade pip
     pip_install -r "$ROOT/scripts/requirements-dev.txt"
     pip_install -e "$ROOT/pf_msgs_py" -e "$ROOT/pf_ros[dds,report]" -e "$ROOT/pf_sim_bridge[bench]"
-    "$VENV/bin/python" -c "import pf_ros.loop, pf_sim_bridge.gridworld, pybullet, cyclonedds" \
-      || { echo "[setup] installation failed" >&2; exit 1; }
+    # (pybullet announces its build time on every import: shown only if the check fails)
+    check="$("$VENV/bin/python" -c "import pf_ros.loop, pf_sim_bridge.gridworld, pybullet, cyclonedds" \
+      2>&1)" || { echo "$check" >&2; echo "[setup] installation failed" >&2; exit 1; }
     echo "$HASH" > "$STAMP"
   fi
 )
