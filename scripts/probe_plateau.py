@@ -7,7 +7,12 @@ optimum with a fresh run of the current recommendation (what a learner that knew
 to ask about could get); ``vs_best`` compares a fresh run of the optimum with the stored best
 demonstration (the PF protocol's "better than the best so far?", the best replaced on "new").
 Reports after how many answers each probe's recommendation reaches success and stays there
-(README, "Where the plateau comes from"). Prints a table and writes JSON (--json).
+(README, "Where the plateau comes from"). For each stuck run it also measures how weak the
+evidence between its recommendation and the optimum is: over --duel-runs pairs of fresh runs of
+the two, the probability ``duel_p@M`` that a user of competence M prefers the optimum's run,
+``duel_answers@M``, the answers a one-sided 95% test needs to tell that from a coin flip, and
+``optimum_beats_best``, how often a run of the optimum beats the stored best (how lucky it was).
+Prints a table and writes JSON (--json).
 """
 import argparse
 import copy
@@ -16,12 +21,15 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-from pf_ros.noise import ScriptedUser
+from pf_ros.noise import preference_probability, ScriptedUser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
 from pf_sim_bridge.experiment import normalised_scale, queries_to_success, run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
 
 PROBES = ('pairs', 'vs_best')
+
+#: One-sided 95% normal quantile, for the answers a test against a coin flip needs.
+Z_95 = 1.645
 
 
 def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: float,
@@ -47,8 +55,35 @@ def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: floa
     return scores
 
 
+def duel(world: GridWorld, policy: Any, competences: List[float], runs: int,
+         seed: int, best_utility: Optional[float] = None) -> Dict[str, Optional[float]]:
+    """
+    How often a user prefers a run of the optimum to a run of `policy`, and what that costs.
+
+    For each competence M: ``duel_p@M``, the mean preference probability over `runs` pairs of
+    fresh runs; ``duel_answers@M``, the answers Z_95^2 p (1 - p) / (p - 1/2)^2 a one-sided 95%
+    test needs to tell p from a coin flip (at least 1; None when p <= 1/2). With best_utility
+    (the stored best demonstration's), ``optimum_beats_best``: the share of the optimum's runs
+    whose true utility is above it (how lucky the best so far was).
+    """
+    rng = np.random.default_rng([seed, 4343])
+    optimum = world.optimal_policy()
+    pairs = np.array([(world.run(optimum, rng).utility, world.run(policy, rng).utility)
+                      for _ in range(runs)])
+    gaps = pairs[:, 0] - pairs[:, 1]
+    out: Dict[str, Optional[float]] = {}
+    if best_utility is not None:
+        out['optimum_beats_best'] = round(float(np.mean(pairs[:, 0] > best_utility)), 3)
+    for m in competences:
+        p = float(np.mean(preference_probability(gaps, m)))
+        out[f'duel_p@{m:g}'] = round(p, 3)
+        out[f'duel_answers@{m:g}'] = (max(1, round(Z_95 ** 2 * p * (1 - p) / (p - 0.5) ** 2))
+                                      if p > 0.5 else None)
+    return out
+
+
 def one_seed(job: tuple) -> Dict[str, Any]:
-    targets, seed, config, competence, budget, answers = job
+    targets, seed, config, competence, budget, answers, duel_competences, duel_runs = job
     world = GridWorld.for_seed(targets, seed)
     result = run_scripted_session(world, competence, config, budget, seed, keep_loop=True)
     record: Dict[str, Any] = {'seed': seed, 'target': world.target_name,
@@ -59,6 +94,9 @@ def one_seed(job: tuple) -> Dict[str, Any]:
             scores = probe(world, copy.deepcopy(result.loop), kind, answers, competence, seed)
             record[kind] = queries_to_success(scores)
             record[f'{kind}_final'] = scores[-1]
+        loop = result.loop
+        best_u = world.true_utility(loop.archive.features(loop.best_policy_id))
+        record.update(duel(world, loop.recommend(), duel_competences, duel_runs, seed, best_u))
     return record
 
 
@@ -70,28 +108,41 @@ def main() -> None:
     parser.add_argument('--budget', type=int, default=60, help='queries per run (default 60)')
     parser.add_argument('--answers', type=int, default=30, help='answers per probe (default 30)')
     parser.add_argument('--user-competence', type=float, default=0.25, help='M_E')
+    parser.add_argument('--duel-competences', default='0.25,0.5,1',
+                        help='competences M of the duel columns (default 0.25,0.5,1)')
+    parser.add_argument('--duel-runs', type=int, default=2000,
+                        help='pairs of runs per duel measurement (default 2000)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a learner parameter (PFConfig field)')
     parser.add_argument('--processes', type=int, default=None, help='worker processes')
     parser.add_argument('--json', default='results/probe_plateau.json', help='output JSON')
     args = parser.parse_args()
-    if min(args.seeds, args.budget, args.answers) < 1 or args.first_seed < 0:
-        parser.error('--seeds, --budget and --answers must be positive')
+    if min(args.seeds, args.budget, args.answers, args.duel_runs) < 1 or args.first_seed < 0:
+        parser.error('--seeds, --budget, --answers and --duel-runs must be positive')
+    try:
+        duel_competences = [float(m) for m in args.duel_competences.split(',')]
+    except ValueError:
+        duel_competences = []
+    if not duel_competences or min(duel_competences) <= 0:
+        parser.error(f'--duel-competences must be positive numbers separated by commas, '
+                     f'got {args.duel_competences!r}')
     try:
         config = learner_config(args.set)
     except ValueError as exc:
         parser.error(str(exc))
     start = time.time()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(args.targets, s, config, args.user_competence, args.budget, args.answers)
-            for s in seeds]
+    jobs = [(args.targets, s, config, args.user_competence, args.budget, args.answers,
+             duel_competences, args.duel_runs) for s in seeds]
     records, complete = run_jobs(one_seed, jobs, f'probe {args.targets}', args.processes)
     records.sort(key=lambda r: r['seed'])
     stuck = [r for r in records if r['queries_to_success'] is None]
     rows: List[Dict[str, Optional[Any]]] = [
         {'seed': r['seed'], 'target': r['target'], 'final': round(r['final'], 3),
          **{k: r[k] for k in PROBES},
-         **{f'{k}_final': round(r[f'{k}_final'], 3) for k in PROBES}} for r in stuck]
+         **{f'{k}_final': round(r[f'{k}_final'], 3) for k in PROBES},
+         **{k: v for k, v in r.items() if k.startswith(('duel_', 'optimum_'))}}
+        for r in stuck]
     summary = {'targets': args.targets, 'first_seed': args.first_seed, 'runs': len(records),
                'stuck': len(stuck),
                **{f'{k}_lifted': sum(r[k] is not None for r in stuck) for k in PROBES}}

@@ -73,3 +73,18 @@ def test_a_session_keeps_its_learner_only_when_asked_and_a_probe_goes_on_from_it
         assert len(scores) == 4 and all(np.isfinite(s) and s <= 1 + 1e-9 for s in scores)
         assert len(loop.posterior.diffs) == before + 4  # every probe answer was learned from
     assert len(kept.posterior.diffs) <= 3  # the kept learner itself is untouched
+
+
+def test_the_probe_measures_how_often_a_user_prefers_the_optimum_and_what_telling_costs(script):
+    probe = script('probe_plateau')
+    world = GridWorld()
+    optimum = world.optimal_policy()
+    stay = np.full_like(optimum, world.n_actions - 1)  # never leaves the start: far worse
+    far = probe.duel(world, stay, [0.25, 1.0], runs=50, seed=0, best_utility=0.0)
+    assert far['optimum_beats_best'] == 1.0  # every run of the optimum beats a utility of 0
+    assert far['duel_p@0.25'] > 0.9 and far['duel_p@1'] < far['duel_p@0.25']
+    assert 1 <= far['duel_answers@0.25'] <= far['duel_answers@1'] < 20
+    same = probe.duel(world, optimum, [0.25], runs=200, seed=0)
+    assert 'optimum_beats_best' not in same
+    assert abs(same['duel_p@0.25'] - 0.5) < 0.05  # the optimum against itself: a coin flip
+    assert same['duel_answers@0.25'] is None or same['duel_answers@0.25'] > 200
