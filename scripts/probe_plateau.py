@@ -1,21 +1,25 @@
 """Probe the runs stuck short of success: which answers would lift them.
 
-Runs the default learner on a gridworld target family (M_E = M_A = .25 unless --set), and
-for every run that ends short of success goes on from its final belief in two ways, each for
---answers more answers of the same scripted user: ``pairs`` compares a fresh run of the true
-optimum with a fresh run of the current recommendation (what a learner that knew which pair
-to ask about could get); ``vs_best`` compares a fresh run of the optimum with the stored best
-demonstration (the PF protocol's "better than the best so far?", the best replaced on "new").
-Reports after how many answers each probe's recommendation reaches success and stays there
-(README, "Where the plateau comes from"). For each stuck run it also measures how weak the
-evidence between its recommendation and the optimum is: over --duel-runs pairs of fresh runs of
-the two, the probability ``duel_p@M`` that a user of competence M prefers the optimum's run,
-``duel_answers@M``, the answers a one-sided 95% test needs to tell that from a coin flip, and
-``optimum_beats_best``, how often a run of the optimum beats the stored best (how lucky it was).
-Prints a table and writes JSON (--json).
+Runs the default learner on a gridworld target family, or on a posture lattice replayed from
+its reference model (--world lattice13|lattice20, the learner of the task's parameter file, as
+bench_humanoid --replay), M_E = M_A = .25 unless --set. Every run that ends short of success
+goes on from its final belief in two ways, each for --answers more answers of the same scripted
+user: ``pairs`` compares a fresh run of the true optimum with a fresh run of the current
+recommendation (what a learner that knew which pair to ask about could get); ``vs_best``
+compares a fresh run of the optimum with the stored best demonstration (the PF protocol's
+"better than the best so far?", the best replaced on "new"). Reports after how many answers
+each probe's recommendation reaches success and stays there (README, "Where the plateau comes
+from"). For each stuck run it also measures how weak the evidence between its recommendation
+and the optimum is: over --duel-runs pairs of fresh runs of the two, the probability
+``duel_p@M`` that a user of competence M prefers the optimum's run, ``duel_answers@M``, the
+answers a one-sided 95% test needs to tell that from a coin flip, and ``optimum_beats_best``,
+how often a run of the optimum beats the stored best (how lucky it was). Prints a table and
+writes JSON (--json).
 """
 import argparse
 import copy
+import os
+import sys
 import time
 from typing import Any, Dict, List, Optional
 
@@ -25,8 +29,16 @@ from pf_ros.noise import preference_probability, ScriptedUser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
 from pf_sim_bridge.experiment import normalised_scale, queries_to_success, run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
+from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.replay import ReplayLattice
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_humanoid import reference_model, ROOT, task_config  # noqa: E402, I100
 
 PROBES = ('pairs', 'vs_best')
+
+#: Worlds the probe runs, with their query budgets (those of the benchmarks).
+WORLDS = {'gridworld': 60, 'lattice13': 30, 'lattice20': 50}
 
 #: One-sided 95% normal quantile, for the answers a test against a coin flip needs.
 Z_95 = 1.645
@@ -82,11 +94,21 @@ def duel(world: GridWorld, policy: Any, competences: List[float], runs: int,
     return out
 
 
-def one_seed(job: tuple) -> Dict[str, Any]:
-    targets, seed, config, competence, budget, answers, duel_competences, duel_runs = job
-    world = GridWorld.for_seed(targets, seed)
-    result = run_scripted_session(world, competence, config, budget, seed, keep_loop=True)
-    record: Dict[str, Any] = {'seed': seed, 'target': world.target_name,
+def make_world(job: Dict[str, Any]) -> Any:
+    """Return the job's world: a gridworld of its target family, or a replayed lattice."""
+    if job['world'] == 'gridworld':
+        return GridWorld.for_seed(job['target'], job['seed'])
+    lattice = PostureLattice(int(job['world'][len('lattice'):]), target=job['target'])
+    lattice.set_reference_model(np.asarray(job['reference']))
+    return ReplayLattice(lattice)
+
+
+def one_seed(job: Dict[str, Any]) -> Dict[str, Any]:
+    seed, competence, answers = job['seed'], job['competence'], job['answers']
+    world = make_world(job)
+    result = run_scripted_session(world, competence, job['config'], job['budget'], seed,
+                                  keep_loop=True)
+    record: Dict[str, Any] = {'seed': seed, 'target': getattr(world, 'target_name', job['target']),
                               'queries_to_success': result.queries_to_success,
                               'final': result.normalised[-1]}
     if result.queries_to_success is None:
@@ -96,16 +118,36 @@ def one_seed(job: tuple) -> Dict[str, Any]:
             record[f'{kind}_final'] = scores[-1]
         loop = result.loop
         best_u = world.true_utility(loop.archive.features(loop.best_policy_id))
-        record.update(duel(world, loop.recommend(), duel_competences, duel_runs, seed, best_u))
+        record.update(duel(world, loop.recommend(), job['duel_competences'], job['duel_runs'],
+                           seed, best_u))
+    close = getattr(world, 'close', None)
+    if close is not None:
+        close()
     return record
+
+
+def lattice_targets(world: str, targets: str) -> List[str]:
+    """Return the postures a lattice probe takes as targets ('all': all but the start)."""
+    lattice = PostureLattice(int(world[len('lattice'):]))
+    names = [n for n in lattice.spec.names if n != lattice.spec.names[lattice.start]]
+    lattice.close()
+    if targets == 'all':
+        return names
+    if targets not in names:
+        raise ValueError(f'--targets must be all or a posture of the lattice: {", ".join(names)}')
+    return [targets]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--targets', default='corner', choices=TARGET_FAMILIES)
+    parser.add_argument('--world', default='gridworld', choices=sorted(WORLDS))
+    parser.add_argument('--targets', default=None,
+                        help=f'gridworld: {" or ".join(TARGET_FAMILIES)} (default corner); '
+                             "lattice: a posture or 'all' (default right_hand_up)")
     parser.add_argument('--seeds', type=int, default=42, help='runs (default 42)')
     parser.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
-    parser.add_argument('--budget', type=int, default=60, help='queries per run (default 60)')
+    parser.add_argument('--budget', type=int, default=None,
+                        help=f'queries per run (default {WORLDS})')
     parser.add_argument('--answers', type=int, default=30, help='answers per probe (default 30)')
     parser.add_argument('--user-competence', type=float, default=0.25, help='M_E')
     parser.add_argument('--duel-competences', default='0.25,0.5,1',
@@ -115,8 +157,15 @@ def main() -> None:
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a learner parameter (PFConfig field)')
     parser.add_argument('--processes', type=int, default=None, help='worker processes')
+    parser.add_argument('--cache', default='results/humanoid_cache',
+                        help="lattices: cache of reference models (bench_humanoid's)")
     parser.add_argument('--json', default='results/probe_plateau.json', help='output JSON')
     args = parser.parse_args()
+    lattice = args.world != 'gridworld'
+    args.targets = args.targets or ('right_hand_up' if lattice else 'corner')
+    args.budget = WORLDS[args.world] if args.budget is None else args.budget
+    if not lattice and args.targets not in TARGET_FAMILIES:
+        parser.error(f'--targets must be one of {TARGET_FAMILIES} on the gridworld')
     if min(args.seeds, args.budget, args.answers, args.duel_runs) < 1 or args.first_seed < 0:
         parser.error('--seeds, --budget, --answers and --duel-runs must be positive')
     try:
@@ -127,15 +176,25 @@ def main() -> None:
         parser.error(f'--duel-competences must be positive numbers separated by commas, '
                      f'got {args.duel_competences!r}')
     try:
-        config = learner_config(args.set)
-    except ValueError as exc:
+        targets = lattice_targets(args.world, args.targets) if lattice else [args.targets]
+        config = learner_config(args.set, task_config(os.path.join(
+            ROOT, 'config', f'nao_{args.world}.yaml')) if lattice else None)
+    except (OSError, ValueError) as exc:
         parser.error(str(exc))
     start = time.time()
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(args.targets, s, config, args.user_competence, args.budget, args.answers,
-             duel_competences, args.duel_runs) for s in seeds]
-    records, complete = run_jobs(one_seed, jobs, f'probe {args.targets}', args.processes)
-    records.sort(key=lambda r: r['seed'])
+    reference = None
+    if lattice:
+        world = PostureLattice(int(args.world[len('lattice'):]))
+        reference = reference_model(world, args.cache).tolist()
+        world.close()
+    jobs = [{'world': args.world, 'target': target, 'seed': s, 'reference': reference,
+             'config': config, 'competence': args.user_competence, 'budget': args.budget,
+             'answers': args.answers, 'duel_competences': duel_competences,
+             'duel_runs': args.duel_runs}
+            for s in range(args.first_seed, args.first_seed + args.seeds) for target in targets]
+    records, complete = run_jobs(one_seed, jobs, f'probe {args.world} {args.targets}',
+                                 args.processes, spawn=lattice)
+    records.sort(key=lambda r: (r['target'], r['seed']))
     stuck = [r for r in records if r['queries_to_success'] is None]
     rows: List[Dict[str, Optional[Any]]] = [
         {'seed': r['seed'], 'target': r['target'], 'final': round(r['final'], 3),
@@ -143,7 +202,8 @@ def main() -> None:
          **{f'{k}_final': round(r[f'{k}_final'], 3) for k in PROBES},
          **{k: v for k, v in r.items() if k.startswith(('duel_', 'optimum_'))}}
         for r in stuck]
-    summary = {'targets': args.targets, 'first_seed': args.first_seed, 'runs': len(records),
+    summary = {'world': args.world, 'targets': args.targets, 'first_seed': args.first_seed,
+               'runs': len(records),
                'stuck': len(stuck),
                **{f'{k}_lifted': sum(r[k] is not None for r in stuck) for k in PROBES}}
     if rows:

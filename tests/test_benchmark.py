@@ -8,6 +8,7 @@ from pf_ros.loop import PFConfig
 from pf_sim_bridge.benchmark import rows_of, Setting
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
+from pf_sim_bridge.humanoid.lattice_spec import build_lattice
 
 
 def test_random_targets_cycle_through_the_documented_families():
@@ -88,3 +89,30 @@ def test_the_probe_measures_how_often_a_user_prefers_the_optimum_and_what_tellin
     assert 'optimum_beats_best' not in same
     assert abs(same['duel_p@0.25'] - 0.5) < 0.05  # the optimum against itself: a coin flip
     assert same['duel_answers@0.25'] is None or same['duel_answers@0.25'] > 200
+
+
+def test_the_probe_runs_on_a_replayed_lattice_with_its_targets(script):
+    probe = script('probe_plateau')
+    names = probe.lattice_targets('lattice13', 'all')
+    assert len(names) == 12 and 'right_hand_up' in names and 'start' not in names
+    assert probe.lattice_targets('lattice13', 'crouch') == ['crouch']
+    with pytest.raises(ValueError, match='posture of the lattice'):
+        probe.lattice_targets('lattice13', 'cartwheel')
+    spec = build_lattice(13)
+    model = np.zeros((3, 13, 13))  # every move does what it intends: a deterministic lattice
+    for s in range(13):
+        for a in range(3):
+            model[a, s, spec.successors[s, a]] = 1.0
+    world = probe.make_world({'world': 'lattice13', 'target': 'right_hand_up',
+                              'reference': model.tolist(), 'seed': 0})
+    try:
+        optimum = world.optimal_policy()  # the replay world's optimum: the wrapped lattice's
+        demo = world.run(optimum, np.random.default_rng(0))
+        assert demo.utility == pytest.approx(world.true_utility(demo.y))
+        assert world.policy_value(optimum) == pytest.approx(world.optimal_value())
+        hold = np.full_like(optimum, 2)  # never leaves the start
+        assert probe.duel(world, hold, [0.25], runs=5, seed=0)['duel_p@0.25'] > 0.9
+        same = probe.duel(world, optimum, [0.25], runs=5, seed=0)  # deterministic: equal runs
+        assert same['duel_p@0.25'] == 0.5 and same['duel_answers@0.25'] is None
+    finally:
+        world.close()
