@@ -44,9 +44,9 @@ WORLDS = {'gridworld': 60, 'lattice13': 30, 'lattice20': 50}
 Z_95 = 1.645
 
 
-def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: float,
+def probe(world: Any, loop: Any, kind: str, answers: int, competence: float,
           seed: int) -> List[float]:
-    """Go on from the learner's belief for `answers` answers; return the normalised scores."""
+    """Go on from the learner's belief for `answers` answers (a gridworld or replayed lattice)."""
     rng = np.random.default_rng([seed, 4242])
     user = ScriptedUser(competence, rng)
     normalised = normalised_scale(world)
@@ -67,7 +67,7 @@ def probe(world: GridWorld, loop: Any, kind: str, answers: int, competence: floa
     return scores
 
 
-def duel(world: GridWorld, policy: Any, competences: List[float], runs: int,
+def duel(world: Any, policy: Any, competences: List[float], runs: int,
          seed: int, best_utility: Optional[float] = None) -> Dict[str, Optional[float]]:
     """
     How often a user prefers a run of the optimum to a run of `policy`, and what that costs.
@@ -94,11 +94,16 @@ def duel(world: GridWorld, policy: Any, competences: List[float], runs: int,
     return out
 
 
+def lattice_size(world: str) -> int:
+    """Return the number of postures of a lattice world's name ('lattice13' -> 13)."""
+    return int(world[len('lattice'):])
+
+
 def make_world(job: Dict[str, Any]) -> Any:
     """Return the job's world: a gridworld of its target family, or a replayed lattice."""
     if job['world'] == 'gridworld':
         return GridWorld.for_seed(job['target'], job['seed'])
-    lattice = PostureLattice(int(job['world'][len('lattice'):]), target=job['target'])
+    lattice = PostureLattice(lattice_size(job['world']), target=job['target'])
     lattice.set_reference_model(np.asarray(job['reference']))
     return ReplayLattice(lattice)
 
@@ -128,7 +133,7 @@ def one_seed(job: Dict[str, Any]) -> Dict[str, Any]:
 
 def lattice_targets(world: str, targets: str) -> List[str]:
     """Return the postures a lattice probe takes as targets ('all': all but the start)."""
-    lattice = PostureLattice(int(world[len('lattice'):]))
+    lattice = PostureLattice(lattice_size(world))
     names = [n for n in lattice.spec.names if n != lattice.spec.names[lattice.start]]
     lattice.close()
     if targets == 'all':
@@ -184,7 +189,7 @@ def main() -> None:
     start = time.time()
     reference = None
     if lattice:
-        world = PostureLattice(int(args.world[len('lattice'):]))
+        world = PostureLattice(lattice_size(args.world))
         reference = reference_model(world, args.cache).tolist()
         world.close()
     jobs = [{'world': args.world, 'target': target, 'seed': s, 'reference': reference,
