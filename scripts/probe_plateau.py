@@ -46,7 +46,7 @@ Z_95 = 1.645
 
 def probe(world: Any, loop: Any, kind: str, answers: int, competence: float,
           seed: int) -> List[float]:
-    """Go on from the learner's belief for `answers` answers (a gridworld or replayed lattice)."""
+    """Go on from the learner's belief for `answers` answers; return the normalised scores."""
     rng = np.random.default_rng([seed, 4242])
     user = ScriptedUser(competence, rng)
     normalised = normalised_scale(world)
