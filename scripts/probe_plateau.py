@@ -8,13 +8,13 @@ user: ``pairs`` compares a fresh run of the true optimum with a fresh run of the
 recommendation (what a learner that knew which pair to ask about could get); ``vs_best``
 compares a fresh run of the optimum with the stored best demonstration (the PF protocol's
 "better than the best so far?", the best replaced on "new"). Reports after how many answers
-each probe's recommendation reaches success and stays there (README, "Where the plateau comes
-from"). For each stuck run it also measures how weak the evidence between its recommendation
-and the optimum is: over --duel-runs pairs of fresh runs of the two, the probability
-``duel_p@M`` that a user of competence M prefers the optimum's run, ``duel_answers@M``, the
-answers a one-sided 95% test needs to tell that from a coin flip, and ``optimum_beats_best``,
-how often a run of the optimum beats the stored best (how lucky it was). Prints a table and
-writes JSON (--json).
+each probe's recommendation reaches success and stays there (docs/learner_experiments.md,
+"Where the plateau comes from"). For each stuck run it also measures how weak the evidence
+between its recommendation and the optimum is: over --duel-runs pairs of fresh runs of the two,
+the probability ``duel_p@M`` that a user of competence M prefers the optimum's run,
+``duel_answers@M``, the answers a one-sided 95% test needs to tell that from a coin flip, and
+``optimum_beats_best``, how often a run of the optimum beats the stored best (how lucky it
+was). Prints a table and writes JSON (--json).
 """
 import argparse
 import copy

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Probe the runs that end short of success: which answers would lift them (README).
+# Probe the runs that end short of success: which answers would lift them
+# (docs/learner_experiments.md).
 # Options: --world gridworld|lattice13|lattice20, --targets corner|random (gridworld) or
 # POSTURE|all (lattices, replayed from the reference model), --seeds N (default 42),
 # --first-seed S, --budget Q, --answers K (default 30), --user-competence M,
