@@ -30,6 +30,7 @@ from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write
 from pf_sim_bridge.experiment import normalised_scale, queries_to_success, run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
 from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.lattice_spec import build_lattice
 from pf_sim_bridge.humanoid.replay import ReplayLattice
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -133,9 +134,8 @@ def one_seed(job: Dict[str, Any]) -> Dict[str, Any]:
 
 def lattice_targets(world: str, targets: str) -> List[str]:
     """Return the postures a lattice probe takes as targets ('all': all but the start)."""
-    lattice = PostureLattice(lattice_size(world))
-    names = [n for n in lattice.spec.names if n != lattice.spec.names[lattice.start]]
-    lattice.close()
+    spec = build_lattice(lattice_size(world))
+    names = [n for i, n in enumerate(spec.names) if i != spec.start]
     if targets == 'all':
         return names
     if targets not in names:

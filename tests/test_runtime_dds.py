@@ -16,7 +16,8 @@ pytest.importorskip('cyclonedds')
 
 from pf_ros.runtime import typehash  # noqa: E402
 from pf_ros.runtime.dds import (  # noqa: E402
-    DdsRuntime, ParticipantEntitiesInfo, ros_qos, String, string_payload, TriggerResponse,
+    DdsRuntime, participant_children, ParticipantEntitiesInfo, ros_qos, String, string_payload,
+    TriggerResponse,
 )
 from pf_ros.runtime.port import DEFAULT_QOS, LATCHED_QOS  # noqa: E402
 
@@ -135,20 +136,16 @@ def test_in_process_pub_sub_and_latched_late_joiner():
 def test_shutdown_deletes_every_entity_of_the_node_at_once_and_no_other():
     from cyclonedds.core import Entity
 
-    def of(rt):
-        return [e for e in list(Entity._entities.values()) if e is not rt.participant
-                and e.get_participant() is rt.participant]
-
     a = DdsRuntime('a')
     b = DdsRuntime('b')
     pub = a.create_publisher('/pf/test_gone')
     b.create_subscription('/pf/test_gone', lambda d: None)
-    mine, theirs = of(a), of(b)
+    mine, theirs = participant_children(a.participant), participant_children(b.participant)
     assert len(mine) >= 4 and len(theirs) >= 4  # topics, readers, writers, waitset, guard
     a.shutdown()
     assert a.participant is None
     assert not [e for e in mine if e._ref in Entity._entities]  # deleted now, not at exit
-    assert [e._ref for e in of(b)] == [e._ref for e in theirs]
+    assert [e._ref for e in participant_children(b.participant)] == [e._ref for e in theirs]
     got = []
     b2 = b.create_publisher('/pf/test_still')
     b.create_subscription('/pf/test_still', got.append)

@@ -186,6 +186,18 @@ class _DdsPub(Publisher):
         return len(self.writer.get_matched_subscriptions())
 
 
+def participant_children(participant: DomainParticipant) -> List[Entity]:
+    """Return the live entities (topics, readers, writers, waitsets, guards) in a participant."""
+    children = []
+    for entity in list(Entity._entities.values()):
+        try:
+            if entity is not participant and entity.get_participant() is participant:
+                children.append(entity)
+        except DDSException:
+            continue
+    return children
+
+
 def delete_participant(participant: DomainParticipant) -> None:
     """
     Delete a participant and every entity in it, now, in one call.
@@ -196,13 +208,7 @@ def delete_participant(participant: DomainParticipant) -> None:
     there: a session monitor printed its summary, then did not exit for 6 minutes. The
     children's wrappers are forgotten, so their finalisers do not delete them again.
     """
-    children = []
-    for entity in list(Entity._entities.values()):
-        try:
-            if entity is not participant and entity.get_participant() is participant:
-                children.append(entity)
-        except DDSException:
-            continue
+    children = participant_children(participant)
     participant.__del__()  # dds_delete: the participant and all its children
     for entity in children:
         Entity._entities.pop(entity._ref, None)
