@@ -29,6 +29,11 @@ def main() -> None:
     parser.add_argument('--processes', type=int, default=None, help='worker processes')
     parser.add_argument('--only', default='',
                         help='comma-separated setting names to run (default: all)')
+    parser.add_argument('--oracle', action='store_true',
+                        help='a bound, not a learner: the learner believes exactly that the '
+                             'target is a block, a single state or three states '
+                             '(Posterior.over gridworld.target_family; dense targets are not in '
+                             'it)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a learner parameter (PFConfig field), e.g. restarts=5')
     args = parser.parse_args()
@@ -45,6 +50,8 @@ def main() -> None:
         if not settings:
             parser.error(f'--only matches no setting; known: '
                          f'{", ".join(s.name for s in paper_settings(base))}')
+    if args.oracle:
+        settings = [s.told_the_family() for s in settings]
     start = time.time()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     rows, complete = run_rows('gridworld', partial(GridWorld.for_seed, args.targets), settings,
@@ -55,6 +62,7 @@ def main() -> None:
     plots = plot_curves(pooled, prefix) if pooled else []
     write_json(args.json, rows, command='scripts/bench_gridworld.sh', seeds=args.seeds,
                first_seed=args.first_seed, targets=args.targets, overrides=args.set,
+               oracle=args.oracle,
                budget=args.budget, wall_time_s=time.time() - start, plots=plots,
                complete=complete)
     print(f'\nwrote {args.json} and {", ".join(plots)} in {time.time() - start:.0f} s'

@@ -29,8 +29,7 @@ from pf_ros.learner_core import LearnerConfig
 from pf_ros.loop import PAPER_CONFIG, PFConfig
 from pf_ros.mdp import TabularOptimiser
 from pf_sim_bridge.benchmark import learner_config, print_table, rows_of, run_jobs, run_record
-from pf_sim_bridge.benchmark import Setting, write_json
-from pf_sim_bridge.experiment import run_scripted_session
+from pf_sim_bridge.benchmark import session, Setting, write_json
 from pf_sim_bridge.humanoid.lattice import PostureLattice
 from pf_sim_bridge.humanoid.replay import ReplayLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
@@ -93,8 +92,7 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
 
     setting = job['setting']
     t0 = time.perf_counter()
-    result = run_scripted_session(world, setting.user_competence, setting.config, job['budget'],
-                                  seed, make_optimiser=make_optimiser)
+    result = session(world, setting, job['budget'], seed, make_optimiser=make_optimiser)
     wall = time.perf_counter() - t0
     world.close()
     return {**run_record(setting, seed, result, target), 'wall_s': wall, **info}
@@ -157,6 +155,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help="also run the paper's set-up (uniform prior, 10 restarts)")
     ap.add_argument('--with-default', action='store_true',
                     help="also run the suite-wide defaults (PFConfig) instead of the task's file")
+    ap.add_argument('--oracle', action='store_true',
+                    help='a bound, not a learner: the learner believes exactly that the target '
+                         'is one of the postures (Posterior.over PostureLattice.target_family)')
     ap.add_argument('--params-dir', default=os.path.join(ROOT, 'config'),
                     help='folder of the task parameter files nao_lattice{13,20}.yaml, whose '
                          'learner section configures the learner')
@@ -204,6 +205,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.with_paper:
             settings.append(Setting(name + ' paper set-up', args.user_competence,
                                     replace(PAPER_CONFIG, competence=m_a_cfg)))
+        if args.oracle:
+            settings = [s.told_the_family() for s in settings]
         targets = names if args.targets == 'all' else [args.targets]
         for setting in settings:
             rows.extend(_rows(args, size, setting, budget, targets, reference, ref_wall, tp))
@@ -213,7 +216,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     print_table(rows, extra=('rollout_ratio', 'sim_seconds_per_wall_second'))
     if args.json:
         write_json(args.json, rows, throughput=tp, command='scripts/bench_humanoid.sh',
-                   overrides=args.set)
+                   overrides=args.set, oracle=args.oracle)
         print(f'wrote {args.json}')
     return 0
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pf_ros.loop import PFConfig
-from pf_sim_bridge.benchmark import rows_of, Setting
+from pf_sim_bridge.benchmark import rows_of, session, Setting
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
 from pf_sim_bridge.humanoid.lattice_spec import build_lattice
@@ -36,6 +36,29 @@ def test_marked_targets_never_include_the_start_and_differ_by_seed(kind, marked)
 def test_dense_targets_are_unit_gaussian_directions():
     w = target_weights('dense', np.random.default_rng(1))
     assert np.linalg.norm(w) == pytest.approx(1.0) and np.count_nonzero(w) == 25
+
+
+def test_the_gridworld_family_holds_every_finite_target_a_seed_can_draw():
+    family, log_prior = GridWorld().target_family()
+    assert family.shape == (15 + 24 + 2024, 25)
+    assert np.exp(log_prior[:15]).sum() == pytest.approx(1 / 3)  # each kind a third
+    assert np.exp(log_prior).sum() == pytest.approx(1.0)
+    for world in [GridWorld()] + [GridWorld.for_seed('random', s) for s in range(12)]:
+        found = np.all(np.isclose(family, world.w_star), axis=1).sum()
+        assert found == (0 if world.target_name == 'dense' else 1), world.target_name
+
+
+def test_an_oracle_setting_believes_only_the_family_and_learns_within_it():
+    setting = Setting('M_E=0.25 M_A=0.25', .25, PFConfig(n_samples=200)).told_the_family()
+    assert setting.oracle and setting.name == 'M_E=0.25 M_A=0.25 oracle prior'
+    world = GridWorld()
+    family, log_prior = world.target_family()
+    result = session(world, setting, 12, 0, keep_loop=True)
+    post = result.loop.posterior
+    np.testing.assert_allclose(post.samples, family, atol=1e-12)  # the family, never moved
+    truth = np.flatnonzero(np.all(np.isclose(family, world.w_star), axis=1))[0]
+    assert post.weights[truth] > 5 * np.exp(log_prior[truth])
+    assert len(result.normalised) == 12
 
 
 def _run(seed, target, qts, budget=10):

@@ -185,3 +185,11 @@ def test_reference_model_built_in_chunks_is_the_one_built_at_once(robot):
         calls += 1
     assert calls == 13 * 3 * 2
     np.testing.assert_array_equal(chunked.reference_model(), whole)
+
+
+def test_the_lattice_family_is_every_posture_but_the_start_as_the_target(world13):
+    family, log_prior = ReplayLattice(world13).target_family()
+    assert family.shape == (12, 13) and np.exp(log_prior).sum() == pytest.approx(1.0)
+    assert np.all(np.argmax(family, axis=1) != world13.start)
+    hit = np.flatnonzero(np.all(np.isclose(family, world13.w_star), axis=1))
+    assert len(hit) == 1 and np.argmax(family[hit[0]]) == world13.target

@@ -5,6 +5,7 @@ import pytest
 from pf_ros.loop import (DemoRecord, DimensionMismatch, DuplicateAnswer, InvalidAnswer,
                          InvalidFeatures, PFConfig, PFInputError, PFLoop, StaleQuery,
                          UnknownPolicy, UnknownQuery)
+from pf_ros.posterior import Posterior
 from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -191,3 +192,21 @@ def test_undo_returns_exactly_to_the_belief_before_the_last_answer():
     assert loop.n_answers == 0 and len(loop.posterior.diffs) == 0
     with pytest.raises(PFInputError):
         loop.undo(q.query_id - 1)
+
+
+def test_a_given_belief_replaces_the_configured_prior_and_must_fit_the_world():
+    world = GridWorld()
+    rng = np.random.default_rng(0)
+    optimiser = tabular_optimiser(world, rng)
+    family = np.eye(25)[[24, 12, 3]]
+    loop = PFLoop(optimiser, SMALL, rng, posterior=Posterior.over(family, rng))
+    assert loop.posterior.n_samples == 3  # not SMALL's 400
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    loop.on_answer(q.query_id, 'new')
+    loop.restore(list(loop.archive.demos.values()), loop.archive.answers)  # refit: same support
+    np.testing.assert_array_equal(loop.posterior.samples, family)
+    with pytest.raises(DimensionMismatch):
+        PFLoop(optimiser, SMALL, rng, posterior=Posterior.over(np.eye(4), rng))

@@ -190,3 +190,38 @@ def test_mixture_smooths_only_its_heavy_tailed_component():
     sphere = post.component == post.components.index('sphere')
     assert np.all(post.b_index[sphere] == 0)
     assert np.any(post.b_index[~sphere] == 1)
+
+
+def test_a_fixed_support_is_the_exact_posterior_and_never_moves():
+    rng = np.random.default_rng(3)
+    hyps = rng.standard_normal((5, 4))
+    log_prior = np.log([0.4, 0.3, 0.1, 0.1, 0.1])
+    post = Posterior.over(hyps, np.random.default_rng(0), log_prior, competence=None,
+                          competence_grid=(0.1, 0.5), lapse=0.02)
+    unit = hyps / np.linalg.norm(hyps, axis=1, keepdims=True)
+    gaps = 0.3 * rng.standard_normal((60, 4))  # enough to collapse the ESS many times over
+    for gap in gaps:
+        post.observe(gap)
+    np.testing.assert_array_equal(post.samples, np.repeat(unit, 2, axis=0))
+    joint = np.array([[np.exp(lp) * 0.5 * np.prod(answer_likelihood(gaps @ w, m, 0.02))
+                       for m in (0.1, 0.5)] for w, lp in zip(unit, log_prior)])
+    joint /= joint.sum()
+    np.testing.assert_allclose(post.weights, joint.ravel(), rtol=1e-6, atol=1e-12)
+    np.testing.assert_allclose(post.competence_posterior()[1], joint.sum(axis=0), rtol=1e-6)
+    post.rebuild(np.zeros((0, 4)))  # back to the prior, not to uniform weights
+    np.testing.assert_allclose(post.weights, np.repeat(np.exp(log_prior) / 2, 2))
+
+
+def test_a_fixed_support_rejects_what_is_not_a_family():
+    rng = np.random.default_rng(0)
+    with pytest.raises(ValueError):
+        Posterior.over(np.zeros((0, 3)), rng)
+    with pytest.raises(ValueError):
+        Posterior.over(np.array([[1.0, 0.0], [0.0, 0.0]]), rng)
+    with pytest.raises(ValueError):
+        Posterior.over(np.eye(2), rng, log_prior=np.array([0.0]))
+    with pytest.raises(ValueError):
+        Posterior.over(np.eye(2), rng, log_prior=np.full(2, -np.inf))
+    one = Posterior.over(np.array([[0.0, 2.0]]), rng)  # one hypothesis is a point belief
+    one.observe(np.array([0.3, -0.2]))
+    np.testing.assert_allclose(one.mean(), [0.0, 1.0])

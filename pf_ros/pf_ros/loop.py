@@ -230,24 +230,23 @@ class PFLoop:
     """Programming by Feedback, one event at a time."""
 
     def __init__(self, optimiser: LinearOptimiser, config: Optional[PFConfig] = None,
-                 rng: Optional[np.random.Generator] = None, journal: Optional[Journal] = None):
+                 rng: Optional[np.random.Generator] = None, journal: Optional[Journal] = None,
+                 posterior: Optional[Posterior] = None):
+        """
+        Start a session on `optimiser`'s world.
+
+        posterior: a belief to start from in place of the one config describes (a benchmark's
+        bound: Posterior.over the family the hidden utility was drawn from).
+        """
         self.optimiser = optimiser
         self.config = config or PFConfig()
         self.rng = rng if rng is not None else np.random.default_rng()
         self.journal = journal
         self.dim = int(optimiser.dim)
-        c = self.config
-        bases = None
-        graph = getattr(optimiser, 'feature_graph', None)
-        if any(c.smoothness) and graph is not None:
-            bases = diffusion_bases(graph(), c.smoothness)
-        self.posterior = Posterior(self.dim, self.rng, n_samples=c.n_samples,
-                                   competence=c.competence, competence_grid=c.competence_grid,
-                                   lapse=c.lapse, mcmc_steps=c.mcmc_steps,
-                                   mcmc_budget=c.mcmc_budget,
-                                   prior=resolve_prior(c.prior, bool(getattr(
-                                       optimiser, 'time_shares', False))),
-                                   bases=bases)
+        if posterior is not None and posterior.dim != self.dim:
+            raise DimensionMismatch(f'the posterior is over {posterior.dim} features, the '
+                                    f'optimiser has {self.dim}')
+        self.posterior = posterior or self._configured_posterior()
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None
         self.pending: Optional[Proposal] = None
@@ -255,6 +254,20 @@ class PFLoop:
         self._next_policy_id = 0
         self._next_query_id = 1
         self._before_answer: Optional[tuple] = None  # (query id, posterior state, best id)
+
+    def _configured_posterior(self) -> Posterior:
+        """Return the belief the config describes: its prior, smooth over the state graph."""
+        c = self.config
+        bases = None
+        graph = getattr(self.optimiser, 'feature_graph', None)
+        if any(c.smoothness) and graph is not None:
+            bases = diffusion_bases(graph(), c.smoothness)
+        return Posterior(self.dim, self.rng, n_samples=c.n_samples, competence=c.competence,
+                         competence_grid=c.competence_grid, lapse=c.lapse,
+                         mcmc_steps=c.mcmc_steps, mcmc_budget=c.mcmc_budget,
+                         prior=resolve_prior(c.prior, bool(getattr(
+                             self.optimiser, 'time_shares', False))),
+                         bases=bases)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
         """

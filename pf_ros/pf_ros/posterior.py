@@ -11,6 +11,10 @@ The user's competence M_A is either fixed or learned jointly with w: each sample
 an index into a grid of competences, refreshed by an exact Gibbs step, so the posterior over
 M_A is the weighted histogram of those indices. The smoothness B is learned the same way, over
 a grid of bases (identity first) when the learner has a graph between features.
+
+Posterior.over(hypotheses) is instead the exact posterior over a finite set of utilities (and
+competences): its samples never move, only their weights. The benchmarks use it for a bound,
+a learner told the family its hidden utility was drawn from.
 """
 from typing import Optional, Sequence, Tuple
 
@@ -86,6 +90,41 @@ class Posterior:
         self.log_weights = np.zeros(n_samples)
         self.diffs = np.zeros((0, dim))
         self.step_size = np.full(len(self.components), 0.3)  # per prior component
+        #: Log prior weight of each sample when the support is fixed (Posterior.over), else None.
+        self.fixed_log_prior: Optional[np.ndarray] = None
+
+    @classmethod
+    def over(cls, hypotheses: np.ndarray, rng: np.random.Generator,
+             log_prior: Optional[np.ndarray] = None, competence: Optional[float] = 0.25,
+             competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
+             lapse: float = 0.01) -> 'Posterior':
+        """
+        Return the exact posterior over a finite set of utility weights (K, D), normalised here.
+
+        log_prior (K,) weighs them (default uniform). With competence None, each hypothesis is
+        paired with every competence of the grid (uniform), so M_A is learned exactly too.
+        """
+        w = np.asarray(hypotheses, dtype=float)
+        if w.ndim != 2 or len(w) < 1 or not np.all(np.isfinite(w)):
+            raise ValueError('hypotheses must be a finite (K, D) array with K >= 1')
+        norms = np.linalg.norm(w, axis=1, keepdims=True)
+        if np.any(norms == 0):
+            raise ValueError('a hypothesis of all zeros has no direction')
+        lp = np.zeros(len(w)) if log_prior is None else np.asarray(log_prior, dtype=float)
+        if lp.shape != (len(w),) or np.any(np.isnan(lp)) or not np.isfinite(lp.max()):
+            raise ValueError(f'log_prior must be {len(w)} log weights')
+        n_m = 1 if competence is not None else len(competence_grid)
+        rows, m_index = np.repeat(np.arange(len(w)), n_m), np.tile(np.arange(n_m), len(w))
+        if len(rows) < 2:  # one hypothesis: two equal copies (a belief needs two samples)
+            rows, m_index = np.r_[rows, rows], np.r_[m_index, m_index]
+        post = cls(w.shape[1], rng, n_samples=len(rows), competence=competence,
+                   competence_grid=competence_grid, lapse=lapse)
+        post.samples = w[rows] / norms[rows]
+        post._latent = post.samples.copy()
+        post.m_index = m_index
+        post.fixed_log_prior = lp[rows] - logsumexp(lp[rows])
+        post.log_weights = post.fixed_log_prior - post.fixed_log_prior.max()
+        return post
 
     # -- the belief ------------------------------------------------------------------------
     @property
@@ -223,12 +262,15 @@ class Posterior:
         """Replace the archive of answers (e.g. a restored session) and refit from the prior."""
         diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
         self.diffs = np.zeros((0, self.dim))
-        self.log_weights = np.zeros(self.n_samples)
+        self.log_weights = (np.zeros(self.n_samples) if self.fixed_log_prior is None
+                            else self.fixed_log_prior - self.fixed_log_prior.max())
         for diff in diffs:
             self.observe(diff)
 
     def rejuvenate(self, steps: Optional[int] = None) -> None:
         """Resample to equal weights, then move every sample by MCMC on the full posterior."""
+        if self.fixed_log_prior is not None:
+            return  # a fixed support is exact: its samples never move
         idx = np.arange(self.n_samples)
         log_weights = np.zeros(self.n_samples)
         for k in range(len(self.components)):  # within each component, keeping its mass

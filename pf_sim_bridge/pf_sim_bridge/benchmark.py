@@ -27,11 +27,29 @@ CHECKPOINTS = (10, 20, 30, 60)
 
 @dataclass(frozen=True)
 class Setting:
-    """A user competence M_E and the learner's configuration (its M_A, or learned)."""
+    """
+    A user competence M_E and the learner's configuration (its M_A, or learned).
+
+    oracle: the learner's belief is the exact posterior over the world's target family
+    (world.target_family()) instead of config's prior: a bound on what any prior could give.
+    """
 
     name: str
     user_competence: float
     config: PFConfig
+    oracle: bool = False
+
+    def told_the_family(self) -> 'Setting':
+        """Return this setting with the oracle's belief (its name says so)."""
+        return replace(self, name=self.name + ' oracle prior', oracle=True)
+
+
+def session(world: Any, setting: Setting, budget: int, seed: int,
+            **kwargs: Any) -> SessionResult:
+    """Run one scripted session of a setting on a world (run_scripted_session's kwargs)."""
+    support = world.target_family() if setting.oracle else None
+    return run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
+                                support=support, **kwargs)
 
 
 def learner_config(assignments: Sequence[str], base: Optional[PFConfig] = None) -> PFConfig:
@@ -79,8 +97,7 @@ def run_record(setting: Setting, seed: int, result: SessionResult,
 def _one_run(job: tuple) -> Dict[str, Any]:
     make_world, setting, seed, budget, make_optimiser = job
     world = make_world(seed)
-    result = run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
-                                  make_optimiser=make_optimiser)
+    result = session(world, setting, budget, seed, make_optimiser=make_optimiser)
     record = run_record(setting, seed, result, str(getattr(world, 'target_name', '')))
     close = getattr(world, 'close', None)
     if close is not None:

@@ -7,13 +7,14 @@ policy (0) and the optimal one (1). Queries to success is defined once here for 
 """
 from dataclasses import dataclass, field
 import time
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
 from pf_ros.loop import PFConfig, PFLoop
 from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import ScriptedUser
+from pf_ros.posterior import Posterior
 
 #: A recommendation within this fraction of the optimum (normalised scale) counts as success.
 SUCCESS_TOLERANCE = 0.05
@@ -71,19 +72,25 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                          make_optimiser: Callable[[Any, np.random.Generator], Any] = (
                              tabular_optimiser),
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
-                         learn_moves: bool = True, keep_loop: bool = False) -> SessionResult:
+                         learn_moves: bool = True, keep_loop: bool = False,
+                         support: Optional[Tuple[np.ndarray, np.ndarray]] = None,
+                         ) -> SessionResult:
     """
     Run `budget` queries of PF against `world` with a scripted user of competence M_E.
 
     The world's ``run(policy, rng)`` gives each demonstration (features, true utility, moves);
     with learn_moves the moves refine the learner's model. on_query(query number, normalised
     utility, latency, answered new) is called after each query. keep_loop keeps the learner in
-    the result (for probes that go on from its final belief).
+    the result (for probes that go on from its final belief). support (hypotheses, log prior):
+    the learner's belief is the exact posterior over them (Posterior.over), not config's prior.
     """
     rng = np.random.default_rng(seed)
     world_rng, learner_rng, user_rng = (np.random.default_rng(s)
                                         for s in rng.bit_generator.seed_seq.spawn(3))
-    loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng)
+    posterior = None if support is None else Posterior.over(
+        support[0], learner_rng, support[1], config.competence, config.competence_grid,
+        config.lapse)
+    loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng, posterior=posterior)
     user = ScriptedUser(user_competence, user_rng)
     normalised = normalised_scale(world)
     result = SessionResult()

@@ -13,7 +13,8 @@ one of ``block`` (a 2 x 2 block anywhere), ``single`` (one state anywhere), ``se
 states of equal value anywhere) or ``dense`` (every state its own Gaussian weight). Marked
 states weigh 1 and the others -0.1 before normalising; marked states never include the start.
 """
-from typing import Iterable, Optional, Tuple
+from itertools import combinations
+from typing import Iterable, List, Optional, Tuple
 
 import numpy as np
 
@@ -37,20 +38,29 @@ def marked_weights(n_states: int, marked: Iterable[int], off_target: float = -0.
     return w / np.linalg.norm(w)
 
 
+def _blocks(size: int, start: Tuple[int, int]) -> List[List[int]]:
+    """Return the states of every 2 x 2 block that leaves out the start."""
+    corners = [(r, c) for r in range(size - 1) for c in range(size - 1)
+               if not (r <= start[0] <= r + 1 and c <= start[1] <= c + 1)]
+    return [[(r + i) * size + c + j for i in (0, 1) for j in (0, 1)] for r, c in corners]
+
+
+def _others(size: int, start: Tuple[int, int]) -> np.ndarray:
+    """Return every state but the start."""
+    return np.array([s for s in range(size * size) if s != start[0] * size + start[1]])
+
+
 def target_weights(kind: str, rng: np.random.Generator, size: int = 5,
                    start: Tuple[int, int] = (0, 0)) -> np.ndarray:
     """Draw a hidden utility w* of one kind (TARGET_KINDS, or 'corner') with rng."""
     n = size * size
-    s0 = start[0] * size + start[1]
     if kind == 'corner':
         return marked_weights(n, [r * size + c for r in (size - 2, size - 1)
                                   for c in (size - 2, size - 1)])
     if kind == 'block':
-        corners = [(r, c) for r in range(size - 1) for c in range(size - 1)
-                   if not (r <= start[0] <= r + 1 and c <= start[1] <= c + 1)]
-        r, c = corners[rng.integers(len(corners))]
-        return marked_weights(n, [(r + i) * size + c + j for i in (0, 1) for j in (0, 1)])
-    others = np.array([s for s in range(n) if s != s0])
+        blocks = _blocks(size, start)
+        return marked_weights(n, blocks[rng.integers(len(blocks))])
+    others = _others(size, start)
     if kind == 'single':
         return marked_weights(n, [rng.choice(others)])
     if kind == 'several':
@@ -59,6 +69,23 @@ def target_weights(kind: str, rng: np.random.Generator, size: int = 5,
         w = rng.standard_normal(n)
         return w / np.linalg.norm(w)
     raise ValueError(f'unknown target kind {kind!r}; known: corner, {", ".join(TARGET_KINDS)}')
+
+
+def target_family(size: int = 5, start: Tuple[int, int] = (0, 0)) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return every hidden utility of the finite kinds, (K, S), and their log prior weights (K,).
+
+    Every 2 x 2 block, single state and three states that `block`, `single` and `several` may
+    draw (the corner block among them), each kind a third of the mass; `dense` has no finite
+    family. For a bound: a learner told the family knows all a prior could.
+    """
+    n = size * size
+    others = _others(size, start)
+    kinds = [_blocks(size, start), [[s] for s in others], list(combinations(others, 3))]
+    weights = np.array([marked_weights(n, marked) for sets in kinds for marked in sets])
+    log_prior = np.concatenate([np.full(len(sets), -np.log(len(sets) * len(kinds)))
+                                for sets in kinds])
+    return weights, log_prior
 
 
 def target_kind(family: str, seed: int) -> str:
@@ -195,6 +222,10 @@ class GridWorld:
         """
         mu = occupancy(self.transitions.mean(axis=0), self.start, self.gamma, self.horizon)
         return self.true_utility(mu @ self.features)
+
+    def target_family(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Return the finite family of hidden utilities targets are drawn from (target_family)."""
+        return target_family(self.size, divmod(self.start, self.size))
 
     def optimal_policy(self) -> np.ndarray:
         """Return the optimal policy table for w* in the true world (backward induction)."""

@@ -100,6 +100,7 @@ class PostureLattice:
         self.horizon = self.demo_actions + 1  # states s_0 .. s_10 of a 10-action run
         self.noise = noise
         self.features = np.eye(self.n_states)
+        self.utility_sharpness = float(utility_sharpness)
         self.w_star = true_weights(self.spec, self.target, utility_sharpness)
         self.utility_scale = float(self.w_star @ self.flawless_features())
         self.robot = robot if robot is not None else Humanoid(sim)
@@ -228,6 +229,16 @@ class PostureLattice:
         the scripted user applies its noise model to gaps of the utility scaled to [0, 1].
         """
         return float(self.w_star @ y) / self.utility_scale
+
+    def target_family(self) -> Tuple[np.ndarray, np.ndarray]:
+        """
+        Return every posture but the start's hidden utility (K, S) and log prior weights (K,).
+
+        Uniform: what `--targets all` draws from, for a bound.
+        """
+        targets = [t for t in range(self.n_states) if t != self.start]
+        weights = np.array([true_weights(self.spec, t, self.utility_sharpness) for t in targets])
+        return weights, np.full(len(targets), -np.log(len(targets)))
 
     def reference_model(self) -> np.ndarray:
         """

@@ -21,7 +21,7 @@ class ReplayLattice:
         self.model = world.reference_model()
         for name in ('n_states', 'n_actions', 'start', 'gamma', 'horizon', 'features',
                      'true_utility', 'policy_value', 'random_policy_value', 'optimal_value',
-                     'optimal_policy'):
+                     'optimal_policy', 'target_family'):
             setattr(self, name, getattr(world, name))
 
     def _next(self, s: np.ndarray, a: np.ndarray, rng: np.random.Generator) -> np.ndarray:
