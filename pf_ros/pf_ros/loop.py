@@ -246,7 +246,7 @@ class PFLoop:
         if posterior is not None and posterior.dim != self.dim:
             raise DimensionMismatch(f'the posterior is over {posterior.dim} features, the '
                                     f'optimiser has {self.dim}')
-        self.posterior = posterior or self._configured_posterior()
+        self.posterior = self._configured_posterior() if posterior is None else posterior
         self.archive = Archive()
         self.best_policy_id: Optional[int] = None
         self.pending: Optional[Proposal] = None

@@ -123,7 +123,7 @@ class Posterior:
         post._latent = post.samples.copy()
         post.m_index = m_index
         post.fixed_log_prior = lp[rows] - logsumexp(lp[rows])
-        post.log_weights = post.fixed_log_prior - post.fixed_log_prior.max()
+        post.rebuild(np.zeros((0, w.shape[1])))  # the weights of the prior, no answers yet
         return post
 
     # -- the belief ------------------------------------------------------------------------
