@@ -4,8 +4,10 @@ import itertools
 import numpy as np
 import pytest
 
-from pf_ros.mdp import (discounted_features, estimate_transitions, expected_features,
-                        policy_iteration, TabularOptimiser)
+from pf_ros.loop import PAPER_CONFIG, PFConfig, PFLoop
+from pf_ros.mdp import (count_transitions, discounted_features, estimate_transitions,
+                        expected_features, policy_iteration, pool_slips, TabularOptimiser,
+                        transitions_from_counts)
 from pf_sim_bridge.gridworld import GridWorld
 
 
@@ -131,3 +133,54 @@ def test_demonstrated_moves_refine_the_model():
     assert visited.any() and after[visited].mean() < before[visited].mean()
     with pytest.raises(ValueError):
         opt.observe_transitions([[0, 9, 1]])
+
+
+def test_pooled_slips_make_the_gridworld_model_from_1000_triplets_closer_to_the_truth():
+    world = GridWorld()
+    for seed in range(5):
+        counts = count_transitions(world.random_triplets(1000, np.random.default_rng(seed)),
+                                   25, 5)
+        error = {}
+        for name, c in (('ml', counts), ('pooled', pool_slips(counts))):
+            error[name] = np.abs(transitions_from_counts(c) - world.transitions).sum(axis=2)
+        assert error['pooled'].mean() < 0.6 * error['ml'].mean()
+        np.testing.assert_allclose(pool_slips(counts).sum(axis=2), counts.sum(axis=2))
+
+
+def test_a_move_seen_to_slip_by_chance_borrows_its_actions_rate_and_walls_stay_walls():
+    counts = np.zeros((2, 21, 21))
+    for s in range(20):  # action 0 moves s -> s + 1 half the time, from every state
+        counts[0, s, s], counts[0, s, s + 1] = 4, 4
+    counts[0, 0, 0], counts[0, 0, 1] = 9, 1  # but from 0 it was seen to move once in ten
+    counts[0, 20, 20] = 8  # a wall: never moves
+    counts[1] = np.eye(21) * 5  # a hold action: never moves
+    model = transitions_from_counts(pool_slips(counts))
+    assert transitions_from_counts(counts)[0, 0, 1] == pytest.approx(0.1)
+    assert 0.4 < model[0, 0, 1] < 0.5 and model[0, 20, 20] == 1.0
+    np.testing.assert_allclose(model[0, 5, 5:7], [0.5, 0.5], atol=0.03)
+    np.testing.assert_allclose(model[1], np.eye(21), atol=1e-9)
+
+
+def test_pairs_whose_slip_rates_truly_differ_keep_their_own():
+    counts = np.zeros((1, 8, 8))
+    for s in range(7):  # half the states slip 10% of the time, half 90%, well measured
+        slip = 0.1 if s % 2 else 0.9
+        counts[0, s, s], counts[0, s, s + 1] = 400 * slip, 400 * (1 - slip)
+    model = transitions_from_counts(pool_slips(counts))
+    own = transitions_from_counts(counts)
+    assert np.abs(model - own).max() < 0.01
+
+
+def test_the_loop_sets_how_a_tabular_model_estimates_its_moves():
+    world = GridWorld()
+    triplets = world.random_triplets(1000, np.random.default_rng(3))
+    made = [TabularOptimiser.from_triplets(triplets, 25, 5, world.features, world.start,
+                                           world.gamma, world.horizon) for _ in range(2)]
+    ml = made[0].transitions.copy()
+    assert not made[0].pool_slips  # the optimiser alone is maximum likelihood
+    PFLoop(made[0], PFConfig(), np.random.default_rng(0))
+    PFLoop(made[1], PAPER_CONFIG, np.random.default_rng(0))
+    assert made[0].pool_slips and not np.allclose(made[0].transitions, ml)
+    np.testing.assert_allclose(made[1].transitions, ml)
+    np.testing.assert_allclose(made[0].transitions,
+                               transitions_from_counts(pool_slips(made[0].counts)))

@@ -46,6 +46,8 @@ _SPECS = {
                       'seed the query search (0: off)', low=0, high=1_000_000),
     'learn_moves': ParamSpec(_D['learn_moves'], "every demonstration's (s, a, s') moves "
                              "refine the learner's model"),
+    'pool_slips': ParamSpec(_D['pool_slips'], "each move's slip rate (the robot staying put) "
+                            "is shrunk toward its action's rate from the other states"),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
                              'empty: in memory'),

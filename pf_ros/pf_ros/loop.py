@@ -189,8 +189,9 @@ class PFConfig:
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model
-    that learns from every demonstration's moves. PAPER_CONFIG is the paper's set-up (uniform
-    prior on the sphere, no smoothing, 10 restarts, a model from the random triplets only).
+    that learns from every demonstration's moves, each move's slip rate shrunk toward its
+    action's elsewhere. PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no
+    smoothing, 10 restarts, a maximum-likelihood model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -203,6 +204,7 @@ class PFConfig:
     max_steps: int = 10
     pool: int = 0
     learn_moves: bool = True
+    pool_slips: bool = True
     prior: str = AUTO
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
 
@@ -211,7 +213,8 @@ class PFConfig:
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
 
 
-PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False)
+PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
+                        pool_slips=False)
 
 
 @dataclass
@@ -240,6 +243,8 @@ class PFLoop:
         """
         self.optimiser = optimiser
         self.config = config or PFConfig()
+        if hasattr(optimiser, 'pool_slips'):  # a tabular model: how it estimates its moves
+            optimiser.pool_slips = self.config.pool_slips
         self.rng = rng if rng is not None else np.random.default_rng()
         self.journal = journal
         self.dim = int(optimiser.dim)

@@ -115,6 +115,45 @@ def transitions_from_counts(counts: np.ndarray, prior_strength: float = 0.0) -> 
     return counts / counts.sum(axis=2, keepdims=True)
 
 
+#: The most pseudo-moves a pair's slip rate borrows from its action's other states (pool_slips).
+MAX_SLIP_STRENGTH = 100.0
+
+
+def pool_slips(counts: np.ndarray) -> np.ndarray:
+    """
+    Counts C[a, s, s'] whose stay-put share is shrunk toward the same action's elsewhere.
+
+    A move that slips (leaves the robot where it was) about as often from every state is
+    estimated far better from all of them than from the few triplets of one pair: on the
+    gridworld with 1,000 random triplets, about 8 per pair, one in ten slips 9 times out of
+    10 and is taken for nearly a wall. Per action, over the pairs seen to move at least once,
+    the slip rate p and its spread between states give a beta prior (empirical Bayes, method
+    of moments; at most MAX_SLIP_STRENGTH pseudo-moves), so pairs whose rates truly differ
+    keep their own. A pair's moved share keeps its own successors; pairs never seen to move
+    (walls, a hold action) and each pair's total count stay as they were.
+    """
+    c = np.array(counts, dtype=float)
+    diag = np.arange(c.shape[1])
+    n = c.sum(axis=2)
+    stay = c[:, diag, diag]
+    movable = n > stay
+    k = movable.sum(axis=1)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        p = np.where(movable, stay, 0).sum(axis=1) / np.where(movable, n, 0).sum(axis=1)
+        rate = np.where(movable, stay / n, 0.0)
+        mean = rate.sum(axis=1) / k
+        spread = (np.where(movable, (rate - mean[:, None]) ** 2, 0).sum(axis=1) / k
+                  - np.where(movable, p[:, None] * (1 - p[:, None]) / n, 0).sum(axis=1) / k)
+        strength = np.where(spread > 0, p * (1 - p) / spread - 1, MAX_SLIP_STRENGTH)
+    strength = np.where(k >= 2, np.clip(strength, 0.0, MAX_SLIP_STRENGTH), 0.0)
+    q_stay = (stay + strength[:, None] * p[:, None]) / (n + strength[:, None])
+    a, s = np.nonzero(movable & (strength[:, None] > 0))
+    moved = c[a, s] * ((1.0 - q_stay[a, s]) * n[a, s] / (n[a, s] - stay[a, s]))[:, None]
+    moved[np.arange(len(a)), s] = q_stay[a, s] * n[a, s]
+    c[a, s] = moved
+    return c
+
+
 def estimate_transitions(triplets: np.ndarray, n_states: int, n_actions: int,
                          prior_strength: float = 0.0) -> np.ndarray:
     """Transition model P[a, s, s'] from (s, a, s') triplets (see transitions_from_counts)."""
@@ -288,7 +327,8 @@ class TabularOptimiser:
 
     The model is re-estimated from its counts whenever transitions are observed (the random
     triplets first, then every demonstration's own moves), so it stops being wrong where the
-    robot has actually been.
+    robot has actually been; with `pool_slips` (set by PFLoop from PFConfig) each move's slip
+    rate is also shrunk toward its action's rate from the other states (see pool_slips).
     """
 
     def __init__(self, transitions: np.ndarray, features: np.ndarray,
@@ -301,6 +341,7 @@ class TabularOptimiser:
         self.gamma = float(gamma)
         self.horizon = None if horizon is None else int(horizon)
         self.dim = self.features.shape[1]
+        self._pool_slips = False
 
     @classmethod
     def from_triplets(cls, triplets: np.ndarray, n_states: int, n_actions: int,
@@ -309,6 +350,21 @@ class TabularOptimiser:
         """Build an optimiser on the maximum-likelihood model of (s, a, s') triplets."""
         counts = count_transitions(triplets, n_states, n_actions)
         return cls(transitions_from_counts(counts), features, start, gamma, horizon, counts)
+
+    @property
+    def pool_slips(self) -> bool:
+        """Whether the model shrinks each move's slip rate toward its action's (see pool_slips)."""
+        return self._pool_slips
+
+    @pool_slips.setter
+    def pool_slips(self, on: bool) -> None:
+        self._pool_slips = bool(on)
+        if self.counts is not None:
+            self._estimate()
+
+    def _estimate(self) -> None:
+        counts = pool_slips(self.counts) if self._pool_slips else self.counts
+        self.transitions = transitions_from_counts(counts)
 
     @property
     def n_states(self) -> int:
@@ -330,7 +386,7 @@ class TabularOptimiser:
         if self.counts is None or not added.any():
             return
         self.counts = self.counts + added
-        self.transitions = transitions_from_counts(self.counts)
+        self._estimate()
 
     def expected_features(self, policy: np.ndarray) -> np.ndarray:
         """E[Phi(x)] for one policy table (T, S) or a batch (K, T, S) under the model."""
