@@ -121,7 +121,7 @@ MAX_SLIP_STRENGTH = 100.0
 
 def pool_slips(counts: np.ndarray) -> np.ndarray:
     """
-    Counts C[a, s, s'] whose stay-put share is shrunk toward the same action's elsewhere.
+    Return counts C[a, s, s'] with each stay-put share shrunk toward its action's elsewhere.
 
     A move that slips (leaves the robot where it was) about as often from every state is
     estimated far better from all of them than from the few triplets of one pair: on the
