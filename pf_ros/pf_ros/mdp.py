@@ -358,6 +358,8 @@ class TabularOptimiser:
 
     @pool_slips.setter
     def pool_slips(self, on: bool) -> None:
+        if bool(on) == self._pool_slips:
+            return
         self._pool_slips = bool(on)
         if self.counts is not None:
             self._estimate()

@@ -23,7 +23,8 @@ class LinearOptimiser(Protocol):
     optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
     with their expected features ybar (K, D). An optimiser that knows which features are
     neighbours (a tabular model) may also offer feature_graph() -> (D, D) adjacency, which
-    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness).
+    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness), and a settable
+    pool_slips flag, which PFLoop sets from PFConfig.pool_slips.
     """
 
     dim: int
