@@ -22,6 +22,7 @@ from pf_ros.noise import ScriptedUser
 from pf_ros.runtime.dds import DdsRuntime
 from pf_ros.session_env import apply_session_env
 from pf_sim_bridge.benchmark import progress, write_json
+from pf_sim_bridge.confidence import success_figures
 from pf_sim_bridge.experiment import queries_to_success
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -114,8 +115,7 @@ def main(argv: List[str]) -> int:
     waits = [w for r in runs for w in r['seconds_answer_to_question']]
     row = {'world': opts.task, 'setting': f'M_E {opts.competence:g}, keys on a pty',
            'seeds': len(runs), 'budget': opts.budget,
-           'median_queries_to_success': float(np.median(q)),
-           'success_rate': float(np.mean([r['success'] for r in runs])),
+           **success_figures(q, opts.budget),
            'median_seconds_answer_to_question': round(float(np.median(waits)), 3),
            'p90_seconds_answer_to_question': round(float(np.percentile(waits, 90)), 3),
            'median_seconds_to_first_question': float(np.median(

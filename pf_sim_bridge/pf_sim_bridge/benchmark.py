@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 
 from pf_ros.loop import PAPER_CONFIG, PFConfig
+from pf_sim_bridge.confidence import success_figures
 from pf_sim_bridge.experiment import (run_scripted_session, SessionResult, SUCCESS_DEFINITION,
                                       tabular_optimiser)
 from pf_sim_bridge.progress import progress
@@ -183,9 +184,7 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
         'prior': setting.config.prior, 'smoothness': list(setting.config.smoothness),
         'restarts': setting.config.restarts,
         'budget': budget,
-        'median_queries_to_success': float(np.median(qts)),
-        'p90_queries_to_success': float(np.percentile(qts, 90)),
-        'success_rate': float(np.mean(qts <= budget)),
+        **success_figures(qts, budget),
         'queries_to_success': [r['queries_to_success'] for r in runs],
         'run_seeds': [r['seed'] for r in runs],
         'user_error_rate': float(errors.mean()),
@@ -206,17 +205,21 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
 def print_table(rows: List[Dict[str, Any]], extra: Sequence[str] = ()) -> str:
     """Format the rows as an aligned text table, with the definition of queries to success."""
     cols = (['world', 'setting', 'targets', 'seeds', 'median_queries_to_success',
-             'p90_queries_to_success', 'success_rate']
+             'median_queries_to_success_ci95', 'p90_queries_to_success', 'success_rate',
+             'success_rate_ci95']
             + [f'utility_after_{q}' for q in CHECKPOINTS]
             + ['user_error_rate', 'latency_median_s', 'latency_p95_s'] + list(extra))
     cols = [c for c in cols if any(c in r for r in rows)]
     short = {'median_queries_to_success': 'median_qts', 'success_rate': 'success',
+             'median_queries_to_success_ci95': 'median_ci95', 'success_rate_ci95': 'success_ci95',
              'p90_queries_to_success': 'p90_qts',
              'user_error_rate': 'user_err', 'latency_median_s': 'lat_med_s',
              'latency_p95_s': 'lat_p95_s'}
     head = [short.get(c, c.replace('utility_after_', 'U@')) for c in cols]
 
     def fmt(v: Any) -> str:
+        if isinstance(v, (list, tuple)) and len(v) == 2:  # an interval
+            return '-'.join(f'{x:.3g}' for x in v)
         return f'{v:.3f}' if isinstance(v, float) else str(v)
 
     table = [head] + [[fmt(r.get(c, '')) for c in cols] for r in rows]
