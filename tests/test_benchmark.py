@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pf_ros.loop import PFConfig
-from pf_sim_bridge.benchmark import rows_of, session, Setting
+from pf_sim_bridge.benchmark import print_table, rows_of, session, Setting
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
 from pf_sim_bridge.humanoid.lattice_spec import build_lattice
@@ -81,6 +81,11 @@ def test_rows_pool_every_target_then_one_row_per_target_with_the_tail():
     assert rows[1]['queries_to_success'] == [2, None] and rows[2]['first_seed'] == 5
     single = rows_of('w', [setting], runs[2:], 10, 'b')
     assert len(single) == 1 and 'partial' not in single[0]
+    assert pooled['median_queries_to_success_ci95'] == [2.0, 11.0]  # 4 runs: their range
+    text = print_table(rows, extra=('p90_queries_to_success', 'seeds'))
+    head = text.splitlines()[0].split()
+    assert head.count('p90_qts') == 1 and head.count('seeds') == 1 and 'success_ci95' in head
+    assert text.splitlines()[1].split()[4:6] == ['5.000', '2-11']  # median and its interval
 
 
 def test_a_session_keeps_its_learner_only_when_asked_and_a_probe_goes_on_from_it(script):

@@ -209,7 +209,7 @@ def print_table(rows: List[Dict[str, Any]], extra: Sequence[str] = ()) -> str:
              'success_rate_ci95']
             + [f'utility_after_{q}' for q in CHECKPOINTS]
             + ['user_error_rate', 'latency_median_s', 'latency_p95_s'] + list(extra))
-    cols = [c for c in cols if any(c in r for r in rows)]
+    cols = [c for i, c in enumerate(cols) if c not in cols[:i] and any(c in r for r in rows)]
     short = {'median_queries_to_success': 'median_qts', 'success_rate': 'success',
              'median_queries_to_success_ci95': 'median_ci95', 'success_rate_ci95': 'success_ci95',
              'p90_queries_to_success': 'p90_qts',
