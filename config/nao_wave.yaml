@@ -17,6 +17,7 @@ learner:
     pool: 0                # > restarts: score this many posterior draws to start the sequences
     learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
     pool_slips: true       # each move's slip rate shrunk toward its action's elsewhere
+    centred: true          # time-share features: w has no part along the all-ones direction (no answer sees it)
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory
     override_session: false  # resume a stored session although its parameters differ

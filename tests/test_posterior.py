@@ -225,3 +225,42 @@ def test_a_fixed_support_rejects_what_is_not_a_family():
     one = Posterior.over(np.array([[0.0, 2.0]]), rng)  # one hypothesis is a point belief
     one.observe(np.array([0.3, -0.2]))
     np.testing.assert_allclose(one.mean(), [0.0, 1.0])
+
+
+def test_a_centred_posterior_lives_where_answers_see_and_matches_its_grid_posterior():
+    """Time-share gaps sum to zero: the centred belief is the posterior on the plane's circle."""
+    rng = np.random.default_rng(3)
+    w_true = np.array([0.8, -0.2, -0.6])
+    w_true /= np.linalg.norm(w_true)
+    gaps = _answers(3, rng, w_true, 15, 0.25)
+    gaps -= gaps.mean(axis=1, keepdims=True)  # shares of time: every gap sums to zero
+    post = Posterior(3, np.random.default_rng(4), n_samples=4000, prior='sphere',
+                     centred=True)
+    for gap in gaps:
+        post.observe(gap)
+    post.rejuvenate()
+    np.testing.assert_allclose(post.samples.sum(axis=1), 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(post.samples, axis=1), 1.0)
+    e1 = np.array([1.0, -1.0, 0.0]) / np.sqrt(2)
+    e2 = np.array([1.0, 1.0, -2.0]) / np.sqrt(6)
+    theta = np.linspace(0, 2 * np.pi, 20_000, endpoint=False)
+    circle = np.outer(np.cos(theta), e1) + np.outer(np.sin(theta), e2)
+    like = np.prod(answer_likelihood(circle @ gaps.T, 0.25, post.lapse), axis=1)
+    np.testing.assert_allclose(post.mean(), like @ circle / like.sum(), atol=0.05)
+    plain = Posterior(3, np.random.default_rng(4), n_samples=4000, prior='sphere')
+    assert np.abs(plain.samples.sum(axis=1)).mean() > 0.3  # uncentred: the constant stays
+
+
+def test_centring_holds_through_every_move_of_a_smooth_skewed_belief():
+    dim = 6
+    chain = np.diag(np.ones(dim - 1), 1)
+    post = Posterior(dim, np.random.default_rng(2), n_samples=500, prior='skewed',
+                     bases=diffusion_bases(chain + chain.T, (0.0, 4.0, 16.0)), centred=True)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        gap = rng.uniform(-1, 1, dim)
+        post.observe(gap - gap.mean())
+    post.rejuvenate()  # Metropolis moves of v and Gibbs draws of the basis
+    assert np.any(post.b_index > 0)
+    np.testing.assert_allclose(post.samples.sum(axis=1), 0.0, atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(post.samples, axis=1), 1.0)

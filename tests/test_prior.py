@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from pf_ros.loop import PFConfig, PFLoop
+from pf_ros.loop import PAPER_CONFIG, PFConfig, PFLoop
 from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
@@ -104,3 +104,16 @@ def test_auto_prior_is_skewed_for_time_shares_and_heavy_tailed_elsewhere():
     assert not bumps.time_shares
     assert PFLoop(bumps, PFConfig(n_samples=50)).posterior.prior == 'heavy_tailed'
     assert PFLoop(shares, PFConfig(n_samples=50, prior='sphere')).posterior.prior == 'sphere'
+
+
+def test_the_belief_is_centred_only_where_the_features_are_shares_of_time():
+    """Adding a constant to w changes no answer only when the features sum to one."""
+    p = np.full((2, 3, 3), 1.0 / 3)
+    shares = TabularOptimiser(p, np.eye(3), 0, 0.9, 5)
+    bumps = TabularOptimiser(p, np.eye(3) * 0.5, 0, 0.9, 5)
+    centred = PFLoop(shares, PFConfig(n_samples=50)).posterior
+    assert centred.centred
+    np.testing.assert_allclose(centred.samples.sum(axis=1), 0.0, atol=1e-9)
+    assert not PFLoop(bumps, PFConfig(n_samples=50)).posterior.centred
+    assert not PFLoop(shares, PFConfig(n_samples=50, centred=False)).posterior.centred
+    assert not PAPER_CONFIG.centred

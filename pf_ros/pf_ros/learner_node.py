@@ -48,6 +48,8 @@ _SPECS = {
                              "refine the learner's model"),
     'pool_slips': ParamSpec(_D['pool_slips'], "each move's slip rate (the robot staying put) "
                             "is shrunk toward its action's rate from the other states"),
+    'centred': ParamSpec(_D['centred'], 'where the features are shares of time, w has no '
+                         'part along the all-ones direction, which no answer can see'),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
                              'empty: in memory'),

@@ -188,10 +188,11 @@ class PFConfig:
 
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
-    state graph when the optimiser has one (scales 0, 4, 16, learned), 3 restarts, and a model
-    that learns from every demonstration's moves, each move's slip rate shrunk toward its
-    action's elsewhere. PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no
-    smoothing, 10 restarts, a maximum-likelihood model from the random triplets only).
+    state graph when the optimiser has one (scales 0, 4, 16, learned), centred where the
+    features are shares of time, 3 restarts, and a model that learns from every
+    demonstration's moves, each move's slip rate shrunk toward its action's elsewhere.
+    PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no smoothing or centring,
+    10 restarts, a maximum-likelihood model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -207,6 +208,7 @@ class PFConfig:
     pool_slips: bool = True
     prior: str = AUTO
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
+    centred: bool = True
 
     def __post_init__(self):
         check_scales(self.smoothness)
@@ -214,7 +216,7 @@ class PFConfig:
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
-                        pool_slips=False)
+                        pool_slips=False, centred=False)
 
 
 @dataclass
@@ -267,12 +269,12 @@ class PFLoop:
         graph = getattr(self.optimiser, 'feature_graph', None)
         if any(c.smoothness) and graph is not None:
             bases = diffusion_bases(graph(), c.smoothness)
+        time_shares = bool(getattr(self.optimiser, 'time_shares', False))
         return Posterior(self.dim, self.rng, n_samples=c.n_samples, competence=c.competence,
                          competence_grid=c.competence_grid, lapse=c.lapse,
                          mcmc_steps=c.mcmc_steps, mcmc_budget=c.mcmc_budget,
-                         prior=resolve_prior(c.prior, bool(getattr(
-                             self.optimiser, 'time_shares', False))),
-                         bases=bases)
+                         prior=resolve_prior(c.prior, time_shares), bases=bases,
+                         centred=c.centred and time_shares)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
         """

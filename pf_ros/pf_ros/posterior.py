@@ -12,6 +12,12 @@ an index into a grid of competences, refreshed by an exact Gibbs step, so the po
 M_A is the weighted histogram of those indices. The smoothness B is learned the same way, over
 a grid of bases (identity first) when the learner has a graph between features.
 
+Where the features are shares of time (they sum to one), no answer can tell w from w plus a
+constant, so a centred posterior keeps w = P B v / |P B v|, P removing the mean over features:
+its whole unit length goes into what the answers can see. (Uncentred, a sample whose length
+is mostly that constant makes every answer look like a coin flip, which explains a user's
+coin flips between equally bad demonstrations, and the belief stops learning.)
+
 Posterior.over(hypotheses) is instead the exact posterior over a finite set of utilities (and
 competences): its samples never move, only their weights. The benchmarks use it for a bound,
 a learner told the family its hidden utility was drawn from.
@@ -46,7 +52,8 @@ class Posterior:
                  competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
                  lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 4e7,
                  ess_fraction: float = 0.5,
-                 prior: str = 'sphere', bases: Optional[np.ndarray] = None):
+                 prior: str = 'sphere', bases: Optional[np.ndarray] = None,
+                 centred: bool = False):
         if dim < 1 or n_samples < 2:
             raise ValueError('need dim >= 1 and n_samples >= 2')
         if not 0.0 < lapse < 1.0:
@@ -73,6 +80,7 @@ class Posterior:
             if bases.ndim != 3 or bases.shape[1:] != (dim, dim) or len(bases) < 1:
                 raise ValueError(f'bases must have shape (K, {dim}, {dim})')
         self.bases = bases
+        self.centred = bool(centred)
         self._latent = np.zeros((n_samples, dim))
         for k, name in enumerate(self.components):
             mine = self.component == k
@@ -304,10 +312,14 @@ class Posterior:
         return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
-        """Return w = B v / |B v| for each sample's latent v and basis."""
+        """Return w = P B v / |P B v| for each sample's latent v and basis."""
         if self.bases is None:
-            return direction(latent)
-        return direction(np.einsum('nij,nj->ni', self.bases[b_index], latent))
+            return self._unit(latent)
+        return self._unit(np.einsum('nij,nj->ni', self.bases[b_index], latent))
+
+    def _unit(self, x: np.ndarray) -> np.ndarray:
+        """Rows of x made unit length, centred first when the posterior is."""
+        return direction(x - x.mean(axis=-1, keepdims=True) if self.centred else x)
 
     def _move_w(self, loglik: np.ndarray) -> np.ndarray:
         """One random-walk Metropolis step on the latent v (a symmetric proposal)."""
@@ -346,7 +358,7 @@ class Posterior:
 
     def _gibbs_basis(self) -> np.ndarray:
         """Draw each sample's smoothness basis exactly from its conditional given v and M_A."""
-        cand = direction(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
+        cand = self._unit(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
                        for k in range(len(self.bases))], axis=1)
         self.b_index = draw_log(self.rng, ll) * self.smoothed  # others keep the first scale
