@@ -111,11 +111,10 @@ def main(argv: List[str]) -> int:
                   f'question median {np.median(run["seconds_answer_to_question"]):.2f} s, '
                   f'first question after {run["seconds_to_first_question"]:.0f} s')
     bar.close()
-    q = [r['queries_to_success'] or opts.budget + 1 for r in runs]
     waits = [w for r in runs for w in r['seconds_answer_to_question']]
     row = {'world': opts.task, 'setting': f'M_E {opts.competence:g}, keys on a pty',
            'seeds': len(runs), 'budget': opts.budget,
-           **success_figures(q, opts.budget),
+           **success_figures([r['queries_to_success'] for r in runs], opts.budget),
            'median_seconds_answer_to_question': round(float(np.median(waits)), 3),
            'p90_seconds_answer_to_question': round(float(np.percentile(waits, 90)), 3),
            'median_seconds_to_first_question': float(np.median(

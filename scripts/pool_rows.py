@@ -52,10 +52,10 @@ def pool(sources: Sequence[Sequence[Dict[str, Any]]]) -> List[Dict[str, Any]]:
             seen |= set(row['run_seeds'])
         seeds = [s for r in rows for s in r['run_seeds']]
         budget = budgets.pop()
-        queries = [budget + 1 if q is None else q for r in rows for q in r['queries_to_success']]
+        queries = [q for r in rows for q in r['queries_to_success']]
         pooled.append({**dict(zip(KEY, key)), 'seeds': len(seeds), 'first_seed': min(seeds),
                        'budget': budget, **success_figures(queries, budget),
-                       'queries_to_success': [q for r in rows for q in r['queries_to_success']],
+                       'queries_to_success': queries,
                        'run_seeds': seeds, 'pooled_rows': len(rows)})
     return pooled
 

@@ -172,7 +172,6 @@ def rows_of(world_name: str, settings: Sequence[Setting], runs: List[Dict[str, A
 def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
               budget: int, targets: str = '', complete: bool = True) -> Dict[str, Any]:
     """One JSON row from the runs of one setting; failures to succeed count as budget + 1."""
-    qts = np.array([r['queries_to_success'] or budget + 1 for r in runs], dtype=float)
     curves = np.array([r['normalised'] for r in runs])
     errors = np.array([r['user_errors'] for r in runs], dtype=float)
     lat = np.concatenate([r['latencies'] for r in runs])
@@ -184,7 +183,7 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
         'prior': setting.config.prior, 'smoothness': list(setting.config.smoothness),
         'restarts': setting.config.restarts,
         'budget': budget,
-        **success_figures(qts, budget),
+        **success_figures([r['queries_to_success'] for r in runs], budget),
         'queries_to_success': [r['queries_to_success'] for r in runs],
         'run_seeds': [r['seed'] for r in runs],
         'user_error_rate': float(errors.mean()),

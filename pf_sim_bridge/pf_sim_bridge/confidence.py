@@ -9,7 +9,7 @@ two learners are not told apart on a difference the seeds alone make.
 The median's interval is distribution-free (order statistics, exact binomial coverage); the
 success rate's is Wilson's score interval (sensible at rates near 0 or 1 and for few runs).
 """
-from typing import Dict, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.stats import binom, norm
@@ -53,14 +53,15 @@ def rate_interval(successes: int, n: int,
     return float(max(0.0, centre - half)), float(min(1.0, centre + half))
 
 
-def success_figures(queries: Sequence[float], budget: int) -> Dict[str, object]:
+def success_figures(queries: Sequence[Optional[float]], budget: int) -> Dict[str, object]:
     """
     Return a row's figures of queries to success, with their intervals.
 
-    queries: per run, the queries to success, budget + 1 (or more) for a run that never
+    queries: per run, the queries to success; None (or more than budget) for a run that never
     succeeded. The median and p90 count those runs at budget + 1.
     """
-    q = np.minimum(np.asarray(queries, dtype=float), budget + 1)
+    q = np.array([budget + 1 if x is None else min(x, budget + 1) for x in queries],
+                 dtype=float)
     if q.size == 0:
         raise ValueError('no runs')
     succeeded = int(np.sum(q <= budget))
