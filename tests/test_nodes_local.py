@@ -178,6 +178,36 @@ def test_executor_core_demonstration_score_and_recommendation():
         make_world('nope')
 
 
+def test_a_recommendation_waits_for_the_evaluator_and_never_holds_up_a_demonstration():
+    ex = ExecutorCore(ExecutorConfig(seed=3))
+    world = ex.world
+    steps = []
+    world.build_reference = lambda budget_s: steps.append(budget_s) or len(steps) >= 2
+    ex.start()
+    while ex.collecting:
+        ex.collect()
+    assert ex.preparing
+    best = world.optimal_value()
+    from pf_ros.mdp import policy_iteration
+    opt = [int(a) for a in policy_iteration(world.transitions, world.features @ world.w_star,
+                                            world.gamma)]
+    assert ex.on_best_policy(BestPolicy(iteration=1, task='gridworld', best_policy_id=4,
+                                        actions=opt)) == []
+    out = dict(ex.on_candidate(Candidate(policy_id=5, task='gridworld', actions=opt)))
+    assert out['demonstration'].policy_id == 5  # the robot did not wait for the evaluator
+    assert ex.on_best_policy(BestPolicy(iteration=2, task='gridworld', best_policy_id=5,
+                                        actions=[0] * world.n_states)) == []
+    assert ex.collect() == [] and ex.preparing  # the first of two chunks
+    held = ex.collect()
+    assert not ex.preparing and len(steps) == 2
+    assert [(k, m.iteration) for k, m in held] == [('score', 1), ('score', 2)]
+    assert held[0][1].true_utility == pytest.approx(best) and held[0][1].success
+    assert not held[1][1].success
+    rec, = ex.on_best_policy(BestPolicy(iteration=3, task='gridworld', best_policy_id=4,
+                                        actions=opt))
+    assert rec[1].iteration == 3  # ready: scored at once
+
+
 def test_commands_reset_and_save(tmp_path):
     bus, rts, nodes = graph(learner_params={'session_dir': str(tmp_path / 's')},
                             feedback_params={'mode': 'topic'})

@@ -12,6 +12,9 @@ candidate it publishes the demonstration's features and, for scripted feedback o
 hidden true utility (``Score``). For every recommended policy (``BestPolicy``) it publishes its
 normalised true value (exact on a discrete world; on a continuous one the mean of the world's
 fixed-seed runs against its recorded optimum), which is how a session knows it has succeeded.
+The evaluator is built in chunks too, after the world is sent (a simulated lattice builds its
+reference model, about a minute); a recommendation that arrives meanwhile is scored once it is
+built, so that the next question never waits for it.
 
 Given the learner's node name (the node does), a candidate runs only once the learner's
 status names it pending (``pf_ros.follow``): a restarted executor never re-runs a candidate
@@ -119,6 +122,8 @@ class ExecutorCore(RejectionCounter):
         self.recorder: Optional[Callable[[Any], None]] = None
         self.collecting = False
         self.preparing = False  # building the evaluator after the world is sent
+        #: recommendations received while preparing, scored once the evaluator is built
+        self._unscored: List[Tuple[BestPolicy, np.ndarray]] = []
         self._n_collected = 0
         self._chunks: List[np.ndarray] = []
         #: policies are parameter vectors (a continuous world): no triplets to collect
@@ -188,15 +193,16 @@ class ExecutorCore(RejectionCounter):
         """
         Build the evaluator (the scale recommendations are scored on) in chunks.
 
-        Done after the world is sent, between demonstrations, so that scoring the first
-        recommendation does not hold up the next candidate (a simulated lattice builds its
-        reference model: about a minute).
+        Done after the world is sent, between demonstrations; the recommendations held
+        meanwhile are scored once it is built.
         """
         if self.preparing:
             build = getattr(self.world, 'build_reference', None)
             if build is None or build(budget_s):
                 self.normalised(0.0)
                 self.preparing = False
+                held, self._unscored = self._unscored, []
+                return [self._score(msg, table) for msg, table in held]
         return []
 
     def _policy(self, topic: str, msg: Any) -> Tuple[Optional[np.ndarray], Out]:
@@ -363,19 +369,29 @@ class ExecutorCore(RejectionCounter):
         return []
 
     def on_best_policy(self, msg: BestPolicy) -> Out:
-        """Score the recommendation exactly (true world), for the session's success test."""
+        """
+        Score the recommendation exactly (true world), for the session's success test.
+
+        Held while the evaluator is being built (see :meth:`_prepare`).
+        """
         policy, bad = self._policy('best_policy', msg)
         if policy is None:
             return bad
         self.last_best = msg
         self.last_best_table = policy
+        if self.preparing:  # scored once the evaluator is built, not holding up the questions
+            self._unscored.append((msg, policy))
+            return []
+        return [self._score(msg, policy)]
+
+    def _score(self, msg: BestPolicy, policy: np.ndarray) -> Tuple[str, Score]:
         value = float(self.world.policy_value(policy))
         norm = self.normalised(value)
-        return [('score', Score(policy_id=msg.best_policy_id or 0, task=msg.task,
-                                true_utility=value, subject='recommendation',
-                                iteration=msg.iteration, normalised=norm,
-                                success=norm >= 1.0 - self.config.success_tolerance,
-                                session=msg.session))]
+        return ('score', Score(policy_id=msg.best_policy_id or 0, task=msg.task,
+                               true_utility=value, subject='recommendation',
+                               iteration=msg.iteration, normalised=norm,
+                               success=norm >= 1.0 - self.config.success_tolerance,
+                               session=msg.session))
 
     def _run(self, policy: np.ndarray) -> Any:
         """Run a policy once; on a robot the shell's recorder watches every control tick."""
@@ -399,5 +415,6 @@ class ExecutorCore(RejectionCounter):
         if msg.command == 'reset':
             self.done = {}
             self.last_best = None
+            self._unscored = []
             return [('status', self.status())], (True, 'executor cache cleared')
         return [], (True, f'{msg.command}: nothing to do for the executor')
