@@ -16,7 +16,6 @@ settings reuses the same physics.
 """
 import argparse
 from dataclasses import replace
-import hashlib
 import os
 import sys
 import time
@@ -35,19 +34,12 @@ from pf_sim_bridge.humanoid.replay import ReplayLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
 
-def _fingerprint(world: PostureLattice) -> str:
-    """Return a key of everything that shapes the physics of the lattice."""
-    text = repr((world.n_states, world.noise, world.robot.config, world.spec.postures.round(6),
-                 world.reference_triplets_per_pair, world.reference_seed))
-    return hashlib.sha1(text.encode()).hexdigest()[:12]
-
-
 def reference_model(world: PostureLattice, cache: Optional[str]) -> np.ndarray:
     """Return the world's reference model, from the cache when present."""
     path = None
     if cache:
         os.makedirs(cache, exist_ok=True)
-        path = os.path.join(cache, f'reference_{world.n_states}_{_fingerprint(world)}.npy')
+        path = os.path.join(cache, f'reference_{world.n_states}_{world.fingerprint()}.npy')
         if os.path.exists(path):
             return np.load(path)
     model = world.reference_model()
@@ -77,7 +69,7 @@ def _session(job: Dict[str, Any]) -> Dict[str, Any]:
     def make_optimiser(w: PostureLattice, rng: np.random.Generator) -> TabularOptimiser:
         path = None
         if cache:
-            path = os.path.join(cache, f'triplets_{w.n_states}_{_fingerprint(w)}_seed{seed}.npy')
+            path = os.path.join(cache, f'triplets_{w.n_states}_{w.fingerprint()}_seed{seed}.npy')
         if path and os.path.exists(path):
             triplets = np.load(path)
             info['triplets_cached'] = True

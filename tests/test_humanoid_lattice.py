@@ -193,3 +193,13 @@ def test_the_lattice_family_is_every_posture_but_the_start_as_the_target(world13
     assert np.all(np.argmax(family, axis=1) != world13.start)
     hit = np.flatnonzero(np.all(np.isclose(family, world13.w_star), axis=1))
     assert len(hit) == 1 and np.argmax(family[hit[0]]) == world13.target
+
+
+def test_the_recorded_reference_is_what_the_simulator_gives(robot, world13):
+    """If this fails, re-record data/lattice_reference.json (record_lattice_reference.sh)."""
+    recorded = PostureLattice(13, robot=robot)
+    assert recorded.build_reference(budget_s=0.0)  # loaded at once, no simulated move
+    simulated = PostureLattice(13, robot=robot, use_recorded=False)
+    assert simulated.recorded_reference() is not None and not simulated.build_reference(0.0)
+    np.testing.assert_array_equal(recorded.reference_model(), simulated.reference_model())
+    assert world13.recorded_reference() is None  # other physics (6 moves per pair): simulated

@@ -12,9 +12,9 @@ candidate it publishes the demonstration's features and, for scripted feedback o
 hidden true utility (``Score``). For every recommended policy (``BestPolicy``) it publishes its
 normalised true value (exact on a discrete world; on a continuous one the mean of the world's
 fixed-seed runs against its recorded optimum), which is how a session knows it has succeeded.
-The evaluator is built in chunks too, after the world is sent (a simulated lattice builds its
-reference model, about a minute); a recommendation that arrives meanwhile is scored once it is
-built, so that the next question never waits for it.
+The evaluator is built in chunks too, after the world is sent (a simulated lattice whose physics
+has no recorded reference model simulates one, about a minute); a recommendation that arrives
+meanwhile is scored once it is built, so that the next question never waits for it.
 
 Given the learner's node name (the node does), a candidate runs only once the learner's
 status names it pending (``pf_ros.follow``): a restarted executor never re-runs a candidate

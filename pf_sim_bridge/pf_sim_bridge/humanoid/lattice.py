@@ -15,7 +15,10 @@ closeness of each posture to the target posture (the target itself scores highes
 simulated moves per (posture, action), never shown to the learner.
 """
 from dataclasses import dataclass, field
+import hashlib
+import json
 import math
+import os
 import time
 from typing import Callable, List, Optional, Tuple
 
@@ -27,6 +30,12 @@ from pf_sim_bridge.humanoid.lattice_spec import (build_lattice, intended_policy,
                                                  N_ACTIONS, TARGETS, true_weights)
 from pf_sim_bridge.humanoid.robot import Humanoid, move, Recorder, SimConfig, SimulationError
 from pf_sim_bridge.world import run_triplets
+
+
+#: The reference models recorded by scripts/record_lattice_reference.py, one per lattice size,
+#: each under the fingerprint of the physics it was simulated with.
+RECORDED_REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                                  'data', 'lattice_reference.json')
 
 
 @dataclass(frozen=True)
@@ -78,12 +87,14 @@ class PostureLattice:
                  demo_actions: int = 10, noise: ActionNoise = ActionNoise(),
                  sim: SimConfig = SimConfig(), reference_triplets_per_pair: int = 30,
                  reference_seed: int = 12345, utility_sharpness: float = 4.0,
-                 robot: Optional[Humanoid] = None):
+                 robot: Optional[Humanoid] = None, use_recorded: bool = True):
         """
         Build the lattice and the robot (DIRECT); the reference model is built lazily.
 
         target: a branch end of TARGETS (the paper's kind of task), or any other posture of
-        the lattice (e.g. 'ready'), where the hidden utility then peaks.
+        the lattice (e.g. 'ready'), where the hidden utility then peaks. use_recorded: take
+        the reference model from RECORDED_REFERENCE when it was recorded with this physics
+        (instant), instead of simulating it (about a minute on 13 postures).
         """
         if demo_actions < 1:
             raise ValueError('demo_actions must be at least 1')
@@ -106,6 +117,7 @@ class PostureLattice:
         self.robot = robot if robot is not None else Humanoid(sim)
         self.reference_triplets_per_pair = reference_triplets_per_pair
         self.reference_seed = reference_seed
+        self.use_recorded = bool(use_recorded)
         self._reference: Optional[np.ndarray] = None
         self._reference_rows: Optional[Tuple[np.random.Generator, list]] = None
         self._optimal_value: Optional[float] = None
@@ -261,6 +273,10 @@ class PostureLattice:
         if self._reference is not None:
             return True
         if self._reference_rows is None:
+            recorded = self.recorded_reference() if self.use_recorded else None
+            if recorded is not None:
+                self.set_reference_model(recorded)
+                return True
             self._reference_rows = (np.random.default_rng(self.reference_seed), [])
         rng, rows = self._reference_rows
         k = self.reference_triplets_per_pair
@@ -276,6 +292,23 @@ class PostureLattice:
         self._reference = estimate_transitions(np.array(rows), self.n_states, self.n_actions)
         self._reference_rows = None
         return True
+
+    def fingerprint(self) -> str:
+        """Return a key of everything that shapes the lattice's physics and its reference."""
+        text = repr((self.n_states, self.noise, self.robot.config, self.spec.postures.round(6),
+                     self.reference_triplets_per_pair, self.reference_seed))
+        return hashlib.sha1(text.encode()).hexdigest()[:12]
+
+    def recorded_reference(self) -> Optional[np.ndarray]:
+        """Return the reference model recorded with this lattice's physics, or None."""
+        try:
+            with open(RECORDED_REFERENCE) as f:
+                record = json.load(f).get(str(self.n_states))
+        except (OSError, ValueError):
+            return None
+        if not isinstance(record, dict) or record.get('fingerprint') != self.fingerprint():
+            return None
+        return np.asarray(record['transitions'], dtype=float)
 
     def set_reference_model(self, transitions: np.ndarray) -> None:
         """Install a precomputed reference model (e.g. shared across benchmark seeds)."""
