@@ -73,7 +73,7 @@ def one_seed(task: str, seed: int, budget: int, competence: float, folder: str,
             pressed = time.monotonic()
             d.expect(r'taken: query', 60)
             bar.update(1)
-        probe.spin(until=lambda: budget in recommendation, timeout_s=120)  # evaluator: ~1 min
+        probe.spin(until=lambda: budget in recommendation, timeout_s=120)  # unrecorded: ~1 min
         d.key('q')
         d.wait(60)
     finally:

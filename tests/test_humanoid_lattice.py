@@ -203,3 +203,14 @@ def test_the_recorded_reference_is_what_the_simulator_gives(robot, world13):
     assert simulated.recorded_reference() is not None and not simulated.build_reference(0.0)
     np.testing.assert_array_equal(recorded.reference_model(), simulated.reference_model())
     assert world13.recorded_reference() is None  # other physics (6 moves per pair): simulated
+
+
+@pytest.mark.parametrize('text', ['not json', '{"13": 5}', '{"13": {"fingerprint": 1}}',
+                                  '{"13": {"fingerprint": "FP", "transitions": [[1.0]]}}'])
+def test_a_malformed_recording_is_ignored_and_the_model_simulated(tmp_path, monkeypatch,
+                                                                  world13, text):
+    import pf_sim_bridge.humanoid.lattice as lattice
+    path = tmp_path / 'lattice_reference.json'
+    path.write_text(text.replace('FP', world13.fingerprint()))
+    monkeypatch.setattr(lattice, 'RECORDED_REFERENCE', str(path))
+    assert world13.recorded_reference() is None

@@ -16,6 +16,7 @@ from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
 from pf_ros.feedback_node import FeedbackNode
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.learner_node import LearnerNode
+from pf_ros.mdp import policy_iteration
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
 from pf_sim_bridge.executor_core import ExecutorConfig, ExecutorCore, make_world, TASKS
 from pf_sim_bridge.executor_node import ExecutorNode
@@ -153,6 +154,12 @@ def test_feedback_core_scripted_waits_for_both_scores():
     assert fb.on_text('new', 12.0)[0][1].rejected == {'feedback:scripted_mode': 1}
 
 
+def _optimal_actions(world) -> list:
+    """Return the gridworld's optimal stationary policy for its hidden utility, as actions."""
+    return [int(a) for a in policy_iteration(world.transitions, world.features @ world.w_star,
+                                             world.gamma)]
+
+
 def test_executor_core_demonstration_score_and_recommendation():
     ex = ExecutorCore(ExecutorConfig(seed=3))
     world = ex.world
@@ -165,10 +172,8 @@ def test_executor_core_demonstration_score_and_recommendation():
     again = dict(ex.on_candidate(Candidate(policy_id=4, task='gridworld', actions=policy)))
     assert again['demonstration'] == demo  # re-delivered candidate: same demonstration
     best = world.optimal_value()
-    from pf_ros.mdp import policy_iteration
-    opt = policy_iteration(world.transitions, world.features @ world.w_star, world.gamma)
     rec = ex.on_best_policy(BestPolicy(iteration=3, task='gridworld', best_policy_id=4,
-                                       actions=[int(a) for a in opt]))[0][1]
+                                       actions=_optimal_actions(world)))[0][1]
     assert rec.subject == 'recommendation' and rec.success
     assert rec.true_utility == pytest.approx(best) and rec.normalised == pytest.approx(1.0)
     ok, text = ex.replay_best()
@@ -188,9 +193,7 @@ def test_a_recommendation_waits_for_the_evaluator_and_never_holds_up_a_demonstra
         ex.collect()
     assert ex.preparing
     best = world.optimal_value()
-    from pf_ros.mdp import policy_iteration
-    opt = [int(a) for a in policy_iteration(world.transitions, world.features @ world.w_star,
-                                            world.gamma)]
+    opt = _optimal_actions(world)
     assert ex.on_best_policy(BestPolicy(iteration=1, task='gridworld', best_policy_id=4,
                                         actions=opt)) == []
     out = dict(ex.on_candidate(Candidate(policy_id=5, task='gridworld', actions=opt)))

@@ -300,15 +300,21 @@ class PostureLattice:
         return hashlib.sha1(text.encode()).hexdigest()[:12]
 
     def recorded_reference(self) -> Optional[np.ndarray]:
-        """Return the reference model recorded with this lattice's physics, or None."""
+        """
+        Return the reference model recorded with this lattice's physics, or None.
+
+        None as well for an unreadable or malformed recording: the model is then simulated.
+        """
+        shape = (self.n_actions, self.n_states, self.n_states)
         try:
             with open(RECORDED_REFERENCE) as f:
-                record = json.load(f).get(str(self.n_states))
-        except (OSError, ValueError):
+                record = json.load(f)[str(self.n_states)]
+            if record['fingerprint'] != self.fingerprint():
+                return None
+            model = np.asarray(record['transitions'], dtype=float)
+        except (OSError, ValueError, KeyError, TypeError):
             return None
-        if not isinstance(record, dict) or record.get('fingerprint') != self.fingerprint():
-            return None
-        return np.asarray(record['transitions'], dtype=float)
+        return model if model.shape == shape else None
 
     def set_reference_model(self, transitions: np.ndarray) -> None:
         """Install a precomputed reference model (e.g. shared across benchmark seeds)."""
