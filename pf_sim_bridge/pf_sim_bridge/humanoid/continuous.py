@@ -29,7 +29,6 @@ recorded once in ``data/humanoid_optima.json`` with the command that produced it
 from dataclasses import dataclass, field
 import json
 import math
-import os
 import time
 from typing import Dict, List, Optional, Tuple
 
@@ -37,6 +36,7 @@ import numpy as np
 import pybullet as p
 
 from pf_ros.mdp import InvalidPolicyError, PolicyShapeError
+from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, MAX_TORQUE, posture, Recorder
 from pf_sim_bridge.humanoid.robot import SimConfig, SimulationError
 from pf_sim_bridge.policy_value import SeededValue
@@ -64,8 +64,7 @@ _J = {n: i for i, n in enumerate(JOINT_NAMES)}
 _R_HAND, _L_HAND, _HEAD = _J['RHand'], _J['LHand'], _J['HeadPitch']
 _R_SHOULDER = _J['RShoulderPitch']
 #: the recorded optimum and random-policy value of each task (scripts/humanoid_optimum.sh)
-OPTIMA_PATH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                           'data', 'humanoid_optima.json')
+OPTIMA_PATH = package_file('data', 'humanoid_optima.json')
 
 
 def check_params(theta, n_params: int = N_PARAMS) -> np.ndarray:

@@ -9,7 +9,9 @@ import json
 import pathlib
 from typing import Any, Dict
 
-#: Beside the package's modules (package data; the package is installed unzipped).
-FACTS_FILE = pathlib.Path(__file__).resolve().parent.parent / 'data' / 'nao_h25.json'
+from pf_sim_bridge import package_file
+
+#: Package data beside the modules.
+FACTS_FILE = pathlib.Path(package_file('data', 'nao_h25.json'))
 
 NAO_H25: Dict[str, Any] = json.loads(FACTS_FILE.read_text('utf-8'))

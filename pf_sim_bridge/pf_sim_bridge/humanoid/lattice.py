@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 import hashlib
 import json
 import math
-import os
 import time
 from typing import Callable, List, Optional, Tuple
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from pf_ros.mdp import action_at, check_policy, discounted_features, estimate_transitions
 from pf_ros.mdp import expected_features, occupancy, optimal_tables
+from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.lattice_spec import (build_lattice, intended_policy, LEG_JOINTS,
                                                  N_ACTIONS, TARGETS, true_weights)
 from pf_sim_bridge.humanoid.robot import Humanoid, move, Recorder, SimConfig, SimulationError
@@ -34,8 +34,7 @@ from pf_sim_bridge.world import run_triplets
 
 #: The reference models recorded by scripts/record_lattice_reference.py, one per lattice size,
 #: each under the fingerprint of the physics it was simulated with.
-RECORDED_REFERENCE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                                  'data', 'lattice_reference.json')
+RECORDED_REFERENCE = package_file('data', 'lattice_reference.json')
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import os
 import tempfile
 from typing import Any, Dict, List, Optional, Tuple
 
+from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.facts import NAO_H25
 
 #: Nominal mass and inertia for the simplified hand links (not in the published sheet).
@@ -131,8 +132,7 @@ def build_urdf(facts: Optional[Dict[str, Any]] = None, damping: float = 0.02) ->
 
 def default_urdf_path() -> str:
     """Where the shipped URDF lives (pf_sim_bridge/models/nao_h25_like.urdf)."""
-    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    return os.path.join(here, 'models', 'nao_h25_like.urdf')
+    return package_file('models', 'nao_h25_like.urdf')
 
 
 def write_urdf(path: Optional[str] = None, text: Optional[str] = None) -> str:
