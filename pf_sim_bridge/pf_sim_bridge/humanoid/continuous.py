@@ -36,9 +36,9 @@ import numpy as np
 import pybullet as p
 
 from pf_ros.mdp import InvalidPolicyError, PolicyShapeError
-from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.robot import Humanoid, JOINT_NAMES, MAX_TORQUE, posture, Recorder
 from pf_sim_bridge.humanoid.robot import SimConfig, SimulationError
+from pf_sim_bridge.package_data import package_file
 from pf_sim_bridge.policy_value import SeededValue
 
 #: Oscillated joints and their task ranges (rad); 'TorsoLean' drives both HipPitch joints.

@@ -9,7 +9,7 @@ import json
 import pathlib
 from typing import Any, Dict
 
-from pf_sim_bridge import package_file
+from pf_sim_bridge.package_data import package_file
 
 #: Package data beside the modules.
 FACTS_FILE = pathlib.Path(package_file('data', 'nao_h25.json'))

@@ -25,10 +25,10 @@ import numpy as np
 
 from pf_ros.mdp import action_at, check_policy, discounted_features, estimate_transitions
 from pf_ros.mdp import expected_features, occupancy, optimal_tables
-from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.lattice_spec import (build_lattice, intended_policy, LEG_JOINTS,
                                                  N_ACTIONS, TARGETS, true_weights)
 from pf_sim_bridge.humanoid.robot import Humanoid, move, Recorder, SimConfig, SimulationError
+from pf_sim_bridge.package_data import package_file
 from pf_sim_bridge.world import run_triplets
 
 

@@ -13,8 +13,8 @@ import os
 import tempfile
 from typing import Any, Dict, List, Optional, Tuple
 
-from pf_sim_bridge import package_file
 from pf_sim_bridge.humanoid.facts import NAO_H25
+from pf_sim_bridge.package_data import package_file
 
 #: Nominal mass and inertia for the simplified hand links (not in the published sheet).
 HAND_MASS_KG = 0.02
