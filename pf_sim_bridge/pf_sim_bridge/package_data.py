@@ -1,4 +1,5 @@
-"""Where the package's shipped files (data/, models/) are: beside its modules, installed unzipped.
+"""
+Where the package's shipped files (data/, models/) are: beside its modules, installed unzipped.
 
 A module of its own, not the package's __init__: run from a checkout's root, the ament package
 folder shadows the install as a namespace package, whose __init__ is never read.
