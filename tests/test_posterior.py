@@ -264,3 +264,33 @@ def test_centring_holds_through_every_move_of_a_smooth_skewed_belief():
     assert np.any(post.b_index > 0)
     np.testing.assert_allclose(post.samples.sum(axis=1), 0.0, atol=1e-9)
     np.testing.assert_allclose(np.linalg.norm(post.samples, axis=1), 1.0)
+
+
+def test_atoms_are_weighed_exactly_against_the_sampled_law_and_never_move():
+    """Bayesian model averaging: the atoms' mass is their share of the evidence (a grid)."""
+    rng = np.random.default_rng(11)
+    atoms = np.array([[1.0, 0.2], [-0.3, 1.0], [0.5, -1.0]])
+    atoms /= np.linalg.norm(atoms, axis=1, keepdims=True)
+    log_prior = np.log([0.5, 0.3, 0.2])
+    post = Posterior(2, np.random.default_rng(1), n_samples=4000, competence=0.25,
+                     prior='sphere', atoms=(atoms, log_prior), atom_share=0.3)
+    assert post.component_names == ('sphere', 'atoms')
+    w_true = atoms[1]
+    diffs = _answers(2, rng, w_true, 30, 0.25, scale=2.0)  # enough to rejuvenate many times
+    for d in diffs:
+        post.observe(d)
+    np.testing.assert_allclose(post.samples[post.fixed], atoms)
+    like = lambda w: np.prod(answer_likelihood(w @ diffs.T, 0.25, post.lapse), axis=-1)  # noqa
+    grid = _grid(2)
+    z_sampled, z_atoms = like(grid).mean(), like(atoms) @ np.exp(log_prior)
+    atom_mass = 0.3 * z_atoms / (0.3 * z_atoms + 0.7 * z_sampled)
+    assert post.component_posterior()[1] == pytest.approx(atom_mass, abs=0.03)
+    within = post.weights[post.fixed] / post.weights[post.fixed].sum()
+    exact = like(atoms) * np.exp(log_prior)
+    np.testing.assert_allclose(within, exact / exact.sum(), rtol=1e-6)
+    post.rebuild(np.zeros((0, 2)))  # back to the prior: the atoms' share and their weights
+    np.testing.assert_allclose(post.weights[post.fixed], 0.3 * np.exp(log_prior))
+    with pytest.raises(ValueError):
+        Posterior(2, np.random.default_rng(0), atoms=(atoms, log_prior), atom_share=1.0)
+    with pytest.raises(ValueError):
+        Posterior(2, np.random.default_rng(0), atoms=(np.zeros((1, 2)), None))

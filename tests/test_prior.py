@@ -6,8 +6,8 @@ from pf_ros.loop import PAPER_CONFIG, PFConfig, PFLoop
 from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.prior import (AUTO, diffusion_bases, direction, feature_graph, PRIORS,
-                          resolve_prior)
+from pf_ros.prior import (AUTO, diffusion_bases, direction, feature_graph, goal_utilities,
+                          PRIORS, resolve_prior)
 
 
 def _path(n):
@@ -80,12 +80,17 @@ def test_posterior_over_w_and_smoothness_matches_brute_force():
     np.testing.assert_allclose(post.smoothness_posterior(), np.bincount(k, p, 2), atol=0.05)
 
 
-def test_loop_builds_bases_from_the_optimisers_graph_only_when_asked():
-    t = np.zeros((2, 4, 4))
-    for s in range(4):
-        t[0, s, min(s + 1, 3)] = 1.0
+def _path_moves(n=4):
+    """Return a model of n states on a path: action 0 moves on (holding at the end), 1 stays."""
+    t = np.zeros((2, n, n))
+    for s in range(n):
+        t[0, s, min(s + 1, n - 1)] = 1.0
         t[1, s, s] = 1.0
-    opt = TabularOptimiser(t, np.eye(4), 0, 0.9, 5)
+    return t
+
+
+def test_loop_builds_bases_from_the_optimisers_graph_only_when_asked():
+    opt = TabularOptimiser(_path_moves(), np.eye(4), 0, 0.9, 5)
     loop = PFLoop(opt, PFConfig(smoothness=(0.0, 2.0), n_samples=50), np.random.default_rng(0))
     np.testing.assert_allclose(loop.posterior.bases, diffusion_bases(_path(4), [0.0, 2.0]))
     assert PFLoop(opt, PFConfig(smoothness=(), n_samples=50)).posterior.bases is None
@@ -117,3 +122,43 @@ def test_the_belief_is_centred_only_where_the_features_are_shares_of_time():
     assert not PFLoop(bumps, PFConfig(n_samples=50)).posterior.centred
     assert not PFLoop(shares, PFConfig(n_samples=50, centred=False)).posterior.centred
     assert not PAPER_CONFIG.centred
+
+
+def test_goals_are_every_connected_region_and_every_graded_goal_each_kind_alike():
+    """On a path of 4 states: regions of 1-3 states (all 4 alike wants nothing), 2 decays."""
+    atoms, log_prior = goal_utilities(_path(4))
+    np.testing.assert_allclose(np.linalg.norm(atoms, axis=1), 1.0)
+    assert np.exp(log_prior).sum() == pytest.approx(1.0)
+    regions = [tuple(np.flatnonzero(a > 1e-12)) for a in atoms if np.ptp(a[a > 1e-12]) < 1e-12]
+    assert sorted(regions) == sorted([(0,), (1,), (2,), (3,), (0, 1), (1, 2), (2, 3),
+                                      (0, 1, 2), (1, 2, 3)])
+    assert (0, 2) not in regions  # not connected
+    graded = direction(np.array([1.0, 0.5, 0.25, 0.125]))
+    assert np.any(np.all(np.isclose(atoms, graded), axis=1))
+    # five kinds (region sizes 1, 2, 3 and the two decays), each a fifth of the prior
+    pair = np.isclose(atoms, direction(np.array([1.0, 1.0, 0.0, 0.0]))).all(axis=1)
+    assert np.exp(log_prior[pair]).item() == pytest.approx(1 / 5 / 3)
+    single = np.isclose(atoms, np.eye(4)[0]).all(axis=1)
+    assert np.exp(log_prior[single]).item() == pytest.approx(1 / 5 / 4)
+    with pytest.raises(ValueError):
+        goal_utilities(-_path(3))
+
+
+def test_loop_puts_goals_in_the_prior_only_with_a_graph_and_shares_of_time():
+    t = _path_moves()
+    shares = TabularOptimiser(t, np.eye(4), 0, 0.9, 5)
+    post = PFLoop(shares, PFConfig(n_samples=50, goals=0.3)).posterior
+    atoms, _ = goal_utilities(shares.feature_graph())
+    assert post.fixed.sum() == len(atoms) and post.n_samples == 50 + len(atoms)
+    assert post.component_posterior()[-1] == pytest.approx(0.3)
+    assert post.component_names[-1] == 'atoms'
+    np.testing.assert_allclose(post.samples[post.fixed].sum(axis=1), 0.0, atol=1e-9)  # centred
+    learned = PFLoop(shares, PFConfig(n_samples=50, competence=None)).posterior
+    assert learned.fixed.sum() == len(atoms) * len(learned.competence_grid)
+    assert not PFLoop(shares, PFConfig(n_samples=50, goals=0.0)).posterior.fixed.any()
+    bumps = TabularOptimiser(t, np.eye(4) * 0.5, 0, 0.9, 5)   # features that are not shares
+    assert not PFLoop(bumps, PFConfig(n_samples=50)).posterior.fixed.any()
+    assert PAPER_CONFIG.goals == 0.0
+    for bad in (1.0, -0.1, True):
+        with pytest.raises(ValueError):
+            PFConfig(goals=bad)

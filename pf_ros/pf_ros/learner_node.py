@@ -50,6 +50,10 @@ _SPECS = {
                             "is shrunk toward its action's rate from the other states"),
     'centred': ParamSpec(_D['centred'], 'where the features are shares of time, w has no '
                          'part along the all-ones direction, which no answer can see'),
+    'goals': ParamSpec(_D['goals'], 'share of the prior on goals, places a person may want '
+                       '(a connected region of up to 4 states valued alike, or a state with the '
+                       'others worth less the more moves away), weighed exactly by the answers; '
+                       'tabular worlds with time-share features; 0: none', low=0.0, high=0.99),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
                              'empty: in memory'),

@@ -20,7 +20,8 @@ import numpy as np
 
 from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
-from pf_ros.prior import AUTO, check_scales, diffusion_bases, prior_components, resolve_prior
+from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
+                          resolve_prior)
 from pf_ros.query import LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -189,10 +190,11 @@ class PFConfig:
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), centred where the
-    features are shares of time, 3 restarts, and a model that learns from every
-    demonstration's moves, each move's slip rate shrunk toward its action's elsewhere.
-    PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no smoothing or centring,
-    10 restarts, a maximum-likelihood model from the random triplets only).
+    features are shares of time, with a fifth of its mass on goals (places a person may want)
+    where it has both, 3 restarts, and a model that learns from every demonstration's moves,
+    each move's slip rate shrunk toward its action's elsewhere. PAPER_CONFIG is the paper's
+    set-up (uniform prior on the sphere, no smoothing, centring or goals, 10 restarts, a
+    maximum-likelihood model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -209,14 +211,17 @@ class PFConfig:
     prior: str = AUTO
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
     centred: bool = True
+    goals: float = 0.2
 
     def __post_init__(self):
         check_scales(self.smoothness)
+        if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
+            raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
-                        pool_slips=False, centred=False)
+                        pool_slips=False, centred=False, goals=0.0)
 
 
 @dataclass
@@ -265,16 +270,20 @@ class PFLoop:
     def _configured_posterior(self) -> Posterior:
         """Return the belief the config describes: its prior, smooth over the state graph."""
         c = self.config
+        feature_graph = getattr(self.optimiser, 'feature_graph', None)
+        graph = None if feature_graph is None else feature_graph()
         bases = None
-        graph = getattr(self.optimiser, 'feature_graph', None)
         if any(c.smoothness) and graph is not None:
-            bases = diffusion_bases(graph(), c.smoothness)
+            bases = diffusion_bases(graph, c.smoothness)
         time_shares = bool(getattr(self.optimiser, 'time_shares', False))
+        atoms = None
+        if c.goals > 0 and time_shares and graph is not None:
+            atoms = goal_utilities(graph)
         return Posterior(self.dim, self.rng, n_samples=c.n_samples, competence=c.competence,
                          competence_grid=c.competence_grid, lapse=c.lapse,
                          mcmc_steps=c.mcmc_steps, mcmc_budget=c.mcmc_budget,
                          prior=resolve_prior(c.prior, time_shares), bases=bases,
-                         centred=c.centred and time_shares)
+                         centred=c.centred and time_shares, atoms=atoms, atom_share=c.goals)
 
     def _expected(self, demo: DemoRecord) -> np.ndarray:
         """

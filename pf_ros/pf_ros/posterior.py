@@ -18,9 +18,12 @@ its whole unit length goes into what the answers can see. (Uncentred, a sample w
 is mostly that constant makes every answer look like a coin flip, which explains a user's
 coin flips between equally bad demonstrations, and the belief stops learning.)
 
-Posterior.over(hypotheses) is instead the exact posterior over a finite set of utilities (and
-competences): its samples never move, only their weights. The benchmarks use it for a bound,
-a learner told the family its hidden utility was drawn from.
+A prior may also put a share of its mass on atoms, a finite set of utilities (the places a
+person may want the robot to be: pf_ros.prior.goal_utilities), each paired with every
+competence: those samples never move, only their weights, so the answers weigh the atoms
+exactly against the sampled law (Bayesian model averaging). Posterior.over(hypotheses) is the
+exact posterior over atoms alone; the benchmarks use it for a bound, a learner told the family
+its hidden utility was drawn from.
 """
 from typing import Optional, Sequence, Tuple
 
@@ -53,7 +56,8 @@ class Posterior:
                  lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 4e7,
                  ess_fraction: float = 0.5,
                  prior: str = 'sphere', bases: Optional[np.ndarray] = None,
-                 centred: bool = False):
+                 centred: bool = False,
+                 atoms: Optional[Tuple[np.ndarray, np.ndarray]] = None, atom_share: float = 0.2):
         if dim < 1 or n_samples < 2:
             raise ValueError('need dim >= 1 and n_samples >= 2')
         if not 0.0 < lapse < 1.0:
@@ -98,8 +102,39 @@ class Posterior:
         self.log_weights = np.zeros(n_samples)
         self.diffs = np.zeros((0, dim))
         self.step_size = np.full(len(self.components), 0.3)  # per prior component
-        #: Log prior weight of each sample when the support is fixed (Posterior.over), else None.
-        self.fixed_log_prior: Optional[np.ndarray] = None
+        #: Samples that never move (atoms), and each sample's log prior weight.
+        self.fixed = np.zeros(n_samples, dtype=bool)
+        self.prior_log_weights = np.zeros(n_samples)
+        if atoms is not None:
+            self._add_atoms(*atoms, share=atom_share)
+
+    def _add_atoms(self, hypotheses: np.ndarray, log_prior: Optional[np.ndarray],
+                   share: float) -> None:
+        """Give `share` of the prior to fixed samples: each hypothesis with each competence."""
+        w = np.asarray(hypotheses, dtype=float)
+        if w.ndim != 2 or w.shape[1] != self.dim or len(w) < 1 or not np.all(np.isfinite(w)):
+            raise ValueError(f'atoms must be a finite (K, {self.dim}) array with K >= 1')
+        if np.any(np.linalg.norm(w, axis=1) == 0):
+            raise ValueError('an atom of all zeros has no direction')
+        lp = np.zeros(len(w)) if log_prior is None else np.asarray(log_prior, dtype=float)
+        if lp.shape != (len(w),) or np.any(np.isnan(lp)) or not np.isfinite(lp.max()):
+            raise ValueError(f"the atoms' log prior must be {len(w)} log weights")
+        moving = int(np.sum(~self.fixed))
+        if not (0.0 < share < 1.0 or (share == 1.0 and moving == 0)):
+            raise ValueError(f'atom_share must lie in (0, 1), got {share!r}')
+        n_m = len(self.competence_grid)
+        rows, m_index = np.repeat(np.arange(len(w)), n_m), np.tile(np.arange(n_m), len(w))
+        self._latent = np.vstack([self._latent, w[rows]])
+        self.samples = np.vstack([self.samples, self._unit(w[rows])])
+        self.b_index = np.r_[self.b_index, np.zeros(len(rows), dtype=int)]
+        self.m_index = np.r_[self.m_index, m_index]
+        self.component = np.r_[self.component, np.full(len(rows), len(self.components))]
+        self.smoothed = np.r_[self.smoothed, np.zeros(len(rows), dtype=bool)]
+        self.fixed = np.r_[self.fixed, np.ones(len(rows), dtype=bool)]
+        sampled = (np.full(moving, np.log1p(-share) - np.log(moving)) if moving
+                   else np.zeros(0))
+        self.prior_log_weights = np.r_[sampled, np.log(share) + lp[rows] - logsumexp(lp[rows])]
+        self.log_weights = self.prior_log_weights - self.prior_log_weights.max()
 
     @classmethod
     def over(cls, hypotheses: np.ndarray, rng: np.random.Generator,
@@ -112,26 +147,14 @@ class Posterior:
         log_prior (K,) weighs them (default uniform). With competence None, each hypothesis is
         paired with every competence of the grid (uniform), so M_A is learned exactly too.
         """
-        w = np.asarray(hypotheses, dtype=float)
-        if w.ndim != 2 or len(w) < 1 or not np.all(np.isfinite(w)):
-            raise ValueError('hypotheses must be a finite (K, D) array with K >= 1')
-        norms = np.linalg.norm(w, axis=1, keepdims=True)
-        if np.any(norms == 0):
-            raise ValueError('a hypothesis of all zeros has no direction')
-        lp = np.zeros(len(w)) if log_prior is None else np.asarray(log_prior, dtype=float)
-        if lp.shape != (len(w),) or np.any(np.isnan(lp)) or not np.isfinite(lp.max()):
-            raise ValueError(f'log_prior must be {len(w)} log weights')
-        n_m = 1 if competence is not None else len(competence_grid)
-        rows, m_index = np.repeat(np.arange(len(w)), n_m), np.tile(np.arange(n_m), len(w))
-        if len(rows) < 2:  # one hypothesis: two equal copies (a belief needs two samples)
-            rows, m_index = np.r_[rows, rows], np.r_[m_index, m_index]
-        post = cls(w.shape[1], rng, n_samples=len(rows), competence=competence,
+        w = np.atleast_2d(np.asarray(hypotheses, dtype=float))
+        post = cls(max(w.shape[1], 1), rng, n_samples=2, competence=competence,
                    competence_grid=competence_grid, lapse=lapse)
-        post.samples = w[rows] / norms[rows]
-        post._latent = post.samples.copy()
-        post.m_index = m_index
-        post.fixed_log_prior = lp[rows] - logsumexp(lp[rows])
-        post.rebuild(np.zeros((0, w.shape[1])))  # the weights of the prior, no answers yet
+        post._select(np.zeros(post.n_samples, dtype=bool))  # no sampled part: atoms only
+        if len(w) == 1 and competence is not None:  # a belief needs two samples: two copies
+            w = np.r_[w, w]
+            log_prior = None if log_prior is None else np.r_[log_prior, log_prior]
+        post._add_atoms(w, log_prior, share=1.0)
         return post
 
     # -- the belief ------------------------------------------------------------------------
@@ -150,22 +173,37 @@ class Posterior:
         """Normalised sample weights."""
         return softmax(self.log_weights)
 
+    def _select(self, keep: np.ndarray) -> None:
+        """Keep only the samples where `keep` is True (before any answer)."""
+        for name in ('_latent', 'samples', 'b_index', 'm_index', 'component', 'smoothed',
+                     'fixed', 'prior_log_weights', 'log_weights'):
+            setattr(self, name, getattr(self, name)[keep])
+
+    @property
+    def component_names(self) -> Tuple[str, ...]:
+        """The prior's components: its latent laws, then 'atoms' when it has any."""
+        return self.components + (('atoms',) if self.fixed.any() else ())
+
     def ess(self) -> float:
         """
         Effective sample size of the weights, relative to n_samples' share per component.
 
         (With one component, the usual ESS; with several, n_samples times the smallest
-        fraction any component keeps of its own samples, so each stays a good sample.)
+        fraction any sampled component keeps of its own samples, so each stays a good sample;
+        atoms never need resampling.)
         """
-        fractions = []
+        fractions = [1.0]
         for k in range(len(self.components)):
-            w = softmax(self.log_weights[self.component == k])
-            fractions.append(1.0 / np.sum(w * w) / len(w))
+            lw = self.log_weights[self.component == k]
+            if len(lw):
+                w = softmax(lw)
+                fractions.append(1.0 / np.sum(w * w) / len(w))
         return float(self.n_samples * min(fractions))
 
     def component_posterior(self) -> np.ndarray:
-        """Posterior probability of each prior component (self.components)."""
-        return np.bincount(self.component, weights=self.weights, minlength=len(self.components))
+        """Posterior probability of each prior component (self.component_names)."""
+        return np.bincount(self.component, weights=self.weights,
+                           minlength=len(self.component_names))
 
     def mean(self, weights: Optional[np.ndarray] = None) -> np.ndarray:
         """Posterior mean of w (not renormalised: its length shrinks as the belief spreads)."""
@@ -270,17 +308,20 @@ class Posterior:
         """Replace the archive of answers (e.g. a restored session) and refit from the prior."""
         diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
         self.diffs = np.zeros((0, self.dim))
-        self.log_weights = (np.zeros(self.n_samples) if self.fixed_log_prior is None
-                            else self.fixed_log_prior - self.fixed_log_prior.max())
+        self.log_weights = self.prior_log_weights - self.prior_log_weights.max()
         for diff in diffs:
             self.observe(diff)
 
     def rejuvenate(self, steps: Optional[int] = None) -> None:
-        """Resample to equal weights, then move every sample by MCMC on the full posterior."""
-        if self.fixed_log_prior is not None:
-            return  # a fixed support is exact: its samples never move
+        """
+        Resample to equal weights, then move every sample by MCMC on the full posterior.
+
+        Atoms are exact: they keep their weights and never move.
+        """
+        if self.fixed.all():
+            return
         idx = np.arange(self.n_samples)
-        log_weights = np.zeros(self.n_samples)
+        log_weights = self.log_weights.copy()
         for k in range(len(self.components)):  # within each component, keeping its mass
             mine = np.flatnonzero(self.component == k)
             lw = self.log_weights[mine]
@@ -291,7 +332,8 @@ class Posterior:
         self.m_index = self.m_index[idx]
         self.b_index = self.b_index[idx]
         self.log_weights = log_weights - log_weights.max()
-        loglik = self.log_likelihood(self.samples, self.competences)
+        moving = ~self.fixed
+        loglik = self.log_likelihood(self.samples[moving], self.competences[moving])
         for _ in range(self.rejuvenation_steps() if steps is None else steps):
             loglik = self._move_w(loglik)
             if self.learn_competence:
@@ -308,7 +350,7 @@ class Posterior:
         and an answer must never wait long); at least 2.
         """
         calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
-        per_step = self.n_samples * max(len(self.diffs), 1) * calls
+        per_step = int(np.sum(~self.fixed)) * max(len(self.diffs), 1) * calls
         return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
@@ -322,45 +364,52 @@ class Posterior:
         return direction(x - x.mean(axis=-1, keepdims=True) if self.centred else x)
 
     def _move_w(self, loglik: np.ndarray) -> np.ndarray:
-        """One random-walk Metropolis step on the latent v (a symmetric proposal)."""
-        n = self.n_samples
-        step = self.step_size[self.component][:, None]
-        prop_v = self._latent + step * self.rng.standard_normal((n, self.dim))
-        prop = self._directions(prop_v, self.b_index)
-        prop_loglik = self.log_likelihood(prop, self.competences)
-        log_ratio = prop_loglik - loglik + self._log_prior(prop_v) - self._log_prior(self._latent)
-        accept = np.log(self.rng.random(n)) < log_ratio
-        self._latent[accept] = prop_v[accept]
-        self.samples[accept] = prop[accept]
-        rate = np.bincount(self.component, weights=accept) / np.bincount(self.component)
+        """One random-walk Metropolis step on the moving samples' latent v (symmetric)."""
+        mv = np.flatnonzero(~self.fixed)
+        component = self.component[mv]
+        latent = self._latent[mv]
+        step = self.step_size[component][:, None]
+        prop_v = latent + step * self.rng.standard_normal((len(mv), self.dim))
+        prop = self._directions(prop_v, self.b_index[mv])
+        prop_loglik = self.log_likelihood(prop, self.competences[mv])
+        log_ratio = (prop_loglik - loglik + self._log_prior(prop_v, component)
+                     - self._log_prior(latent, component))
+        accept = np.log(self.rng.random(len(mv))) < log_ratio
+        self._latent[mv[accept]] = prop_v[accept]
+        self.samples[mv[accept]] = prop[accept]
+        k = len(self.components)
+        rate = (np.bincount(component, weights=accept, minlength=k)
+                / np.maximum(np.bincount(component, minlength=k), 1))
         self.step_size = np.clip(self.step_size * np.exp(rate - 0.3), 1e-3, 1.0)
         return np.where(accept, prop_loglik, loglik)
 
-    def _log_prior(self, latent: np.ndarray) -> np.ndarray:
-        """Log prior density of each sample's latent v under its own component."""
+    def _log_prior(self, latent: np.ndarray, component: np.ndarray) -> np.ndarray:
+        """Log prior density of latent vectors v (N, D), each under its component (N,)."""
         out = np.zeros(len(latent))
         for k, name in enumerate(self.components):
-            mine = self.component == k
+            mine = component == k
             out[mine] = PRIORS[name][1](latent[mine])
         return out
 
     def _gibbs_competence(self) -> np.ndarray:
-        """Draw each sample's competence exactly from its conditional given w."""
+        """Draw each moving sample's competence exactly from its conditional given w."""
         grid = self.competence_grid
+        mv = np.flatnonzero(~self.fixed)
         if len(self.diffs) == 0:
-            self.m_index = self.rng.integers(len(grid), size=self.n_samples)
-            return np.zeros(self.n_samples)
-        z = self.samples @ self.diffs.T
+            self.m_index[mv] = self.rng.integers(len(grid), size=len(mv))
+            return np.zeros(len(mv))
+        z = self.samples[mv] @ self.diffs.T
         ll = np.stack([np.log(answer_likelihood(z, m, self.lapse)).sum(axis=1) for m in grid],
                       axis=1)
-        self.m_index = draw_log(self.rng, ll)
-        return ll[np.arange(self.n_samples), self.m_index]
+        self.m_index[mv] = draw_log(self.rng, ll)
+        return ll[np.arange(len(mv)), self.m_index[mv]]
 
     def _gibbs_basis(self) -> np.ndarray:
-        """Draw each sample's smoothness basis exactly from its conditional given v and M_A."""
-        cand = self._unit(np.einsum('kij,nj->nki', self.bases, self._latent))   # (N, K, D)
-        ll = np.stack([self.log_likelihood(cand[:, k], self.competences)
+        """Draw each moving sample's smoothness basis exactly from its conditional."""
+        mv = np.flatnonzero(~self.fixed)
+        cand = self._unit(np.einsum('kij,nj->nki', self.bases, self._latent[mv]))  # (N, K, D)
+        ll = np.stack([self.log_likelihood(cand[:, k], self.competences[mv])
                        for k in range(len(self.bases))], axis=1)
-        self.b_index = draw_log(self.rng, ll) * self.smoothed  # others keep the first scale
-        self.samples = cand[np.arange(self.n_samples), self.b_index]
-        return ll[np.arange(self.n_samples), self.b_index]
+        self.b_index[mv] = draw_log(self.rng, ll) * self.smoothed[mv]  # others: first scale
+        self.samples[mv] = cand[np.arange(len(mv)), self.b_index[mv]]
+        return ll[np.arange(len(mv)), self.b_index[mv]]

@@ -13,6 +13,7 @@ The posterior keeps a grid of such B (length scales, 0 = identity) and learns wh
 from typing import Callable, Dict, Sequence, Tuple
 
 import numpy as np
+from scipy.sparse.csgraph import shortest_path
 
 #: Latent laws of v, as (sampler(rng, shape), log density of v up to a constant). 'sphere' is
 #: uniform on the sphere (Gaussian v), as in the paper; 'heavy_tailed' (Cauchy coordinates) favours
@@ -117,3 +118,55 @@ def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarra
         lk, vk = np.linalg.eigh(k)
         bases.append((vk * np.sqrt(np.maximum(lk, 0.0))) @ vk.T)
     return np.array(bases)
+
+
+#: Largest goal region (connected states valued alike) and the decays of graded goals in
+#: goal_utilities: the places a person may want the robot to be.
+GOAL_REGION_SIZES = (1, 2, 3, 4)
+GOAL_DECAYS = (0.25, 0.5)
+
+
+def _connected_sets(linked: np.ndarray, max_size: int) -> list:
+    """Every connected set of up to max_size nodes of a graph (D, D) of booleans, as tuples."""
+    neighbours = [set(np.flatnonzero(row)) for row in linked]
+    level = {frozenset([i]) for i in range(len(linked))}
+    found = list(level)
+    for _ in range(max_size - 1):
+        level = {s | {j} for s in level for i in s for j in neighbours[i] if j not in s}
+        found.extend(level)
+    return sorted(tuple(sorted(s)) for s in found)
+
+
+def goal_utilities(adjacency: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return utilities of places a person may want (K, D), and their log prior weights (K,).
+
+    Two kinds, over a graph between features (states): a goal region, every connected set of
+    up to 4 states valued alike (the rest 0), and a graded goal, one state with the others
+    worth decay^(moves from it) (decays GOAL_DECAYS). Each region size and each decay is an
+    equal share of the prior, uniform within it. The rows are unit length, not centred; a row
+    that values every state alike is left out.
+    """
+    a = np.asarray(adjacency, dtype=float)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    linked = (np.maximum(a, a.T) > 0) & ~np.eye(len(a), dtype=bool)
+    rows, kinds = [], []
+    for states in _connected_sets(linked, max(GOAL_REGION_SIZES)):
+        region = np.zeros(len(a))
+        region[list(states)] = 1.0
+        rows.append(region)
+        kinds.append(len(states))
+    hops = shortest_path(linked.astype(float), unweighted=True)
+    for k, decay in enumerate(GOAL_DECAYS):
+        rows.extend(np.where(np.isfinite(hops), decay ** np.where(np.isfinite(hops), hops, 0),
+                             0.0))
+        kinds.extend([-1 - k] * len(a))
+    rows, kinds = np.array(rows), np.array(kinds)
+    wanted = np.ptp(rows, axis=1) > 0  # valuing every state alike is wanting nothing
+    rows, kinds = rows[wanted], kinds[wanted]
+    log_prior = np.zeros(len(kinds))
+    for kind in np.unique(kinds):
+        mine = kinds == kind
+        log_prior[mine] = -np.log(mine.sum() * len(np.unique(kinds)))
+    return direction(rows), log_prior
