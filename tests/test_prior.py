@@ -153,11 +153,11 @@ def test_loop_puts_goals_in_the_prior_only_with_a_graph_and_shares_of_time():
     assert post.component_posterior()[-1] == pytest.approx(0.3)
     assert post.component_names[-1] == 'atoms'
     np.testing.assert_allclose(post.samples[post.fixed].sum(axis=1), 0.0, atol=1e-9)  # centred
-    learned = PFLoop(shares, PFConfig(n_samples=50, competence=None)).posterior
+    learned = PFLoop(shares, PFConfig(n_samples=50, competence=None, goals=0.3)).posterior
     assert learned.fixed.sum() == len(atoms) * len(learned.competence_grid)
-    assert not PFLoop(shares, PFConfig(n_samples=50, goals=0.0)).posterior.fixed.any()
+    assert not PFLoop(shares, PFConfig(n_samples=50)).posterior.fixed.any()  # off by default
     bumps = TabularOptimiser(t, np.eye(4) * 0.5, 0, 0.9, 5)   # features that are not shares
-    assert not PFLoop(bumps, PFConfig(n_samples=50)).posterior.fixed.any()
+    assert not PFLoop(bumps, PFConfig(n_samples=50, goals=0.3)).posterior.fixed.any()
     assert PAPER_CONFIG.goals == 0.0
     for bad in (1.0, -0.1, True):
         with pytest.raises(ValueError):

@@ -190,11 +190,10 @@ class PFConfig:
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), centred where the
-    features are shares of time, with a fifth of its mass on goals (places a person may want)
-    where it has both, 3 restarts, and a model that learns from every demonstration's moves,
-    each move's slip rate shrunk toward its action's elsewhere. PAPER_CONFIG is the paper's
-    set-up (uniform prior on the sphere, no smoothing, centring or goals, 10 restarts, a
-    maximum-likelihood model from the random triplets only).
+    features are shares of time, 3 restarts, and a model that learns from every
+    demonstration's moves, each move's slip rate shrunk toward its action's elsewhere.
+    PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no smoothing or centring,
+    10 restarts, a maximum-likelihood model from the random triplets only).
     """
 
     competence: Optional[float] = 0.25
@@ -211,7 +210,7 @@ class PFConfig:
     prior: str = AUTO
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
     centred: bool = True
-    goals: float = 0.2
+    goals: float = 0.0
 
     def __post_init__(self):
         check_scales(self.smoothness)
@@ -221,7 +220,7 @@ class PFConfig:
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
-                        pool_slips=False, centred=False, goals=0.0)
+                        pool_slips=False, centred=False)
 
 
 @dataclass

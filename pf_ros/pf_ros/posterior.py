@@ -148,12 +148,14 @@ class Posterior:
         paired with every competence of the grid (uniform), so M_A is learned exactly too.
         """
         w = np.atleast_2d(np.asarray(hypotheses, dtype=float))
-        post = cls(max(w.shape[1], 1), rng, n_samples=2, competence=competence,
-                   competence_grid=competence_grid, lapse=lapse)
-        post._select(np.zeros(post.n_samples, dtype=bool))  # no sampled part: atoms only
         if len(w) == 1 and competence is not None:  # a belief needs two samples: two copies
             w = np.r_[w, w]
             log_prior = None if log_prior is None else np.r_[log_prior, log_prior]
+        n_m = 1 if competence is not None else len(competence_grid)
+        # as many prior draws as atoms, then none kept: the random state moves as it always has
+        post = cls(max(w.shape[1], 1), rng, n_samples=max(len(w) * n_m, 2),
+                   competence=competence, competence_grid=competence_grid, lapse=lapse)
+        post._select(np.zeros(post.n_samples, dtype=bool))  # no sampled part: atoms only
         post._add_atoms(w, log_prior, share=1.0)
         return post
 
