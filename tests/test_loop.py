@@ -1,4 +1,6 @@
 """The PF loop (Algorithm 1): events, bad input, restore, and a whole scripted session."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -10,12 +12,15 @@ from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, t
 from pf_sim_bridge.gridworld import GridWorld
 
 SMALL = PFConfig(n_samples=400, mcmc_steps=5)
+#: the same with goals in the prior: atoms that never move must come back exactly too
+CONFIGS = pytest.mark.parametrize('config', [SMALL, replace(SMALL, goals=0.2)],
+                                  ids=['sampled', 'with_goals'])
 
 
-def _loop(seed=0):
+def _loop(seed=0, config=SMALL):
     world = GridWorld()
     rng = np.random.default_rng(seed)
-    return world, rng, PFLoop(tabular_optimiser(world, rng), SMALL, rng)
+    return world, rng, PFLoop(tabular_optimiser(world, rng), config, rng)
 
 
 def _snapshot(loop):
@@ -92,8 +97,9 @@ def test_bad_answers_raise_typed_errors_and_change_nothing():
     assert loop.open_query == q3
 
 
-def test_restore_resumes_the_same_belief_and_open_query():
-    world, rng, loop = _loop(3)
+@CONFIGS
+def test_restore_resumes_the_same_belief_and_open_query(config):
+    world, rng, loop = _loop(3, config)
     c = loop.propose()
     loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
     c = loop.propose()
@@ -102,12 +108,18 @@ def test_restore_resumes_the_same_belief_and_open_query():
         c = loop.on_answer(q.query_id, answer)
     q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
     a = loop.archive
-    _, _, fresh = _loop(4)
+    _, _, fresh = _loop(4, config)
     fresh.restore(list(a.demos.values()), a.answers)
     assert fresh.best_policy_id == loop.best_policy_id
     for pid, demo in a.demos.items():  # the model-expected features come back too
         np.testing.assert_array_equal(fresh.archive.demos[pid].expected, demo.expected)
     np.testing.assert_array_equal(fresh.posterior.diffs, loop.posterior.diffs)
+    atoms = loop.posterior.fixed
+    assert atoms.any() == (config.goals > 0)
+    if atoms.any():  # exact: the same weights within the atoms, whatever the sampled part
+        within = [p.weights[p.fixed] / p.weights[p.fixed].sum() for p in (loop.posterior,
+                                                                          fresh.posterior)]
+        np.testing.assert_allclose(within[0], within[1], rtol=1e-9)
     assert fresh.open_query.new_policy_id == q.new_policy_id
     assert fresh.open_query.best_policy_id == q.best_policy_id
     fresh.on_answer(fresh.open_query.query_id, 'new')
@@ -166,8 +178,9 @@ def test_config_refuses_an_unknown_prior():
         PFConfig(prior='bogus')
 
 
-def test_undo_returns_exactly_to_the_belief_before_the_last_answer():
-    world, rng, loop = _loop(5)
+@CONFIGS
+def test_undo_returns_exactly_to_the_belief_before_the_last_answer(config):
+    world, rng, loop = _loop(5, config)
     c = loop.propose()
     loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
     c = loop.propose()
