@@ -182,6 +182,11 @@ class Posterior:
             setattr(self, name, getattr(self, name)[keep])
 
     @property
+    def _moving(self) -> np.ndarray:
+        """Indices of the samples MCMC moves (all but the atoms)."""
+        return np.flatnonzero(~self.fixed)
+
+    @property
     def component_names(self) -> Tuple[str, ...]:
         """The prior's components: its latent laws, then 'atoms' when it has any."""
         return self.components + (('atoms',) if self.fixed.any() else ())
@@ -334,8 +339,8 @@ class Posterior:
         self.m_index = self.m_index[idx]
         self.b_index = self.b_index[idx]
         self.log_weights = log_weights - log_weights.max()
-        moving = ~self.fixed
-        loglik = self.log_likelihood(self.samples[moving], self.competences[moving])
+        mv = self._moving
+        loglik = self.log_likelihood(self.samples[mv], self.competences[mv])
         for _ in range(self.rejuvenation_steps() if steps is None else steps):
             loglik = self._move_w(loglik)
             if self.learn_competence:
@@ -352,7 +357,7 @@ class Posterior:
         and an answer must never wait long); at least 2.
         """
         calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
-        per_step = int(np.sum(~self.fixed)) * max(len(self.diffs), 1) * calls
+        per_step = len(self._moving) * max(len(self.diffs), 1) * calls
         return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
@@ -367,7 +372,7 @@ class Posterior:
 
     def _move_w(self, loglik: np.ndarray) -> np.ndarray:
         """One random-walk Metropolis step on the moving samples' latent v (symmetric)."""
-        mv = np.flatnonzero(~self.fixed)
+        mv = self._moving
         component = self.component[mv]
         latent = self._latent[mv]
         step = self.step_size[component][:, None]
@@ -396,7 +401,7 @@ class Posterior:
     def _gibbs_competence(self) -> np.ndarray:
         """Draw each moving sample's competence exactly from its conditional given w."""
         grid = self.competence_grid
-        mv = np.flatnonzero(~self.fixed)
+        mv = self._moving
         if len(self.diffs) == 0:
             self.m_index[mv] = self.rng.integers(len(grid), size=len(mv))
             return np.zeros(len(mv))
@@ -408,7 +413,7 @@ class Posterior:
 
     def _gibbs_basis(self) -> np.ndarray:
         """Draw each moving sample's smoothness basis exactly from its conditional."""
-        mv = np.flatnonzero(~self.fixed)
+        mv = self._moving
         cand = self._unit(np.einsum('kij,nj->nki', self.bases, self._latent[mv]))  # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences[mv])
                        for k in range(len(self.bases))], axis=1)

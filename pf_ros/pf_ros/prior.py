@@ -98,15 +98,21 @@ def check_scales(scales: Sequence[float]) -> None:
         raise ValueError(f'smoothness scales must be non-negative numbers, got {bad!r}')
 
 
+def _adjacency(adjacency: np.ndarray) -> np.ndarray:
+    """Return a graph's weights as a float array; ValueError unless square, finite, >= 0."""
+    a = np.asarray(adjacency, dtype=float)
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    return a
+
+
 def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarray:
     """
     Square roots B of the unit-diagonal diffusion kernels exp(-s L), one per scale s.
 
     L is the graph Laplacian of adjacency (D, D); scale 0 gives the identity. Returns (K, D, D).
     """
-    a = np.asarray(adjacency, dtype=float)
-    if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
-        raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    a = _adjacency(adjacency)
     check_scales(scales)
     a = np.maximum(a, a.T)
     lam, vec = np.linalg.eigh(np.diag(a.sum(axis=1)) - a)
@@ -122,7 +128,7 @@ def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarra
 
 #: Largest goal region (connected states valued alike) and the decays of graded goals in
 #: goal_utilities: the places a person may want the robot to be.
-GOAL_REGION_SIZES = (1, 2, 3, 4)
+GOAL_REGION_MAX = 4
 GOAL_DECAYS = (0.25, 0.5)
 
 
@@ -142,25 +148,22 @@ def goal_utilities(adjacency: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     Return utilities of places a person may want (K, D), and their log prior weights (K,).
 
     Two kinds, over a graph between features (states): a goal region, every connected set of
-    up to 4 states valued alike (the rest 0), and a graded goal, one state with the others
-    worth decay^(moves from it) (decays GOAL_DECAYS). Each region size and each decay is an
-    equal share of the prior, uniform within it. The rows are unit length, not centred; a row
-    that values every state alike is left out.
+    up to GOAL_REGION_MAX states valued alike (the rest 0), and a graded goal, one state with
+    the others worth decay^(moves from it) (decays GOAL_DECAYS). Each region size and each
+    decay is an equal share of the prior, uniform within it. The rows are unit length, not
+    centred; a row that values every state alike is left out.
     """
-    a = np.asarray(adjacency, dtype=float)
-    if a.ndim != 2 or a.shape[0] != a.shape[1] or not np.all(np.isfinite(a)) or np.any(a < 0):
-        raise ValueError('adjacency must be a square matrix of finite, non-negative weights')
+    a = _adjacency(adjacency)
     linked = (np.maximum(a, a.T) > 0) & ~np.eye(len(a), dtype=bool)
     rows, kinds = [], []
-    for states in _connected_sets(linked, max(GOAL_REGION_SIZES)):
+    for states in _connected_sets(linked, GOAL_REGION_MAX):
         region = np.zeros(len(a))
         region[list(states)] = 1.0
         rows.append(region)
         kinds.append(len(states))
     hops = shortest_path(linked.astype(float), unweighted=True)
     for k, decay in enumerate(GOAL_DECAYS):
-        rows.extend(np.where(np.isfinite(hops), decay ** np.where(np.isfinite(hops), hops, 0),
-                             0.0))
+        rows.extend(decay ** hops)  # a state out of reach (inf moves) is worth 0
         kinds.extend([-1 - k] * len(a))
     rows, kinds = np.array(rows), np.array(kinds)
     wanted = np.ptp(rows, axis=1) > 0  # valuing every state alike is wanting nothing
