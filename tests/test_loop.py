@@ -136,9 +136,11 @@ def test_queries_to_success_definition():
     assert queries_to_success([]) is None
 
 
-def test_scripted_session_on_the_gridworld_learns_the_target():
+@pytest.mark.parametrize('selection', ['eus_nl', 'ids'])
+def test_scripted_session_on_the_gridworld_learns_the_target(selection):
     world = GridWorld()
-    reached = [run_scripted_session(world, 0.25, PFConfig(), 30, seed).normalised[-1]
+    config = PFConfig(selection=selection)
+    reached = [run_scripted_session(world, 0.25, config, 30, seed).normalised[-1]
                for seed in range(3)]
     # every run heads for the target region (0 is a random policy, 1 the optimum)
     assert min(reached) > 0.85, reached
@@ -173,9 +175,11 @@ def test_journal_sees_each_validated_event_before_the_loop_changes():
     assert seen[-2][1].n_answers == loop.n_answers == 1
 
 
-def test_config_refuses_an_unknown_prior():
+def test_config_refuses_an_unknown_prior_or_selection():
     with pytest.raises(ValueError, match='prior'):
         PFConfig(prior='bogus')
+    with pytest.raises(ValueError, match='selection'):
+        PFConfig(selection='greedy')
 
 
 @CONFIGS

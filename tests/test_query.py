@@ -1,10 +1,10 @@
-"""Query selection: EUS, EUS_NL and the PF sequence (the paper's Proposition 2)."""
+"""Query selection: EUS, EUS_NL, the PF sequence (the paper's Proposition 2) and IDS."""
 import numpy as np
 import pytest
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.query import eus, eus_nl, query_sequences, select_query
+from pf_ros.query import eus, eus_nl, information_ratio, query_sequences, select_query
 from pf_sim_bridge.experiment import tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -54,3 +54,45 @@ def test_select_query_keeps_the_best_restart_and_skips_the_best_so_far():
     np.testing.assert_allclose(opt.expected_features(choice.policy), choice.ybar)
     again = select_query(post, ybar[0], opt, restarts=6, exclude=[choice.ybar])
     assert not np.allclose(again.ybar, choice.ybar)
+
+
+def _entropy(p):
+    return -(p * np.log(p) + (1 - p) * np.log(1 - p))
+
+
+def test_information_ratio_by_hand():
+    post = Posterior(2, np.random.default_rng(1), n_samples=500, competence=0.5)
+    y, y_best = np.array([[0.8, 0.2], [0.1, 0.9], [0.5, 0.5]]), np.array([0.3, 0.7])
+    u, ub = post.samples @ y.T, post.samples @ y_best
+    w = post.weights
+    p = answer_likelihood(u - ub[:, None], 0.5, post.lapse)
+    shortfall = w @ np.maximum(u.max(axis=1), ub) - eus_nl(post, y, y_best)
+    information = _entropy(w @ p) - w @ _entropy(p)
+    np.testing.assert_allclose(information_ratio(post, y, y_best, power=2.0),
+                               shortfall ** 2 / information)
+    assert np.all(shortfall >= 0) and np.all(information > 0)
+
+
+def test_information_ratio_passes_over_a_pair_only_the_noise_decides():
+    """A near copy of the best so far wins on EUS_NL but tells nothing; IDS asks elsewhere."""
+    post = Posterior(2, np.random.default_rng(2), n_samples=2000, competence=0.25)
+    y_best = np.array([0.6, 0.4])
+    post.observe(y_best - np.array([0.2, 0.8]))  # "y_best beats a run that stayed at 1"
+    copy, other = y_best + 1e-6, np.array([0.35, 0.65])
+    y = np.vstack([copy, other])
+    assert np.argmax(eus_nl(post, y, y_best)) == 0
+    assert np.argmin(information_ratio(post, y, y_best)) == 1
+
+
+def test_select_query_ids_ranks_the_sequences_points_by_the_ratio():
+    post, opt, ybar = _posterior_with_answers(5)
+    rng_state = post.rng.bit_generator.state
+    choice = select_query(post, ybar[0], opt, restarts=4, selection='ids')
+    post.rng.bit_generator.state = rng_state  # the same sequences again
+    _, points, _, _ = query_sequences(post, ybar[0], opt, post.draw(4), 10)
+    ratio = information_ratio(post, points, ybar[0])
+    far = ~np.all(np.isclose(points, ybar[0], rtol=0, atol=1e-9), axis=1)
+    np.testing.assert_allclose(choice.ybar, points[far][np.argmin(ratio[far])])
+    assert choice.value == pytest.approx(eus_nl(post, choice.ybar[None], ybar[0])[0])
+    with pytest.raises(ValueError, match='selection'):
+        select_query(post, ybar[0], opt, restarts=4, selection='greedy')

@@ -15,6 +15,7 @@ from pf_msgs_py import Command, Demonstration, Preference, Score, Transitions
 from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.prior import PRIOR_NAMES
+from pf_ros.query import SELECTIONS
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.session_store import SessionStore
@@ -54,6 +55,9 @@ _SPECS = {
                        '(a connected region of up to 4 states valued alike, or a state with the '
                        'others worth less the more moves away), weighed exactly by the answers; '
                        'tabular worlds with time-share features; 0: none', low=0.0, high=0.99),
+    'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
+                           'the highest EUS_NL (the paper), or information-directed (ids)',
+                           choices=SELECTIONS),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '
                              'empty: in memory'),

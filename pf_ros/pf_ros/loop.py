@@ -22,7 +22,7 @@ from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
 from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
                           resolve_prior)
-from pf_ros.query import LinearOptimiser, select_query
+from pf_ros.query import check_selection, LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
 ANSWERS = WINNERS
@@ -211,9 +211,11 @@ class PFConfig:
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
     centred: bool = True
     goals: float = 0.0
+    selection: str = 'eus_nl'
 
     def __post_init__(self):
         check_scales(self.smoothness)
+        check_selection(self.selection)
         if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
             raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
@@ -311,7 +313,7 @@ class PFLoop:
             exclude = [self._expected(self.archive.demos[self.best_policy_id])]
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude,
-                                  self.config.pool)
+                                  self.config.pool, self.config.selection)
             policy, ybar = choice.policy, choice.ybar
         proposal = Proposal(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
         self._log('proposal', proposal)

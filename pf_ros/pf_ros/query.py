@@ -6,11 +6,14 @@ noise-aware expected utility of selection EUS_NL(ybar(x), y*), approached by the
 sequence: x_1 optimal for a w_0 drawn from the posterior, x_{i+1} optimal for the posterior mean
 updated with the hypothetical answer "ybar(x_i) beats y*"; several restarts, the best kept.
 All restarts advance in lockstep so the optimiser sees one batch of utilities per step.
+Among the same points, `ids` selection (information-directed sampling, Russo and Van Roy 2014)
+takes the one with the least shortfall of EUS_NL per unit of what its answer would tell.
 """
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
+from scipy.special import entr
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
@@ -33,6 +36,20 @@ class LinearOptimiser(Protocol):
         ...
 
 
+#: How select_query ranks the candidates: PF's highest EUS_NL, or information-directed.
+SELECTIONS = ('eus_nl', 'ids')
+#: The exponent on the shortfall in the information ratio (Russo and Van Roy's is 2; larger
+#: is greedier, nearer the highest EUS_NL).
+IDS_POWER = 4.0
+
+
+def check_selection(selection: str) -> str:
+    """Return selection if it is one of SELECTIONS, else raise ValueError naming them."""
+    if selection not in SELECTIONS:
+        raise ValueError(f'selection must be one of {", ".join(SELECTIONS)}, got {selection!r}')
+    return selection
+
+
 def _utilities(posterior: Posterior, y: np.ndarray, y_best: np.ndarray):
     y = np.atleast_2d(np.asarray(y, dtype=float))
     u_new = posterior.samples @ y.T
@@ -48,13 +65,41 @@ def eus(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
     return w @ np.maximum(u_new, u_best)
 
 
+def _answers(posterior: Posterior, y: np.ndarray, y_best: np.ndarray):
+    """Utilities and each sample's probability of the answer "new": (u_new, u_best, p)."""
+    u_new, u_best = _utilities(posterior, y, y_best)
+    p = answer_likelihood(u_new - u_best, posterior.competences[:, None], posterior.lapse)
+    return u_new, u_best, p
+
+
 def eus_nl(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
            weights: Optional[np.ndarray] = None) -> np.ndarray:
     """EUS_NL(y, y*) = E[P(y > y*) <w, y> + (1 - P(y > y*)) <w, y*>] under the noise model."""
-    u_new, u_best = _utilities(posterior, y, y_best)
-    p = answer_likelihood(u_new - u_best, posterior.competences[:, None], posterior.lapse)
+    u_new, u_best, p = _answers(posterior, y, y_best)
     w = posterior.weights if weights is None else weights
     return w @ (u_best + p * (u_new - u_best))
+
+
+def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
+                      power: float = IDS_POWER) -> np.ndarray:
+    """
+    Information-directed score of each candidate row of y (K, D) -> (K,); lower is better.
+
+    shortfall ** power / information. The shortfall is E[max(max_k <w, y_k>, <w, y*>)] less
+    EUS_NL(y_k, y*): what showing y_k gives up against the best of these candidates under each
+    w. The information is the mutual information between the answer and (w, M_A) (BALD), so a
+    pair whose outcome only the user's noise decides costs more.
+    """
+    u_new, u_best, p = _answers(posterior, y, y_best)
+    w = posterior.weights
+    best = np.maximum(u_new.max(axis=1), u_best[:, 0])
+    shortfall = w @ best - w @ (u_best + p * (u_new - u_best))
+    information = _binary_entropy(w @ p) - w @ _binary_entropy(p)
+    return np.maximum(shortfall, 1e-12) ** power / np.maximum(information, 1e-12)
+
+
+def _binary_entropy(p: np.ndarray) -> np.ndarray:
+    return entr(p) + entr(1.0 - p)
 
 
 @dataclass
@@ -106,9 +151,13 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
 
 def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                  restarts: int = 10, max_steps: int = 10,
-                 exclude: Sequence[np.ndarray] = (), pool: int = 0) -> QueryChoice:
+                 exclude: Sequence[np.ndarray] = (), pool: int = 0,
+                 selection: str = 'eus_nl') -> QueryChoice:
     """
     Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
+
+    selection 'ids' takes instead, among the sequences' points, the least information ratio
+    (information_ratio; QueryChoice.value stays its EUS_NL).
 
     With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
@@ -127,8 +176,10 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
         w0 = w_pool[order[:restarts]]
     else:
         w0 = posterior.draw(restarts)
+    check_selection(selection)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
-    order = np.argsort(-value, kind='stable')
+    rank = -value if selection == 'eus_nl' else information_ratio(posterior, ybar, y_best)
+    order = np.argsort(rank, kind='stable')
     excluded = np.zeros(len(value), dtype=bool)
     for e in exclude:
         excluded |= np.all(np.isclose(ybar, e, rtol=0.0, atol=1e-9), axis=1)
