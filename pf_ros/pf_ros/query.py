@@ -76,8 +76,13 @@ def eus_nl(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
            weights: Optional[np.ndarray] = None) -> np.ndarray:
     """EUS_NL(y, y*) = E[P(y > y*) <w, y> + (1 - P(y > y*)) <w, y*>] under the noise model."""
     u_new, u_best, p = _answers(posterior, y, y_best)
-    w = posterior.weights if weights is None else weights
-    return w @ (u_best + p * (u_new - u_best))
+    return _selected(u_new, u_best, p, posterior.weights if weights is None else weights)
+
+
+def _selected(u_new: np.ndarray, u_best: np.ndarray, p: np.ndarray,
+              weights: np.ndarray) -> np.ndarray:
+    """EUS_NL from the utilities and the answer probabilities: the winner's expected utility."""
+    return weights @ (u_best + p * (u_new - u_best))
 
 
 def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
@@ -93,7 +98,7 @@ def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
     u_new, u_best, p = _answers(posterior, y, y_best)
     w = posterior.weights
     best = np.maximum(u_new.max(axis=1), u_best[:, 0])
-    shortfall = w @ best - w @ (u_best + p * (u_new - u_best))
+    shortfall = w @ best - _selected(u_new, u_best, p, w)
     information = _binary_entropy(w @ p) - w @ _binary_entropy(p)
     return np.maximum(shortfall, 1e-12) ** power / np.maximum(information, 1e-12)
 
@@ -165,6 +170,7 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     one in `exclude` (e.g. the best so far's policy: comparing a policy with itself wastes the
     person's answer) are passed over unless nothing else was found.
     """
+    check_selection(selection)
     if pool > restarts:
         w_pool = posterior.draw(pool)
         _, y_pool = optimiser.optimise(w_pool)
@@ -176,7 +182,6 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
         w0 = w_pool[order[:restarts]]
     else:
         w0 = posterior.draw(restarts)
-    check_selection(selection)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
     rank = -value if selection == 'eus_nl' else information_ratio(posterior, ybar, y_best)
     order = np.argsort(rank, kind='stable')
