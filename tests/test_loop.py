@@ -136,7 +136,7 @@ def test_queries_to_success_definition():
     assert queries_to_success([]) is None
 
 
-@pytest.mark.parametrize('selection', ['eus_nl', 'ids'])
+@pytest.mark.parametrize('selection', ['auto', 'eus_nl', 'ids'])
 def test_scripted_session_on_the_gridworld_learns_the_target(selection):
     world = GridWorld()
     config = PFConfig(selection=selection)

@@ -4,7 +4,8 @@ import pytest
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.query import eus, eus_nl, information_ratio, query_sequences, select_query
+from pf_ros.query import eus, eus_nl, information_ratio, query_sequences, resolve_selection
+from pf_ros.query import select_query
 from pf_sim_bridge.experiment import tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -96,3 +97,30 @@ def test_select_query_ids_ranks_the_sequences_points_by_the_ratio():
     assert choice.value == pytest.approx(eus_nl(post, choice.ybar[None], ybar[0])[0])
     with pytest.raises(ValueError, match='selection'):
         select_query(post, ybar[0], opt, restarts=4, selection='greedy')
+
+
+def test_auto_selection_is_ids_where_the_optimiser_is_exact_and_eus_nl_elsewhere():
+    """The near-copy case of the test above, through select_query: `auto` follows `exact`."""
+    post = Posterior(2, np.random.default_rng(0), n_samples=2000, competence=1.0)
+    y_best = np.array([0.6, 0.4])
+    post.observe(y_best - np.array([0.2, 0.8]))
+    points = np.vstack([y_best + 1e-6, [0.35, 0.65]])
+
+    class Finite:  # argmax over two demonstrations; exact unless told otherwise
+        dim = 2
+
+        def __init__(self, exact):
+            self.exact = exact
+
+        def optimise(self, w):
+            best = np.argmax(np.atleast_2d(w) @ points.T, axis=1)
+            return list(best), points[best]
+    chosen = {}
+    for exact in (True, False):
+        assert resolve_selection('auto', Finite(exact)) == ('ids' if exact else 'eus_nl')
+        chosen[exact] = select_query(post, y_best, Finite(exact), restarts=32,
+                                     selection='auto').policy
+    assert chosen == {True: 1, False: 0}
+    assert resolve_selection('eus_nl', Finite(True)) == 'eus_nl'
+    with pytest.raises(ValueError, match='selection'):
+        resolve_selection('greedy', Finite(True))

@@ -56,7 +56,8 @@ _SPECS = {
                        'others worth less the more moves away), weighed exactly by the answers; '
                        'tabular worlds with time-share features; 0: none', low=0.0, high=0.99),
     'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
-                           'the highest EUS_NL (the paper), or information-directed (ids)',
+                           'the highest EUS_NL (eus_nl, the paper), information-directed (ids), '
+                           'or auto: ids where the optimiser is exact (tabular), else eus_nl',
                            choices=SELECTIONS),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '

@@ -22,7 +22,7 @@ from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
 from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
                           resolve_prior)
-from pf_ros.query import check_selection, LinearOptimiser, select_query
+from pf_ros.query import AUTO_SELECTION, check_selection, LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
 ANSWERS = WINNERS
@@ -190,10 +190,11 @@ class PFConfig:
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), centred where the
-    features are shares of time, 3 restarts, and a model that learns from every
-    demonstration's moves, each move's slip rate shrunk toward its action's elsewhere.
+    features are shares of time, 3 restarts, a model that learns from every demonstration's
+    moves, each move's slip rate shrunk toward its action's elsewhere, and queries chosen by
+    information-directed selection where the optimiser is exact, else by EUS_NL (`auto`).
     PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no smoothing or centring,
-    10 restarts, a maximum-likelihood model from the random triplets only).
+    10 restarts, a maximum-likelihood model from the random triplets only, EUS_NL).
     """
 
     competence: Optional[float] = 0.25
@@ -211,7 +212,7 @@ class PFConfig:
     smoothness: Sequence[float] = (0.0, 4.0, 16.0)
     centred: bool = True
     goals: float = 0.0
-    selection: str = 'eus_nl'
+    selection: str = AUTO_SELECTION
 
     def __post_init__(self):
         check_scales(self.smoothness)
@@ -222,7 +223,7 @@ class PFConfig:
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
-                        pool_slips=False, centred=False)
+                        pool_slips=False, centred=False, selection='eus_nl')
 
 
 @dataclass

@@ -331,6 +331,9 @@ class TabularOptimiser:
     rate is also shrunk toward its action's rate from the other states (see pool_slips).
     """
 
+    #: optimise(W) returns the optimum of the (time-dependent) policy class on the model.
+    exact = True
+
     def __init__(self, transitions: np.ndarray, features: np.ndarray,
                  start: Union[int, np.ndarray], gamma: float, horizon: Optional[int] = None,
                  counts: Optional[np.ndarray] = None):

@@ -7,7 +7,8 @@ sequence: x_1 optimal for a w_0 drawn from the posterior, x_{i+1} optimal for th
 updated with the hypothetical answer "ybar(x_i) beats y*"; several restarts, the best kept.
 All restarts advance in lockstep so the optimiser sees one batch of utilities per step.
 Among the same points, `ids` selection (information-directed sampling, Russo and Van Roy 2014)
-takes the one with the least shortfall of EUS_NL per unit of what its answer would tell.
+takes the one with the least shortfall of EUS_NL per unit of what its answer would tell; `auto`
+(the learner's default) takes `ids` where the optimiser is exact and `eus_nl` elsewhere.
 """
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Protocol, Sequence, Tuple
@@ -26,8 +27,9 @@ class LinearOptimiser(Protocol):
     optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
     with their expected features ybar (K, D). An optimiser that knows which features are
     neighbours (a tabular model) may also offer feature_graph() -> (D, D) adjacency, which
-    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness), and a settable
-    pool_slips flag, which PFLoop sets from PFConfig.pool_slips.
+    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness), a settable
+    pool_slips flag, which PFLoop sets from PFConfig.pool_slips, and `exact = True` when each
+    returned policy is the optimum of its class on the optimiser's model (selection `auto`).
     """
 
     dim: int
@@ -36,8 +38,14 @@ class LinearOptimiser(Protocol):
         ...
 
 
-#: How select_query ranks the candidates: PF's highest EUS_NL, or information-directed.
-SELECTIONS = ('eus_nl', 'ids')
+#: How select_query ranks the candidates: PF's highest EUS_NL, information-directed, or `auto`:
+#: `ids` where the optimiser is exact (a tabular model, where the features are the states'
+#: shares of time and the points are true optima), `eus_nl` where it is approximate (CMA-ES,
+#: LSPI: there the features summarise a run loosely, many feature vectors are worth the same
+#: to the user, and a question chosen for its information is often one only the user's noise
+#: decides).
+AUTO_SELECTION = 'auto'
+SELECTIONS = (AUTO_SELECTION, 'eus_nl', 'ids')
 #: The exponent on the shortfall in the information ratio (Russo and Van Roy's is 2; larger
 #: is greedier, nearer the highest EUS_NL).
 IDS_POWER = 4.0
@@ -47,6 +55,13 @@ def check_selection(selection: str) -> str:
     """Return selection if it is one of SELECTIONS, else raise ValueError naming them."""
     if selection not in SELECTIONS:
         raise ValueError(f'selection must be one of {", ".join(SELECTIONS)}, got {selection!r}')
+    return selection
+
+
+def resolve_selection(selection: str, optimiser: Any) -> str:
+    """Return the rule a selection name means for an optimiser (`auto` by its `exact` flag)."""
+    if check_selection(selection) == AUTO_SELECTION:
+        return 'ids' if getattr(optimiser, 'exact', False) else 'eus_nl'
     return selection
 
 
@@ -162,7 +177,8 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
 
     selection 'ids' takes instead, among the sequences' points, the least information ratio
-    (information_ratio; QueryChoice.value stays its EUS_NL).
+    (information_ratio; QueryChoice.value stays its EUS_NL); 'auto' resolves by the optimiser
+    (resolve_selection).
 
     With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
@@ -170,7 +186,7 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     one in `exclude` (e.g. the best so far's policy: comparing a policy with itself wastes the
     person's answer) are passed over unless nothing else was found.
     """
-    check_selection(selection)
+    selection = resolve_selection(selection, optimiser)
     if pool > restarts:
         w_pool = posterior.draw(pool)
         _, y_pool = optimiser.optimise(w_pool)
