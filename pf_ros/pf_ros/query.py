@@ -191,19 +191,24 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
         w_pool = posterior.draw(pool)
         _, y_pool = optimiser.optimise(w_pool)
         v_pool = eus_nl(posterior, np.asarray(y_pool, dtype=float), y_best)
-        far = np.ones(len(v_pool), dtype=bool)
-        for e in exclude:
-            far &= ~np.all(np.isclose(y_pool, e, rtol=0.0, atol=1e-9), axis=1)
+        far = ~_excluded(y_pool, exclude)
         order = np.argsort(-np.where(far, v_pool, -np.inf), kind='stable')
         w0 = w_pool[order[:restarts]]
     else:
         w0 = posterior.draw(restarts)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
+    excluded = _excluded(ybar, exclude)
     rank = -value if selection == 'eus_nl' else information_ratio(posterior, ybar, y_best)
     order = np.argsort(rank, kind='stable')
-    excluded = np.zeros(len(value), dtype=bool)
-    for e in exclude:
-        excluded |= np.all(np.isclose(ybar, e, rtol=0.0, atol=1e-9), axis=1)
     allowed = order[~excluded[order]]
     best = int(allowed[0]) if len(allowed) else int(order[0])
     return QueryChoice(policies[best], ybar[best], float(value[best]), traces)
+
+
+def _excluded(ybar: np.ndarray, exclude: Sequence[np.ndarray]) -> np.ndarray:
+    """Mask of the rows of ybar (K, D) equal to one of `exclude`."""
+    ybar = np.atleast_2d(np.asarray(ybar, dtype=float))
+    mask = np.zeros(len(ybar), dtype=bool)
+    for e in exclude:
+        mask |= np.all(np.isclose(ybar, e, rtol=0.0, atol=1e-9), axis=1)
+    return mask
