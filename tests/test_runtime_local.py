@@ -1,5 +1,6 @@
 """The runtime port on the local backend, and backend choice (rclpy only where it imports)."""
 import json
+import signal
 import subprocess
 import sys
 import threading
@@ -204,3 +205,27 @@ def test_a_node_whose_middleware_hangs_at_exit_still_exits(tmp_path):
     assert 'node closed' in proc.stdout
     assert 'did not close within 5 s' in proc.stdout + proc.stderr
     assert time.monotonic() - start < 30
+
+
+@pytest.mark.parametrize('says, expected', [(False, 0), (True, 130)])
+def test_run_node_exits_with_the_status_the_node_gives_an_interrupt(tmp_path, says, expected):
+    """A node ended by SIGINT exits 0, unless it says otherwise (a terminal session: 130)."""
+    script = tmp_path / 'node.py'
+    script.write_text(
+        'import sys\n'
+        'from pf_ros.graph import NodeShell, run_node\n'
+        'class Node(NodeShell):\n'
+        '    def __init__(self, rt):\n'
+        '        super().__init__(rt)\n'
+        '        print("spinning", flush=True)\n'
+        '    def exit_status(self, interrupted):\n'
+        f'        return 130 if interrupted and {says} else 0\n'
+        "sys.exit(run_node('n', Node, ['--transport', 'local']))\n")
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == 'spinning'
+        time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=30) == expected
+    finally:
+        proc.kill()

@@ -41,6 +41,8 @@ PARAMS = {
 DEFAULTS = {name: spec.default for name, spec in PARAMS.items()}
 #: terminal mode: how long a question's side-by-side GIF may take to appear before opening
 OPEN_WAIT_S = 20.0
+#: Exit status of a terminal session ended by Ctrl-C (128 + SIGINT, as a shell reports it).
+INTERRUPTED_STATUS = 130
 
 
 class FeedbackNode(NodeShell):
@@ -189,6 +191,15 @@ class FeedbackNode(NodeShell):
         if stop_requested(self.rt, msg):
             return []
         return self.core.on_command(msg)
+
+    def exit_status(self, interrupted: bool) -> int:
+        """
+        Return 130 (a shell's "ended by Ctrl-C") when a terminal session was interrupted, else 0.
+
+        Said by the process that handled the Ctrl-C, so a script running it (teach.sh) passes it
+        on whatever its own shell did with the signal.
+        """
+        return INTERRUPTED_STATUS if interrupted and self.ui is not None else 0
 
     def close(self) -> None:
         """

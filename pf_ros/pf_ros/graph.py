@@ -155,6 +155,14 @@ class NodeShell:
     def close(self) -> None:
         """Release what the node holds (files, simulators) after spinning ends."""
 
+    def exit_status(self, interrupted: bool) -> int:
+        """
+        Return the process's exit status once closed (interrupted: spinning ended on a signal).
+
+        0 for a node (a stopped node ended cleanly); a tool a person ends with Ctrl-C may say so.
+        """
+        return 0
+
 
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
              args: Optional[List[str]] = None) -> int:
@@ -176,14 +184,15 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
         print(f'{name}: {exc}', file=sys.stderr)
         rt.shutdown()
         return 2
+    interrupted = False
     try:
         rt.spin()
     except KeyboardInterrupt:
-        pass
+        interrupted = True
     finally:
         node.close()
         shutdown_or_leave(rt, 0)
-    return 0
+    return node.exit_status(interrupted)
 
 
 def declare(rt: Runtime, specs: Dict[str, ParamSpec]) -> Dict[str, Any]:
