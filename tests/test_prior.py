@@ -7,7 +7,9 @@ from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
 from pf_ros.prior import (AUTO, diffusion_bases, direction, feature_graph, goal_utilities,
-                          PRIORS, resolve_prior)
+                          PRIORS, REACH_FLOOR, reach_weighted_bases, resolve_prior)
+from pf_sim_bridge.experiment import tabular_optimiser
+from pf_sim_bridge.gridworld import GridWorld
 
 
 def _path(n):
@@ -162,3 +164,30 @@ def test_loop_puts_goals_in_the_prior_only_with_a_graph_and_shares_of_time():
     for bad in (1.0, -0.1, True):
         with pytest.raises(ValueError):
             PFConfig(goals=bad)
+
+
+def test_reach_weighting_scales_each_states_latent_by_its_inverse_reach():
+    reach = np.array([0.9, 0.5, 0.01, 0.0])
+    c = np.array([1 / 0.9, 1 / 0.5, 1 / REACH_FLOOR, 1.0])
+    c = c / c.mean()
+    assert np.allclose(reach_weighted_bases(reach), np.diag(c)[None])
+    b = diffusion_bases(_path(4), [0.0, 2.0])
+    scaled = reach_weighted_bases(reach, b)
+    assert scaled.shape == (2, 4, 4)
+    assert np.allclose(scaled, b @ np.diag(c))  # the latent is scaled, then spread
+    with pytest.raises(ValueError, match='reach'):
+        reach_weighted_bases(np.array([0.5, np.nan]))
+
+
+def test_reach_weighting_sends_the_prior_draws_optima_farther_from_the_start():
+    """Without it most prior draws' optima stay near the start; with it, farther on average."""
+    world = GridWorld()
+    far = {}
+    for on in (False, True):
+        optimiser = tabular_optimiser(world, np.random.default_rng(0))
+        loop = PFLoop(optimiser, PFConfig(reach_weighted=on, n_samples=1000),
+                      np.random.default_rng(1))
+        _, ybar = optimiser.optimise(loop.posterior.samples)
+        goal = np.argmax(ybar, axis=1)  # where each draw's optimum spends most of its time
+        far[on] = np.mean(np.abs(np.divmod(goal, world.size)).sum(axis=0))
+    assert far[True] > far[False] + 0.15

@@ -21,7 +21,7 @@ import numpy as np
 from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
 from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
-                          resolve_prior)
+                          reach_weighted_bases, resolve_prior)
 from pf_ros.query import AUTO_SELECTION, check_selection, LinearOptimiser, select_query
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
@@ -213,6 +213,7 @@ class PFConfig:
     centred: bool = True
     goals: float = 0.0
     selection: str = AUTO_SELECTION
+    reach_weighted: bool = False
 
     def __post_init__(self):
         check_scales(self.smoothness)
@@ -278,6 +279,9 @@ class PFLoop:
         if any(c.smoothness) and graph is not None:
             bases = diffusion_bases(graph, c.smoothness)
         time_shares = bool(getattr(self.optimiser, 'time_shares', False))
+        if c.reach_weighted and time_shares:
+            _, ybar = self.optimiser.optimise(np.eye(self.dim))  # each state's best share
+            bases = reach_weighted_bases(np.diag(np.asarray(ybar, dtype=float)), bases)
         atoms = None
         if c.goals > 0 and time_shares and graph is not None:
             atoms = goal_utilities(graph)

@@ -10,7 +10,7 @@ utility centred on state i and spreading to its neighbours, so a user who prefer
 one move further along a path makes the learner expect the next posture to be better still.
 The posterior keeps a grid of such B (length scales, 0 = identity) and learns which fits.
 """
-from typing import Callable, Dict, Sequence, Tuple
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.sparse.csgraph import shortest_path
@@ -124,6 +124,33 @@ def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarra
         lk, vk = np.linalg.eigh(k)
         bases.append((vk * np.sqrt(np.maximum(lk, 0.0))) @ vk.T)
     return np.array(bases)
+
+
+#: reach_weighted: a state the robot can spend less than this share of a run in counts as this
+#: (so no weight is scaled up more than 1 / REACH_FLOOR times).
+REACH_FLOOR = 0.05
+
+
+def reach_weighted_bases(reach: np.ndarray, bases: Optional[np.ndarray] = None) -> np.ndarray:
+    """
+    Bases B diag(c) whose latent weight on each state is scaled by c = 1 / its reach (mean 1).
+
+    reach (D,): the largest share of a run the model lets the robot spend in each state (the
+    optimum for that state alone). With time-share features a state reached only late in a run
+    holds a small share, so under an unscaled prior the optimum of a draw is mostly near the
+    start; scaled, each state is about as likely to be where the optimum goes. Scaling the
+    latent, before the diffusion bases (D, D) or (K, D, D) spread it, keeps a bump's neighbours
+    as they were. States the robot cannot reach keep scale 1 (no answer sees them).
+    """
+    reach = np.asarray(reach, dtype=float)
+    if reach.ndim != 1 or not np.all(np.isfinite(reach)) or np.any(reach < 0):
+        raise ValueError('reach must be a finite, non-negative vector')
+    scale = np.where(reach > 1e-6, 1.0 / np.maximum(reach, REACH_FLOOR), 1.0)
+    scale = scale / scale.mean()
+    base = np.eye(len(reach))[None] if bases is None else np.asarray(bases, dtype=float)
+    if base.ndim == 2:
+        base = base[None]
+    return base * scale[None, None, :]
 
 
 #: Largest goal region (connected states valued alike) and the decays of graded goals in
