@@ -139,7 +139,7 @@ def reach_weighted_bases(reach: np.ndarray, bases: Optional[np.ndarray] = None) 
     optimum for that state alone). With time-share features a state reached only late in a run
     holds a small share, so under an unscaled prior the optimum of a draw is mostly near the
     start; scaled, each state is about as likely to be where the optimum goes. Scaling the
-    latent, before the diffusion bases (D, D) or (K, D, D) spread it, keeps a bump's neighbours
+    latent, before the diffusion bases (K, D, D) spread it, keeps a bump's neighbours
     as they were. States the robot cannot reach keep scale 1 (no answer sees them).
     """
     reach = np.asarray(reach, dtype=float)
@@ -148,8 +148,6 @@ def reach_weighted_bases(reach: np.ndarray, bases: Optional[np.ndarray] = None) 
     scale = np.where(reach > 1e-6, 1.0 / np.maximum(reach, REACH_FLOOR), 1.0)
     scale = scale / scale.mean()
     base = np.eye(len(reach))[None] if bases is None else np.asarray(bases, dtype=float)
-    if base.ndim == 2:
-        base = base[None]
     return base * scale[None, None, :]
 
 
