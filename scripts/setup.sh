@@ -26,14 +26,15 @@ _pf_setup() (
     fi
   fi
   STAMP="$VENV/.pf-installed"
-  HASH="$(cat "$ROOT"/*/setup.py "$ROOT/scripts/requirements-dev.txt" | sha256sum | cut -c1-16)"
+  HASH="$(cat "$ROOT"/*/setup.py "$ROOT"/scripts/requirements-dev.txt "$ROOT"/scripts/constraints.txt \
+    | sha256sum | cut -c1-16)"
   if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$HASH" ]; then
     echo "[setup] installing packages into $VENV (a few minutes the first time)" >&2
     # Noise dropped from pip's messages (its exit code is kept): warnings about this machine's
     # unused local indexes, and setuptools' note on every editable install that a folder named
     # like the package may shadow it (each package's folder does; the tests run with -P).
     pip_install() {
-      "$VENV/bin/python" -m pip install -q "$@" 2> >(awk '
+      "$VENV/bin/python" -m pip install -q -c "$ROOT/scripts/constraints.txt" "$@" 2> >(awk '
         /is ignored: it is neither/ { next }
         /BuildBackendWarning: Editable installation/ { skip = 12 }
         skip > 0 { skip--; if (/with strategy, WheelFile/) skip = 0; next }
