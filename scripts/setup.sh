@@ -26,8 +26,8 @@ _pf_setup() (
     fi
   fi
   STAMP="$VENV/.pf-installed"
-  HASH="$(cat "$ROOT"/*/setup.py "$ROOT"/scripts/requirements-dev.txt "$ROOT"/scripts/constraints.txt \
-    | sha256sum | cut -c1-16)"
+  HASH="$(cat "$ROOT"/*/setup.py "$ROOT"/scripts/{requirements-dev,constraints}.txt | sha256sum \
+    | cut -c1-16)"
   if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$HASH" ]; then
     echo "[setup] installing packages into $VENV (a few minutes the first time)" >&2
     # Noise dropped from pip's messages (its exit code is kept): warnings about this machine's
