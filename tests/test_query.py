@@ -1,11 +1,13 @@
-"""Query selection: EUS, EUS_NL, the PF sequence (the paper's Proposition 2) and IDS."""
+"""Query selection: EUS, EUS_NL, the PF sequence (the paper's Proposition 2), IDS and KG*."""
+import itertools
+
 import numpy as np
 import pytest
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.query import eus, eus_nl, information_ratio, query_sequences, resolve_selection
-from pf_ros.query import select_query
+from pf_ros.query import eus, eus_nl, information_ratio, knowledge_gradient, query_sequences
+from pf_ros.query import resolve_selection, select_query
 from pf_sim_bridge.experiment import tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -124,3 +126,60 @@ def test_auto_selection_is_ids_where_the_optimiser_is_exact_and_eus_nl_elsewhere
     assert resolve_selection('eus_nl', Finite(True)) == 'eus_nl'
     with pytest.raises(ValueError, match='selection'):
         resolve_selection('greedy', Finite(True))
+
+
+class _Finite:
+    """The argmax over a fixed set of demonstrations: an exact optimiser for the tests."""
+
+    exact = True
+
+    def __init__(self, points):
+        self.points = np.asarray(points, dtype=float)
+        self.dim = self.points.shape[1]
+
+    def optimise(self, w):
+        best = np.argmax(np.atleast_2d(w) @ self.points.T, axis=1)
+        return list(best), self.points[best]
+
+
+def test_knowledge_gradient_against_every_sequence_of_answers():
+    """KG* by brute force: every sequence of m answers, not the count of "y" answers."""
+    rng = np.random.default_rng(3)
+    points = rng.dirichlet(np.ones(3), size=6)
+    post = Posterior.over(rng.normal(size=(5, 3)), rng, competence=0.5)
+    post.observe(points[1] - points[0])
+    opt, y_best = _Finite(points), points[0]
+    now = float(np.max(points @ post.mean()))
+    expected = []
+    for y in points[1:]:
+        p = answer_likelihood(post.samples @ (y - y_best), 0.5, post.lapse)
+        per_answer = []
+        for m in (1, 2, 3):
+            value = 0.0
+            for answers in itertools.product((True, False), repeat=m):
+                joint = post.weights * np.prod([p if a else 1 - p for a in answers], axis=0)
+                mean = joint @ post.samples / joint.sum()
+                value += joint.sum() * float(mean @ points[np.argmax(points @ mean)])
+            per_answer.append((value - now) / m)
+        expected.append(max(per_answer))
+    np.testing.assert_allclose(knowledge_gradient(post, points[1:], y_best, opt, (1, 2, 3)),
+                               expected, atol=1e-12)
+    assert max(expected) > 1e-3  # some question can move this recommendation
+
+
+def test_kg_asks_what_could_change_the_recommendation():
+    """
+    KG* asks about the run whose answer could change the recommendation.
+
+    The belief leans to feature 0 and recommends the run that stays there (the best so far).
+    A near copy of it can change nothing; a run to feature 1 can.
+    """
+    stay0, stay1 = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    copy = stay0 + np.array([-1e-6, 1e-6])
+    post = Posterior.over(np.vstack([stay0, stay1]), np.random.default_rng(0),
+                          log_prior=np.log([0.6, 0.4]), competence=0.25)
+    opt = _Finite(np.vstack([stay0, stay1, copy]))
+    gain = knowledge_gradient(post, np.vstack([copy, stay1]), stay0, opt)
+    assert gain[0] <= 1e-9 < gain[1]
+    choice = select_query(post, stay0, opt, restarts=4, selection='kg', exclude=[stay0])
+    np.testing.assert_allclose(choice.ybar, stay1)

@@ -61,7 +61,8 @@ _SPECS = {
                                 'one near the start; tabular worlds with time-share features'),
     'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
                            'the highest EUS_NL (eus_nl, the paper), information-directed (ids), '
-                           'or auto: ids where the optimiser is exact (tabular), else eus_nl',
+                           'the knowledge gradient (kg), or auto: ids where the optimiser is '
+                           'exact (tabular), else eus_nl',
                            choices=SELECTIONS),
     'seed': ParamSpec(_D['seed'], 'learner random seed', low=0, high=2 ** 31 - 1),
     'session_dir': ParamSpec(_D['session_dir'], 'folder of the durable session (SQLite); '

@@ -7,14 +7,16 @@ sequence: x_1 optimal for a w_0 drawn from the posterior, x_{i+1} optimal for th
 updated with the hypothetical answer "ybar(x_i) beats y*"; several restarts, the best kept.
 All restarts advance in lockstep so the optimiser sees one batch of utilities per step.
 Among the same points, `ids` selection (information-directed sampling, Russo and Van Roy 2014)
-takes the one with the least shortfall of EUS_NL per unit of what its answer would tell; `auto`
-(the learner's default) takes `ids` where the optimiser is exact and `eus_nl` elsewhere.
+takes the one with the least shortfall of EUS_NL per unit of what its answer would tell; `kg`
+the one whose answers would most raise the value of the recommendation (the knowledge gradient,
+KG*); `auto` (the learner's default) takes `ids` where the optimiser is exact and `eus_nl`
+elsewhere.
 """
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Protocol, Sequence, Tuple
 
 import numpy as np
-from scipy.special import entr
+from scipy.special import comb, entr
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
@@ -45,10 +47,17 @@ class LinearOptimiser(Protocol):
 #: to the user, and a question chosen for its information is often one only the user's noise
 #: decides).
 AUTO_SELECTION = 'auto'
-SELECTIONS = (AUTO_SELECTION, 'eus_nl', 'ids')
+SELECTIONS = (AUTO_SELECTION, 'eus_nl', 'ids', 'kg')
 #: The exponent on the shortfall in the information ratio (Russo and Van Roy's is 2; larger
 #: is greedier, nearer the highest EUS_NL).
 IDS_POWER = 4.0
+#: KG*'s numbers of answers to one pair: a candidate's knowledge gradient is its best gain per
+#: answer over asking about it this many times (one answer of a noisy user rarely moves the
+#: recommendation; a few may).
+KG_REPEATS = (1, 2, 4, 8)
+#: Gains at or below this count as none (a recommendation no answer changes), so that the
+#: information ratio orders those candidates rather than rounding error.
+KG_TOLERANCE = 1e-9
 
 
 def check_selection(selection: str) -> str:
@@ -118,6 +127,37 @@ def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
     return np.maximum(shortfall, 1e-12) ** power / np.maximum(information, 1e-12)
 
 
+def knowledge_gradient(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
+                       optimiser: LinearOptimiser,
+                       repeats: Sequence[int] = KG_REPEATS) -> np.ndarray:
+    """
+    KG* of each candidate row of y (K, D) -> (K,): the value the recommendation gains per answer.
+
+    The recommendation is the optimum of the posterior-mean utility, valued under the posterior
+    (the paper's output). For m answers to "y or y*?", each count j of answers "y" updates the
+    belief; the gain is E_j[max_x <mean_j, ybar(x)>] less max_x <mean, ybar(x)>, and KG* takes
+    the best gain per answer over m in `repeats` (Frazier and Powell's KG(*), for a question
+    whose one answer cannot change the recommendation but a few could).
+    """
+    y = np.atleast_2d(np.asarray(y, dtype=float))
+    uniq, inverse = np.unique(y, axis=0, return_inverse=True)
+    _, _, p = _answers(posterior, uniq, y_best)
+    w = posterior.weights[:, None]
+    blocks = [(m, w * comb(m, j) * p ** j * (1.0 - p) ** (m - j))
+              for m in repeats for j in range(m + 1)]  # (N, K): P(w, j answers "y")
+    joint = np.stack([a.T @ posterior.samples for _, a in blocks])  # (J, K, D): E[w; j]
+    mass = np.stack([a.sum(axis=0) for _, a in blocks])  # (J, K): P(j)
+    mean = posterior.mean()
+    means = joint / np.maximum(mass, np.finfo(float).tiny)[:, :, None]
+    _, ybar = optimiser.optimise(np.vstack([mean[None, :], means.reshape(-1, y.shape[1])]))
+    ybar = np.asarray(ybar, dtype=float)
+    now = float(mean @ ybar[0])
+    after = np.einsum('jkd,jkd->jk', joint, ybar[1:].reshape(joint.shape))
+    m_of = np.array([m for m, _ in blocks])
+    gain = np.stack([(after[m_of == m].sum(axis=0) - now) / m for m in repeats])
+    return gain.max(axis=0)[np.ravel(inverse)]
+
+
 def _binary_entropy(p: np.ndarray) -> np.ndarray:
     return entr(p) + entr(1.0 - p)
 
@@ -177,8 +217,9 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
 
     selection 'ids' takes instead, among the sequences' points, the least information ratio
-    (information_ratio; QueryChoice.value stays its EUS_NL); 'auto' resolves by the optimiser
-    (resolve_selection).
+    (information_ratio; QueryChoice.value stays its EUS_NL); 'kg' the highest knowledge
+    gradient (knowledge_gradient), ties (no answer would change the recommendation) broken by
+    the information ratio; 'auto' resolves by the optimiser (resolve_selection).
 
     With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
@@ -198,8 +239,15 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
         w0 = posterior.draw(restarts)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
     excluded = _excluded(ybar, exclude)
-    rank = -value if selection == 'eus_nl' else information_ratio(posterior, ybar, y_best)
-    order = np.argsort(rank, kind='stable')
+    if selection == 'eus_nl':
+        order = np.argsort(-value, kind='stable')
+    else:
+        ratio = information_ratio(posterior, ybar, y_best)
+        gain = np.zeros(len(ybar))
+        if selection == 'kg':
+            gain = knowledge_gradient(posterior, ybar, y_best, optimiser)
+            gain = np.where(gain > KG_TOLERANCE, gain, 0.0)
+        order = np.lexsort((ratio, -gain))
     allowed = order[~excluded[order]]
     best = int(allowed[0]) if len(allowed) else int(order[0])
     return QueryChoice(policies[best], ybar[best], float(value[best]), traces)
