@@ -101,45 +101,34 @@ def test_select_query_ids_ranks_the_sequences_points_by_the_ratio():
         select_query(post, ybar[0], opt, restarts=4, selection='greedy')
 
 
+class _Finite:
+    """The argmax over a fixed set of demonstrations (exact unless told otherwise)."""
+
+    def __init__(self, points, exact=True):
+        self.points = np.asarray(points, dtype=float)
+        self.dim = self.points.shape[1]
+        self.exact = exact
+
+    def optimise(self, w):
+        best = np.argmax(np.atleast_2d(w) @ self.points.T, axis=1)
+        return list(best), self.points[best]
+
+
 def test_auto_selection_is_ids_where_the_optimiser_is_exact_and_eus_nl_elsewhere():
     """The near-copy case of the test above, through select_query: `auto` follows `exact`."""
     post = Posterior(2, np.random.default_rng(0), n_samples=2000, competence=1.0)
     y_best = np.array([0.6, 0.4])
     post.observe(y_best - np.array([0.2, 0.8]))
     points = np.vstack([y_best + 1e-6, [0.35, 0.65]])
-
-    class Finite:  # argmax over two demonstrations; exact unless told otherwise
-        dim = 2
-
-        def __init__(self, exact):
-            self.exact = exact
-
-        def optimise(self, w):
-            best = np.argmax(np.atleast_2d(w) @ points.T, axis=1)
-            return list(best), points[best]
     chosen = {}
     for exact in (True, False):
-        assert resolve_selection('auto', Finite(exact)) == ('ids' if exact else 'eus_nl')
-        chosen[exact] = select_query(post, y_best, Finite(exact), restarts=32,
-                                     selection='auto').policy
+        opt = _Finite(points, exact)
+        assert resolve_selection('auto', opt) == ('ids' if exact else 'eus_nl')
+        chosen[exact] = select_query(post, y_best, opt, restarts=32, selection='auto').policy
     assert chosen == {True: 1, False: 0}
-    assert resolve_selection('eus_nl', Finite(True)) == 'eus_nl'
+    assert resolve_selection('eus_nl', _Finite(points)) == 'eus_nl'
     with pytest.raises(ValueError, match='selection'):
-        resolve_selection('greedy', Finite(True))
-
-
-class _Finite:
-    """The argmax over a fixed set of demonstrations: an exact optimiser for the tests."""
-
-    exact = True
-
-    def __init__(self, points):
-        self.points = np.asarray(points, dtype=float)
-        self.dim = self.points.shape[1]
-
-    def optimise(self, w):
-        best = np.argmax(np.atleast_2d(w) @ self.points.T, axis=1)
-        return list(best), self.points[best]
+        resolve_selection('greedy', _Finite(points))
 
 
 def test_knowledge_gradient_against_every_sequence_of_answers():
