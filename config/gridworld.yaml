@@ -18,7 +18,7 @@ learner:
     pool_slips: true       # each move's slip rate shrunk toward its action's elsewhere
     centred: true          # time-share features: w has no part along the all-ones direction (no answer sees it)
     goals: 0.0            # share of the prior on goals (a region of up to 4 states valued alike, or a state with graded neighbours); 0: none
-    reach_weighted: false  # time-share features: scale each state's prior weight by 1 / the largest share of a run spent there (far goals as likely as near)
+    reach_weighted: true   # time-share features: scale up the prior weight of states the robot can spend less than half the horizon in (far goals as likely as near)
     selection: auto        # the query among the PF sequences' points: eus_nl (highest EUS_NL, the paper), ids (information-directed), kg (knowledge gradient) or auto (ids where the optimiser is exact: tabular worlds)
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory

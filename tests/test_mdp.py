@@ -6,8 +6,8 @@ import pytest
 
 from pf_ros.loop import PAPER_CONFIG, PFConfig, PFLoop
 from pf_ros.mdp import (count_transitions, discounted_features, estimate_transitions,
-                        expected_features, policy_iteration, pool_slips, TabularOptimiser,
-                        transitions_from_counts)
+                        expected_features, policy_iteration, policy_occupancy, pool_slips,
+                        TabularOptimiser, transitions_from_counts)
 from pf_sim_bridge.gridworld import GridWorld
 
 
@@ -104,6 +104,22 @@ def test_backward_induction_is_the_optimum_over_all_time_dependent_policies(seed
     np.testing.assert_allclose((ybar * w).sum(axis=1), values.max(axis=0), atol=1e-12)
     stationary = opt.expected_features(rows[:, None, :]) @ w.T
     assert np.all(stationary.max(axis=0) <= values.max(axis=0) + 1e-12)
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_horizon_shares_are_the_longest_undiscounted_stay_over_all_policies(seed):
+    """Brute force: for each state, the most of the horizon any time-dependent table spends."""
+    rng = np.random.default_rng(seed)
+    n_states, n_actions, horizon = 3, 2, 4
+    model = _random_model(rng, n_states, n_actions)
+    opt = TabularOptimiser(model, np.eye(n_states), 0, 0.8, horizon)
+    rows = np.array(list(itertools.product(range(n_actions), repeat=n_states)))
+    every = rows[np.array(list(itertools.product(range(len(rows)), repeat=horizon - 1)))]
+    undiscounted = policy_occupancy(model, every, 0, 1.0, horizon)     # (policies, S)
+    np.testing.assert_allclose(opt.horizon_shares(), undiscounted.max(axis=0), atol=1e-12)
+    chain = TabularOptimiser(np.stack([np.eye(3)[[1, 2, 2]], np.eye(3)]), np.eye(3), 0, 0.5, 4)
+    np.testing.assert_allclose(chain.horizon_shares(), [1.0, 0.75, 0.5])  # no discount
+    assert np.all(TabularOptimiser(model, np.eye(3), 0, 0.8).horizon_shares() == 1.0)
 
 
 def test_time_dependent_expected_features_match_rollouts():

@@ -7,7 +7,8 @@ from pf_ros.mdp import TabularOptimiser
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
 from pf_ros.prior import (AUTO, diffusion_bases, direction, feature_graph, goal_utilities,
-                          PRIORS, REACH_FLOOR, reach_weighted_bases, resolve_prior)
+                          PRIORS, REACH_FLOOR, REACH_FULL, reach_weighted_bases,
+                          resolve_prior)
 from pf_sim_bridge.experiment import tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -93,9 +94,11 @@ def _path_moves(n=4):
 
 def test_loop_builds_bases_from_the_optimisers_graph_only_when_asked():
     opt = TabularOptimiser(_path_moves(), np.eye(4), 0, 0.9, 5)
-    loop = PFLoop(opt, PFConfig(smoothness=(0.0, 2.0), n_samples=50), np.random.default_rng(0))
+    loop = PFLoop(opt, PFConfig(smoothness=(0.0, 2.0), n_samples=50, reach_weighted=False),
+                  np.random.default_rng(0))
     np.testing.assert_allclose(loop.posterior.bases, diffusion_bases(_path(4), [0.0, 2.0]))
-    assert PFLoop(opt, PFConfig(smoothness=(), n_samples=50)).posterior.bases is None
+    assert PFLoop(opt, PFConfig(smoothness=(), n_samples=50, reach_weighted=False)
+                  ).posterior.bases is None
 
 
 def test_auto_prior_is_skewed_for_time_shares_and_heavy_tailed_elsewhere():
@@ -166,28 +169,41 @@ def test_loop_puts_goals_in_the_prior_only_with_a_graph_and_shares_of_time():
             PFConfig(goals=bad)
 
 
-def test_reach_weighting_scales_each_states_latent_by_its_inverse_reach():
-    reach = np.array([0.9, 0.5, 0.01, 0.0])
-    c = np.array([1 / 0.9, 1 / 0.5, 1 / REACH_FLOOR, 1.0])
-    c = c / c.mean()
+def test_reach_weighting_scales_the_latent_of_states_held_less_than_half_the_run():
+    reach = np.array([0.9, 0.5, 0.25, 0.01, 0.0])
+    c = np.array([1.0, 1.0, REACH_FULL / 0.25, REACH_FULL / REACH_FLOOR, 1.0])
     assert np.allclose(reach_weighted_bases(reach), np.diag(c)[None])
-    b = diffusion_bases(_path(4), [0.0, 2.0])
+    b = diffusion_bases(_path(5), [0.0, 2.0])
     scaled = reach_weighted_bases(reach, b)
-    assert scaled.shape == (2, 4, 4)
+    assert scaled.shape == (2, 5, 5)
     assert np.allclose(scaled, b @ np.diag(c))  # the latent is scaled, then spread
+    assert reach_weighted_bases(np.array([1.0, 0.6, 0.5]), b) is b  # nothing to make up for
+    assert reach_weighted_bases(np.array([1.0, 0.6, 0.5])) is None
     with pytest.raises(ValueError, match='reach'):
         reach_weighted_bases(np.array([0.5, np.nan]))
 
 
-def test_reach_weighting_sends_the_prior_draws_optima_farther_from_the_start():
-    """Without it most prior draws' optima stay near the start; with it, farther on average."""
-    world = GridWorld()
+def test_reach_weighting_sends_the_prior_draws_optima_farther_where_the_horizon_is_short():
+    """
+    Prior draws' optima go farther along a short path, and the gridworld is barely scaled.
+
+    The path's far end is reached only at the last step: unscaled, most prior draws' optima
+    stop near the start; scaled by the horizon shares, farther on average. On the gridworld
+    (a horizon of 300 steps, far longer than any route) every state can be held for most of the
+    run, so nothing is scaled: the discount, the user's own preference for sooner, is not made
+    up for.
+    """
+    n = 12
+    path = TabularOptimiser(_path_moves(n), np.eye(n), 0, 0.95, n)
     far = {}
     for on in (False, True):
-        optimiser = tabular_optimiser(world, np.random.default_rng(0))
-        loop = PFLoop(optimiser, PFConfig(reach_weighted=on, n_samples=1000),
+        loop = PFLoop(path, PFConfig(reach_weighted=on, n_samples=1000),
                       np.random.default_rng(1))
-        _, ybar = optimiser.optimise(loop.posterior.samples)
-        goal = np.argmax(ybar, axis=1)  # where each draw's optimum spends most of its time
-        far[on] = np.mean(np.abs(np.divmod(goal, world.size)).sum(axis=0))
-    assert far[True] > far[False] + 0.15
+        _, ybar = path.optimise(loop.posterior.samples)
+        far[on] = np.mean([np.flatnonzero(y > 1e-9).max() for y in ybar])  # where runs stop
+    assert far[True] > far[False] + 0.5, far
+    grid = tabular_optimiser(GridWorld(), np.random.default_rng(0))
+    assert np.all(grid.horizon_shares() > 0.9)
+    loop = PFLoop(grid, PFConfig(reach_weighted=True, n_samples=50), np.random.default_rng(1))
+    plain = PFLoop(grid, PFConfig(reach_weighted=False, n_samples=50), np.random.default_rng(1))
+    np.testing.assert_array_equal(loop.posterior.samples, plain.posterior.samples)

@@ -190,11 +190,13 @@ class PFConfig:
     The defaults are this suite's: a prior heavy-tailed upward (`skewed`) where the features
     are shares of time, else heavy-tailed both ways (`auto`), made smooth over the
     state graph when the optimiser has one (scales 0, 4, 16, learned), centred where the
-    features are shares of time, 3 restarts, a model that learns from every demonstration's
-    moves, each move's slip rate shrunk toward its action's elsewhere, and queries chosen by
-    information-directed selection where the optimiser is exact, else by EUS_NL (`auto`).
-    PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no smoothing or centring,
-    10 restarts, a maximum-likelihood model from the random triplets only, EUS_NL).
+    features are shares of time, with far states' weights scaled up where the horizon is too
+    short to stay there long (`reach_weighted`), 3 restarts, a model that learns from every
+    demonstration's moves, each move's slip rate shrunk toward its action's elsewhere, and
+    queries chosen by information-directed selection where the optimiser is exact, else by
+    EUS_NL (`auto`). PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no
+    smoothing, centring or reach weighting, 10 restarts, a maximum-likelihood model from the
+    random triplets only, EUS_NL).
     """
 
     competence: Optional[float] = 0.25
@@ -213,7 +215,7 @@ class PFConfig:
     centred: bool = True
     goals: float = 0.0
     selection: str = AUTO_SELECTION
-    reach_weighted: bool = False
+    reach_weighted: bool = True
 
     def __post_init__(self):
         check_scales(self.smoothness)
@@ -224,7 +226,8 @@ class PFConfig:
 
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
-                        pool_slips=False, centred=False, selection='eus_nl')
+                        pool_slips=False, centred=False, selection='eus_nl',
+                        reach_weighted=False)
 
 
 @dataclass
@@ -279,9 +282,9 @@ class PFLoop:
         if any(c.smoothness) and graph is not None:
             bases = diffusion_bases(graph, c.smoothness)
         time_shares = bool(getattr(self.optimiser, 'time_shares', False))
-        if c.reach_weighted and time_shares:
-            _, ybar = self.optimiser.optimise(np.eye(self.dim))  # each state's best share
-            bases = reach_weighted_bases(np.diag(np.asarray(ybar, dtype=float)), bases)
+        shares = getattr(self.optimiser, 'horizon_shares', None)
+        if c.reach_weighted and time_shares and shares is not None:
+            bases = reach_weighted_bases(np.asarray(shares(), dtype=float), bases)
         atoms = None
         if c.goals > 0 and time_shares and graph is not None:
             atoms = goal_utilities(graph)

@@ -407,6 +407,22 @@ class TabularOptimiser:
         """Adjacency between features from the model (for a prior smooth over the states)."""
         return feature_graph(self.transitions, self.features)
 
+    def horizon_shares(self) -> np.ndarray:
+        """
+        Return each feature's largest undiscounted share of the horizon a run can reach (D,).
+
+        The optimum for that feature alone, on the model, with every step counted alike: how
+        long the robot can stay there within the horizon, not how soon it gets there (the
+        discount is the user's; reach_weighted_bases makes up for the horizon only). Ones
+        over an infinite horizon, where any reachable state can be held for ever.
+        """
+        if self.horizon is None:
+            return np.ones(self.dim)
+        reward = self.features.T                                     # (D, S): one per feature
+        tables = optimal_tables(self.transitions, reward, 1.0, self.horizon)
+        shares = policy_occupancy(self.transitions, tables, self.start, 1.0, self.horizon)
+        return np.diag(shares @ self.features)
+
     def optimise(self, w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return policy tables (K, T, S) optimal for utility weights (K, D).

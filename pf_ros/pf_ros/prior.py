@@ -126,27 +126,39 @@ def diffusion_bases(adjacency: np.ndarray, scales: Sequence[float]) -> np.ndarra
     return np.array(bases)
 
 
-#: reach_weighted: a state the robot can spend less than this share of a run in counts as this
-#: (so no weight is scaled up more than 1 / REACH_FLOOR times).
+#: reach_weighted: a state the robot can spend at least this share of the horizon in keeps its
+#: weight (the time it can stay already makes it a goal the prior's draws go to); below it the
+#: weight grows as the share shrinks.
+REACH_FULL = 0.5
+#: A state the robot can spend less than this share of the horizon in counts as this (so no
+#: weight is scaled up more than REACH_FULL / REACH_FLOOR times).
 REACH_FLOOR = 0.05
 
 
-def reach_weighted_bases(reach: np.ndarray, bases: Optional[np.ndarray] = None) -> np.ndarray:
+def reach_weighted_bases(reach: np.ndarray,
+                         bases: Optional[np.ndarray] = None) -> Optional[np.ndarray]:
     """
-    Bases B diag(c) whose latent weight on each state is scaled by c = 1 / its reach (mean 1).
+    Bases B diag(c) whose latent weight on each state is scaled by c = REACH_FULL / its reach.
 
-    reach (D,): the largest share of a run the model lets the robot spend in each state (the
-    optimum for that state alone). With time-share features a state reached only late in a run
-    holds a small share, so under an unscaled prior the optimum of a draw is mostly near the
-    start; scaled, each state is about as likely to be where the optimum goes. Scaling the
-    latent, before the diffusion bases (K, D, D) spread it, keeps a bump's neighbours
-    as they were. States the robot cannot reach keep scale 1 (no answer sees them).
+    reach (D,): the largest share of the horizon the model lets the robot spend in each state,
+    every step counted alike (TabularOptimiser.horizon_shares). With time-share features a
+    state reached only late in a short run holds a small share, so under an unscaled prior the
+    optimum of a draw mostly stops near the start; scaled, a far state is about as likely to
+    be where the optimum goes. A state the robot can hold for at least REACH_FULL of the run
+    keeps c = 1, and the share is undiscounted: the discount is the user's own preference for
+    sooner, and of two states wanted alike the nearer is better, which the prior should not
+    undo (on the gridworld, whose horizon is long beside every route, nothing is scaled: there
+    a tilt of a few percent toward far states made targets of several equal states three times
+    slower). Scaling the latent, before the diffusion bases (K, D, D) spread it, keeps a bump's
+    neighbours as they were. States the robot cannot reach keep c = 1 (no answer sees them).
+    Returns `bases` itself where no state is scaled.
     """
     reach = np.asarray(reach, dtype=float)
     if reach.ndim != 1 or not np.all(np.isfinite(reach)) or np.any(reach < 0):
         raise ValueError('reach must be a finite, non-negative vector')
-    scale = np.where(reach > 1e-6, 1.0 / np.maximum(reach, REACH_FLOOR), 1.0)
-    scale = scale / scale.mean()
+    scale = np.where(reach > 1e-6, REACH_FULL / np.clip(reach, REACH_FLOOR, REACH_FULL), 1.0)
+    if np.all(scale == 1.0):
+        return bases
     base = np.eye(len(reach))[None] if bases is None else np.asarray(bases, dtype=float)
     return base * scale[None, None, :]
 
