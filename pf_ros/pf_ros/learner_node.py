@@ -56,10 +56,9 @@ _SPECS = {
                        'others worth less the more moves away), weighed exactly by the answers; '
                        'tabular worlds with time-share features; 0: none', low=0.0, high=0.99),
     'reach_weighted': ParamSpec(_D['reach_weighted'], 'the prior weight of a state the robot '
-                                'can spend less than half the horizon in is scaled up by half '
-                                'over that share, so a state reached only late is as likely '
-                                'the goal as one near the start; tabular worlds with time-share '
-                                'features'),
+                                'can spend less than half the horizon in is scaled by 0.5 / that '
+                                'share, so a state reached only late is as likely the goal as '
+                                'one near the start; tabular worlds with time-share features'),
     'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
                            'the highest EUS_NL (eus_nl, the paper), information-directed (ids), '
                            'the knowledge gradient (kg), or auto: ids where the optimiser is '

@@ -284,7 +284,7 @@ class PFLoop:
         time_shares = bool(getattr(self.optimiser, 'time_shares', False))
         shares = getattr(self.optimiser, 'horizon_shares', None)
         if c.reach_weighted and time_shares and shares is not None:
-            bases = reach_weighted_bases(np.asarray(shares(), dtype=float), bases)
+            bases = reach_weighted_bases(shares(), bases)
         atoms = None
         if c.goals > 0 and time_shares and graph is not None:
             atoms = goal_utilities(graph)
