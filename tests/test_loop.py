@@ -175,11 +175,15 @@ def test_journal_sees_each_validated_event_before_the_loop_changes():
     assert seen[-2][1].n_answers == loop.n_answers == 1
 
 
-def test_config_refuses_an_unknown_prior_or_selection():
+def test_config_refuses_an_unknown_prior_or_selection_and_bad_draws():
     with pytest.raises(ValueError, match='prior'):
         PFConfig(prior='bogus')
     with pytest.raises(ValueError, match='selection'):
         PFConfig(selection='greedy')
+    for draws in (-1, 2.5, True):
+        with pytest.raises(ValueError, match='draws'):
+            PFConfig(draws=draws)
+    assert PFConfig(draws=32).draws == 32
 
 
 @CONFIGS

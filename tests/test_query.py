@@ -6,8 +6,8 @@ import pytest
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
-from pf_ros.query import eus, eus_nl, information_ratio, knowledge_gradient, query_sequences
-from pf_ros.query import resolve_selection, select_query
+from pf_ros.query import DRAW_MIN_WIN, drawn_candidates, eus, eus_nl, information_ratio
+from pf_ros.query import knowledge_gradient, query_sequences, resolve_selection, select_query
 from pf_sim_bridge.experiment import tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -172,3 +172,42 @@ def test_kg_asks_what_could_change_the_recommendation():
     assert gain[0] <= 1e-9 < gain[1]
     choice = select_query(post, stay0, opt, restarts=4, selection='kg', exclude=[stay0])
     np.testing.assert_allclose(choice.ybar, stay1)
+
+
+def test_drawn_candidates_keep_the_draws_optima_that_may_beat_the_best_so_far():
+    post = Posterior(3, np.random.default_rng(3), n_samples=3000, competence=0.25)
+    post.observe(np.array([0.5, -0.5, 0.0]))  # "state 0 beats state 1"
+    points = np.eye(3)
+    opt = _Finite(points)
+    y_best = points[0]
+    win = post.weights @ (post.samples @ points.T > (post.samples @ y_best)[:, None])
+    assert win[0] == 0 and win[1] < DRAW_MIN_WIN <= win[2]  # a sure loser, a rival
+    state = post.rng.bit_generator.state
+    policies, ybar = drawn_candidates(post, y_best, opt, 64)
+    post.rng.bit_generator.state = state
+    drawn = np.argmax(post.draw(64) @ points.T, axis=1)
+    assert policies == [int(i) for i in drawn if i == 2]  # each kept draw's own optimum
+    np.testing.assert_array_equal(ybar, points[policies])
+    assert len(policies) > 0
+
+
+def test_select_query_with_draws_ranks_them_with_the_sequences_points():
+    post, opt, ybar = _posterior_with_answers(6)
+    y_best = ybar[0]
+    state = post.rng.bit_generator.state
+    choice = select_query(post, y_best, opt, restarts=2, selection='ids', draws=48)
+    post.rng.bit_generator.state = state
+    _, points, _, _ = query_sequences(post, y_best, opt, post.draw(2), 10)
+    _, more = drawn_candidates(post, y_best, opt, 48)
+    points = np.vstack([points, more])
+    ratio = information_ratio(post, points, y_best)
+    far = ~np.all(np.isclose(points, y_best, rtol=0, atol=1e-9), axis=1)
+    np.testing.assert_allclose(choice.ybar, points[far][np.argmin(ratio[far])])
+    # EUS_NL keeps the paper's candidates: no draws are made
+    post.rng.bit_generator.state = state
+    plain = select_query(post, y_best, opt, restarts=2, selection='eus_nl')
+    after_plain = post.rng.bit_generator.state
+    post.rng.bit_generator.state = state
+    drawn = select_query(post, y_best, opt, restarts=2, selection='eus_nl', draws=48)
+    assert post.rng.bit_generator.state == after_plain
+    np.testing.assert_array_equal(plain.ybar, drawn.ybar)

@@ -45,6 +45,10 @@ _SPECS = {
     'max_steps': ParamSpec(_D['max_steps'], 'steps per query sequence', low=1, high=10_000),
     'pool': ParamSpec(_D['pool'], 'utilities drawn from the posterior whose optimal policies '
                       'seed the query search (0: off)', low=0, high=1_000_000),
+    'draws': ParamSpec(_D['draws'], 'ids and kg selection: the optimal policies of this '
+                       'many more posterior draws join the candidates, those that beat the best '
+                       'so far under at least a fifth of the posterior (0: off)', low=0,
+                       high=1_000_000),
     'learn_moves': ParamSpec(_D['learn_moves'], "every demonstration's (s, a, s') moves "
                              "refine the learner's model"),
     'pool_slips': ParamSpec(_D['pool_slips'], "each move's slip rate (the robot staying put) "

@@ -208,6 +208,7 @@ class PFConfig:
     restarts: int = 3
     max_steps: int = 10
     pool: int = 0
+    draws: int = 0
     learn_moves: bool = True
     pool_slips: bool = True
     prior: str = AUTO
@@ -220,6 +221,8 @@ class PFConfig:
     def __post_init__(self):
         check_scales(self.smoothness)
         check_selection(self.selection)
+        if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 0:
+            raise ValueError(f'draws must be an integer >= 0, got {self.draws!r}')
         if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
             raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
@@ -321,7 +324,8 @@ class PFLoop:
             exclude = [self._expected(self.archive.demos[self.best_policy_id])]
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude,
-                                  self.config.pool, self.config.selection)
+                                  self.config.pool, self.config.selection,
+                                  self.config.draws)
             policy, ybar = choice.policy, choice.ybar
         proposal = Proposal(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
         self._log('proposal', proposal)

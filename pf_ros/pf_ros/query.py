@@ -51,6 +51,11 @@ SELECTIONS = (AUTO_SELECTION, 'eus_nl', 'ids', 'kg')
 #: The exponent on the shortfall in the information ratio (Russo and Van Roy's is 2; larger
 #: is greedier, nearer the highest EUS_NL).
 IDS_POWER = 4.0
+#: select_query's `draws`: a drawn utility's optimal policy joins the candidates only if it beats
+#: the best so far under at least this share of the posterior. The rest are sure losers, whose
+#: answers a learner that assumes a noisier user than it has still takes for informative (on
+#: the 20-posture lattice they crowd out the questions that matter).
+DRAW_MIN_WIN = 0.2
 #: KG*'s numbers of answers to one pair: a candidate's knowledge gradient is its best gain per
 #: answer over asking about it this many times (one answer of a noisy user rarely moves the
 #: recommendation; a few may).
@@ -212,7 +217,7 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
 def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                  restarts: int = 10, max_steps: int = 10,
                  exclude: Sequence[np.ndarray] = (), pool: int = 0,
-                 selection: str = 'eus_nl') -> QueryChoice:
+                 selection: str = 'eus_nl', draws: int = 0) -> QueryChoice:
     """
     Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
 
@@ -223,7 +228,10 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
 
     With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
-    (a wider, cheap search for their starting points). Points whose expected features equal
+    (a wider, cheap search for their starting points). With draws > 0 and a selection other
+    than 'eus_nl', the optimal policies of `draws` more posterior draws join the sequences'
+    points, those that beat y* under at least DRAW_MIN_WIN of the posterior (questions the
+    sequences, which climb EUS_NL, pass by). Points whose expected features equal
     one in `exclude` (e.g. the best so far's policy: comparing a policy with itself wastes the
     person's answer) are passed over unless nothing else was found.
     """
@@ -238,6 +246,11 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     else:
         w0 = posterior.draw(restarts)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
+    if draws > 0 and selection != 'eus_nl':
+        more, y_more = drawn_candidates(posterior, y_best, optimiser, draws)
+        policies = list(policies) + more
+        ybar = np.vstack([ybar, y_more])
+        value = np.concatenate([value, eus_nl(posterior, y_more, y_best)])
     excluded = _excluded(ybar, exclude)
     if selection == 'eus_nl':
         order = np.argsort(-value, kind='stable')
@@ -251,6 +264,20 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     allowed = order[~excluded[order]]
     best = int(allowed[0]) if len(allowed) else int(order[0])
     return QueryChoice(policies[best], ybar[best], float(value[best]), traces)
+
+
+def drawn_candidates(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
+                     k: int, min_win: float = DRAW_MIN_WIN) -> Tuple[list, np.ndarray]:
+    """
+    Return the optimal policies of k posterior draws that may beat y*, with their ybar.
+
+    Kept: those whose utility exceeds y*'s under at least `min_win` of the posterior weight.
+    """
+    policies, ybar = optimiser.optimise(posterior.draw(k))
+    ybar = np.asarray(ybar, dtype=float)
+    u_new, u_best = _utilities(posterior, ybar, y_best)
+    keep = posterior.weights @ (u_new > u_best) >= min_win
+    return [p for p, kept in zip(policies, keep) if kept], ybar[keep]
 
 
 def _excluded(ybar: np.ndarray, exclude: Sequence[np.ndarray]) -> np.ndarray:
