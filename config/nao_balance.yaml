@@ -15,7 +15,7 @@ learner:
     restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
     max_steps: 10          # steps per sequence; it also stops at its first step without gain
     pool: 0                # > restarts: score this many posterior draws to start the sequences
-    draws: 0               # ids/kg: optimal policies of this many more posterior draws join the candidates (those that may beat the best so far); 0: off
+    draws: 32              # ids/kg: optimal policies of this many more posterior draws join the candidates (those that may beat the best so far); 0: off
     learn_moves: true      # every demonstration's (s, a, s') moves refine the learner's model
     pool_slips: true       # each move's slip rate shrunk toward its action's elsewhere
     centred: true          # time-share features: w has no part along the all-ones direction (no answer sees it)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from pf_ros.loop import (DemoRecord, DimensionMismatch, DuplicateAnswer, InvalidAnswer,
-                         InvalidFeatures, PFConfig, PFInputError, PFLoop, StaleQuery,
-                         UnknownPolicy, UnknownQuery)
+                         InvalidFeatures, PAPER_CONFIG, PFConfig, PFInputError, PFLoop,
+                         StaleQuery, UnknownPolicy, UnknownQuery)
 from pf_ros.posterior import Posterior
 from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
@@ -183,7 +183,7 @@ def test_config_refuses_an_unknown_prior_or_selection_and_bad_draws():
     for draws in (-1, 2.5, True):
         with pytest.raises(ValueError, match='draws'):
             PFConfig(draws=draws)
-    assert PFConfig(draws=32).draws == 32
+    assert PFConfig(draws=0).draws == 0 and PAPER_CONFIG.draws == 0
 
 
 @CONFIGS

@@ -193,10 +193,11 @@ class PFConfig:
     features are shares of time, with far states' weights scaled up where the horizon is too
     short to stay there long (`reach_weighted`), 3 restarts, a model that learns from every
     demonstration's moves, each move's slip rate shrunk toward its action's elsewhere, and
-    queries chosen by information-directed selection where the optimiser is exact, else by
-    EUS_NL (`auto`). PAPER_CONFIG is the paper's set-up (uniform prior on the sphere, no
-    smoothing, centring or reach weighting, 10 restarts, a maximum-likelihood model from the
-    random triplets only, EUS_NL).
+    queries chosen by information-directed selection where the optimiser is exact, among the
+    PF sequences' points and the optimal policies of 32 more posterior draws that may beat the
+    best so far (`draws`), else by EUS_NL (`auto`). PAPER_CONFIG is the paper's set-up
+    (uniform prior on the sphere, no smoothing, centring or reach weighting, 10 restarts, a
+    maximum-likelihood model from the random triplets only, EUS_NL).
     """
 
     competence: Optional[float] = 0.25
@@ -208,7 +209,7 @@ class PFConfig:
     restarts: int = 3
     max_steps: int = 10
     pool: int = 0
-    draws: int = 0
+    draws: int = 32
     learn_moves: bool = True
     pool_slips: bool = True
     prior: str = AUTO
@@ -230,7 +231,7 @@ class PFConfig:
 
 PAPER_CONFIG = PFConfig(prior='sphere', restarts=10, smoothness=(), learn_moves=False,
                         pool_slips=False, centred=False, selection='eus_nl',
-                        reach_weighted=False)
+                        reach_weighted=False, draws=0)
 
 
 @dataclass
