@@ -10,7 +10,7 @@ learner:
     smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
     n_samples: 2000        # weighted posterior samples of w
     mcmc_steps: 20         # Metropolis moves per rejuvenation (when ESS < n_samples / 2)
-    mcmc_budget: 4.0e+7    # answer likelihoods per rejuvenation; past it, fewer moves (>= 2)
+    mcmc_budget: 1.5e+7    # answer likelihoods per rejuvenation; past it, fewer moves, then fewer samples moved
     lapse: 0.01            # probability that an answer is a random slip
     restarts: 3            # EUS_NL query-sequence restarts (paper: 10)
     max_steps: 10          # steps per sequence; it also stops at its first step without gain

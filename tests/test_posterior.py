@@ -166,14 +166,40 @@ def test_memory_is_bounded_and_bad_gaps_change_nothing():
 
 def test_rejuvenation_work_is_bounded_as_the_archive_grows():
     post = Posterior(25, np.random.default_rng(0), n_samples=500, mcmc_budget=5e6)
-    steps = []
-    for n in (1, 50, 400, 4000):
+    plans = []
+    for n in (1, 50, 400, 4000, 40000):
         post.diffs = np.zeros((n, 25))
-        steps.append(post.rejuvenation_steps())
+        plans.append(post.rejuvenation_plan())
+    steps = [s for s, _ in plans]
     assert steps[0] == post.mcmc_steps and steps == sorted(steps, reverse=True)
-    assert steps[-1] == 2 and 500 * 400 * steps[2] <= 5e6
+    assert [m for _, m in plans[:4]] == [500] * 4  # every sample moves while one move fits
+    for n, (s, movers) in zip((1, 50, 400, 4000, 40000), plans):
+        assert s >= 1 and movers >= 1 and movers * n * s <= 5e6
+    assert plans[3] == (2, 500) and plans[4] == (1, 125)  # past one move: 125 of 500 move
+    assert post.rejuvenation_steps() == steps[-1]
     with pytest.raises(ValueError):
         Posterior(3, np.random.default_rng(0), mcmc_budget=0)
+
+
+def test_a_long_archive_moves_a_subset_and_the_rest_keep_their_resampled_values():
+    """Past one move's cost, a rejuvenation moves some samples only, within its budget."""
+    rng = np.random.default_rng(3)
+    post = Posterior(4, rng, n_samples=200, mcmc_budget=2e4)
+    w = np.array([1.0, -0.5, 0.2, 0.0])
+    for _ in range(400):
+        y = rng.standard_normal((2, 4))
+        post.diffs = np.vstack([post.diffs, (y[0] - y[1]) * np.sign(w @ (y[0] - y[1]))])
+    steps, movers = post.rejuvenation_plan()
+    assert steps == 1 and movers == 50
+    calls = []
+    real = post.log_likelihood
+    post.log_likelihood = lambda s, m: calls.append(len(s)) or real(s, m)
+    post.log_weights = rng.standard_normal(200)
+    post.rejuvenate()
+    assert calls == [movers, movers]  # the movers' current and proposed w, nothing more
+    resampled = {tuple(np.round(row, 12)) for row in post.samples}
+    assert len(resampled) > 1 and np.allclose(post.log_weights, 0.0)
+    assert np.all(np.isfinite(post.log_likelihood(post.samples, post.competences)))
 
 
 def test_mixture_smooths_only_its_heavy_tailed_component():

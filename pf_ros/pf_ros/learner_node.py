@@ -37,7 +37,8 @@ _SPECS = {
     'mcmc_steps': ParamSpec(_D['mcmc_steps'], 'Metropolis moves per rejuvenation', low=0,
                             high=100_000),
     'mcmc_budget': ParamSpec(_D['mcmc_budget'], 'answer likelihoods per rejuvenation; past '
-                             'it, fewer Metropolis moves (at least 2)', low=0.0, high=1e15),
+                             'it, fewer Metropolis moves (at least 1), then fewer samples '
+                             'moved', low=0.0, high=1e15),
     'lapse': ParamSpec(_D['lapse'], 'probability that an answer is a random slip', low=0.0,
                        high=0.5),
     'restarts': ParamSpec(_D['restarts'], 'EUS_NL query-sequence restarts', low=1,

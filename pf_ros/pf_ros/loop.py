@@ -204,7 +204,7 @@ class PFConfig:
     competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID
     n_samples: int = 2000
     mcmc_steps: int = 20
-    mcmc_budget: float = 4e7
+    mcmc_budget: float = 1.5e7
     lapse: float = 0.01
     restarts: int = 3
     max_steps: int = 10

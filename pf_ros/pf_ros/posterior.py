@@ -30,7 +30,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 from scipy.special import logsumexp, softmax
 
-from pf_ros.noise import answer_likelihood
+from pf_ros.noise import answer_likelihood, answer_log_likelihood
 from pf_ros.prior import direction, prior_components, PRIORS
 from pf_ros.sampling import draw_log, systematic_resample
 
@@ -53,7 +53,7 @@ class Posterior:
     def __init__(self, dim: int, rng: np.random.Generator, n_samples: int = 2000,
                  competence: Optional[float] = 0.25,
                  competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
-                 lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 4e7,
+                 lapse: float = 0.01, mcmc_steps: int = 20, mcmc_budget: float = 1.5e7,
                  ess_fraction: float = 0.5,
                  prior: str = 'sphere', bases: Optional[np.ndarray] = None,
                  centred: bool = False,
@@ -257,7 +257,8 @@ class Posterior:
         """Log-likelihood of the whole archive for each sample (N,)."""
         if len(self.diffs) == 0:
             return np.zeros(len(samples))
-        return np.log(self.likelihood(self.diffs, samples, competences)).sum(axis=1)
+        z = samples @ self.diffs.T
+        return answer_log_likelihood(z, np.asarray(competences, dtype=float)[:, None], self.lapse)
 
     def hypothetical_weights(self, diff: np.ndarray) -> np.ndarray:
         """
@@ -340,25 +341,37 @@ class Posterior:
         self.b_index = self.b_index[idx]
         self.log_weights = log_weights - log_weights.max()
         mv = self._moving
+        planned, movers = self.rejuvenation_plan()
+        if movers < len(mv):
+            mv = np.sort(self.rng.choice(mv, size=movers, replace=False))
         loglik = self.log_likelihood(self.samples[mv], self.competences[mv])
-        for _ in range(self.rejuvenation_steps() if steps is None else steps):
-            loglik = self._move_w(loglik)
+        for _ in range(planned if steps is None else steps):
+            loglik = self._move_w(mv, loglik)
             if self.learn_competence:
-                loglik = self._gibbs_competence()
+                loglik = self._gibbs_competence(mv)
             if self.bases is not None and len(self.bases) > 1:
-                loglik = self._gibbs_basis()
+                loglik = self._gibbs_basis(mv)
 
     def rejuvenation_steps(self) -> int:
-        """
-        Return the MCMC steps of one rejuvenation.
+        """Return the MCMC steps of one rejuvenation (see rejuvenation_plan)."""
+        return self.rejuvenation_plan()[0]
 
-        That is mcmc_steps, fewer once a step would cost more than mcmc_budget / mcmc_steps
-        answer likelihoods (a long session's posterior is narrow and moves little per answer,
-        and an answer must never wait long); at least 2.
+    def rejuvenation_plan(self) -> Tuple[int, int]:
+        """
+        Return (MCMC steps, samples moved) of one rejuvenation, within mcmc_budget.
+
+        Every moving sample makes mcmc_steps moves while their answer likelihoods fit in
+        mcmc_budget; past it (a long session: its posterior is narrow and moves little per
+        answer, and an answer must never wait long) fewer moves, down to one, and past one
+        move's cost a random subset of the samples moves (the others keep their resampled
+        values), so that no rejuvenation costs more than the budget at any archive length.
         """
         calls = 1 + self.learn_competence + (0 if self.bases is None else len(self.bases))
-        per_step = len(self._moving) * max(len(self.diffs), 1) * calls
-        return int(np.clip(self.mcmc_budget // per_step, 2, self.mcmc_steps))
+        moving = len(self._moving)
+        per_sample = max(len(self.diffs), 1) * calls
+        steps = int(np.clip(self.mcmc_budget // (moving * per_sample), 1, self.mcmc_steps))
+        movers = min(moving, max(1, int(self.mcmc_budget // per_sample)))
+        return steps, movers
 
     def _directions(self, latent: np.ndarray, b_index: np.ndarray) -> np.ndarray:
         """Return w = P B v / |P B v| for each sample's latent v and basis."""
@@ -370,9 +383,8 @@ class Posterior:
         """Rows of x made unit length, centred first when the posterior is."""
         return direction(x - x.mean(axis=-1, keepdims=True) if self.centred else x)
 
-    def _move_w(self, loglik: np.ndarray) -> np.ndarray:
-        """One random-walk Metropolis step on the moving samples' latent v (symmetric)."""
-        mv = self._moving
+    def _move_w(self, mv: np.ndarray, loglik: np.ndarray) -> np.ndarray:
+        """One random-walk Metropolis step on the latent v of the samples mv (symmetric)."""
         component = self.component[mv]
         latent = self._latent[mv]
         step = self.step_size[component][:, None]
@@ -398,22 +410,19 @@ class Posterior:
             out[mine] = PRIORS[name][1](latent[mine])
         return out
 
-    def _gibbs_competence(self) -> np.ndarray:
-        """Draw each moving sample's competence exactly from its conditional given w."""
+    def _gibbs_competence(self, mv: np.ndarray) -> np.ndarray:
+        """Draw the competence of each sample in mv exactly from its conditional given w."""
         grid = self.competence_grid
-        mv = self._moving
         if len(self.diffs) == 0:
             self.m_index[mv] = self.rng.integers(len(grid), size=len(mv))
             return np.zeros(len(mv))
         z = self.samples[mv] @ self.diffs.T
-        ll = np.stack([np.log(answer_likelihood(z, m, self.lapse)).sum(axis=1) for m in grid],
-                      axis=1)
+        ll = np.stack([answer_log_likelihood(z, m, self.lapse) for m in grid], axis=1)
         self.m_index[mv] = draw_log(self.rng, ll)
         return ll[np.arange(len(mv)), self.m_index[mv]]
 
-    def _gibbs_basis(self) -> np.ndarray:
-        """Draw each moving sample's smoothness basis exactly from its conditional."""
-        mv = self._moving
+    def _gibbs_basis(self, mv: np.ndarray) -> np.ndarray:
+        """Draw the smoothness basis of each sample in mv exactly from its conditional."""
         cand = self._unit(np.einsum('kij,nj->nki', self.bases, self._latent[mv]))  # (N, K, D)
         ll = np.stack([self.log_likelihood(cand[:, k], self.competences[mv])
                        for k in range(len(self.bases))], axis=1)
