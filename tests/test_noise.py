@@ -2,9 +2,7 @@
 import numpy as np
 import pytest
 
-from pf_ros.noise import (
-    answer_likelihood, answer_log_likelihood, preference_probability, ScriptedUser,
-)
+from pf_ros.noise import answer_likelihood, preference_probability, ScriptedUser
 
 
 @pytest.mark.parametrize('competence', [0.25, 0.5, 1.0])
@@ -53,18 +51,3 @@ def test_ties_are_coin_flips_and_never_errors():
     answers = [user.prefers_new(0.3, 0.3 + 1e-13) for _ in range(2000)]
     assert user.errors == 0
     assert 0.45 < np.mean(answers) < 0.55
-
-
-def test_answer_log_likelihood_is_the_log_likelihood_summed_to_the_bit():
-    """The blocked, in-place sum is answer_likelihood's numbers, not an approximation."""
-    rng = np.random.default_rng(4)
-    for rows, cols in ((3, 1), (50, 7), (700, 120), (9, 5000)):
-        z = rng.standard_normal((rows, cols)) * 0.3
-        z[0, 0] = 0.0
-        z[-1, -1] = 0.25
-        m = rng.choice([0.1, 0.25, 1.0], size=(rows, 1))
-        for competence in (m, 0.25):
-            expected = np.log(answer_likelihood(z, competence, 0.01)).sum(axis=1)
-            np.testing.assert_array_equal(answer_log_likelihood(z, competence, 0.01), expected)
-    with pytest.raises(ValueError):
-        answer_log_likelihood(np.zeros((2, 2)), np.array([[0.1], [0.0]]))

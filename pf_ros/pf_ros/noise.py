@@ -41,42 +41,9 @@ def answer_likelihood(z: ArrayLike, competence: ArrayLike, lapse: float = 0.0) -
     return lapse * 0.5 + (1.0 - lapse) * preference_probability(z, competence)
 
 
-#: Entries per block of answer_log_likelihood: a block's temporaries stay in the cache.
-LOG_LIKELIHOOD_BLOCK = 1 << 15
-
-
 def answer_log_likelihood(z: np.ndarray, competence: ArrayLike, lapse: float = 0.0) -> np.ndarray:
-    """
-    Sum over the last axis of log answer_likelihood(z, competence, lapse), for z (N, n) -> (N,).
-
-    The same operations in the same order as answer_likelihood, so the same numbers to the bit,
-    done in place over blocks of rows: a posterior's MCMC step evaluates millions of these,
-    and that way they cost a third of the time.
-    """
-    z = np.asarray(z, dtype=float)
-    m = np.broadcast_to(np.asarray(competence, dtype=float), z.shape)
-    if np.any(m <= 0):
-        raise ValueError('competence M must be positive')
-    out = np.empty(z.shape[0])
-    rows = max(1, LOG_LIKELIHOOD_BLOCK // max(z.shape[1], 1))
-    for i in range(0, z.shape[0], rows):
-        zb = z[i:i + rows]
-        r = np.abs(zb)
-        r /= m[i:i + rows]
-        np.clip(r, 0.0, 1.0, out=r)
-        ramp = np.zeros_like(r)
-        np.log(r, out=ramp, where=r > 0)
-        np.subtract(1.0, ramp, out=ramp)
-        ramp *= r
-        p = np.sign(zb)
-        p *= 0.5
-        p *= ramp
-        p += 0.5
-        p *= 1.0 - lapse
-        p += lapse * 0.5
-        np.log(p, out=p)
-        out[i:i + rows] = p.sum(axis=1)
-    return out
+    """Log-likelihood of a whole archive of answers per sample: z (N, n) summed to (N,)."""
+    return np.log(answer_likelihood(z, competence, lapse)).sum(axis=-1)
 
 
 class ScriptedUser:
