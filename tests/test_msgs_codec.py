@@ -98,6 +98,29 @@ def test_integral_floats_accepted_as_ints():
     assert decode(text, Query).query_id == 2
 
 
+@pytest.mark.parametrize('bad, reason', [
+    (True, 'wrong_type'), (1.5, 'wrong_type'), ('1', 'wrong_type'), (2 ** 63, 'out_of_range'),
+])
+def test_a_long_policy_table_names_its_one_bad_entry(bad, reason):
+    actions = [0, 1, 2, 3, 4] * 1500
+    actions[4321] = bad
+    with pytest.raises(MessageError) as err:
+        encode(Candidate(policy_id=1, task='g', actions=actions, steps=300))
+    assert (err.value.reason, err.value.detail.split(' ')[0]) == (reason, 'actions[4321]')
+
+
+def test_long_lists_are_normalised_as_short_ones():
+    text = json.dumps({'schema': 'pf_msgs/Demonstration', 'version': VERSIONS[
+        'pf_msgs/Demonstration'], 'policy_id': 1, 'task': 'g', 'features': [0.5] * 999 + [1],
+                       'transitions': [[0, 1, 2.0]] + [[1, 2, 3]] * 299})
+    demo = decode(text, Demonstration)
+    assert type(demo.features[-1]) is float and demo.features[-1] == 1.0
+    assert type(demo.transitions[0][2]) is int and len(demo.transitions) == 300
+    with pytest.raises(MessageError) as err:
+        decode(text.replace('0.5, 1]', '0.5, 1e999]'), Demonstration)
+    assert (err.value.reason, err.value.detail) == ('not_finite', 'features[999] is inf')
+
+
 @pytest.mark.parametrize('text, winner, qid', [
     ('new', 'new', None), ('NEW', 'new', None), (' best ', 'best', None), ('tie', 'tie', None),
     ('skip', 'skip', None), ('1', 'new', None), ('0', 'best', None), ('new #4', 'new', 4),

@@ -4,6 +4,9 @@ A whole scripted session, and every kind of malformed input refused with a reaso
 changing nothing.
 """
 import json
+import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -289,3 +292,30 @@ def test_a_flood_of_bad_input_is_counted_in_full_and_logged_rate_limited(caplog)
     assert all(any(k in line for line in logged) for k in counts)   # every kind is logged
     expected = sum(min(c, LOG_FIRST) + c // LOG_EVERY for c in counts.values())
     assert len(logged) == expected < n
+
+
+FREED = """
+import numpy as np
+from pf_ros.learner_node import return_freed_memory
+
+def rss_mb():
+    with open('/proc/self/status') as fh:
+        return next(int(ln.split()[1]) / 1024 for ln in fh if ln.startswith('VmRSS:'))
+
+big = np.ones(1 << 20)  # freed, it raises glibc's mmap threshold: the next come from the heap
+del big
+chunks = [np.ones(1 << 17) for _ in range(60)]  # 60 x 1 MB
+keep = chunks[-1]  # holds the heap's top, so that only a trim can return the rest
+del chunks
+before = rss_mb()
+print(return_freed_memory(), before - rss_mb())
+"""
+
+
+@pytest.mark.skipif(not pathlib.Path('/proc/self/status').exists(), reason='needs /proc')
+def test_the_learner_gives_freed_temporaries_back(tmp_path):
+    out = subprocess.run([sys.executable, '-c', FREED], capture_output=True, text=True,
+                         check=True, timeout=60, cwd=tmp_path).stdout.split()
+    if out[0] != 'True':
+        pytest.skip('no glibc malloc_trim here')
+    assert float(out[1]) > 40.0  # of the 59 MB freed in the heap's middle

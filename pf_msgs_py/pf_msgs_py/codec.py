@@ -9,10 +9,11 @@ schema, unknown or newer version, missing or unknown fields, wrong types, NaN or
 numbers, out-of-range values.
 """
 import dataclasses
+import functools
 import json
 import math
 import typing
-from typing import Any, Dict, Type, TypeVar
+from typing import Any, Callable, Dict, Tuple, Type, TypeVar
 
 from pf_msgs_py import schemas
 from pf_msgs_py.schemas import SCHEMA_NAMES, SCHEMA_VERSION, SCHEMAS, UPGRADES, VERSIONS
@@ -50,51 +51,95 @@ def to_dict(msg: Any) -> Dict[str, Any]:
 def encode(msg: Any) -> str:
     """Validate ``msg`` and return it as compact JSON text."""
     validate(msg)
-    return json.dumps(to_dict(msg), separators=(',', ':'), allow_nan=False)
+    name = schema_name(msg)
+    return json.dumps(dict({'schema': name, 'version': VERSIONS[name]}, **_body(msg)),
+                      separators=(',', ':'), allow_nan=False)
 
 
 def _check(value: Any, tp: Any, where: str) -> Any:
     """Check ``value`` against the annotation ``tp``; return it normalised (ints to float)."""
+    return _checker(tp)(value, where)
+
+
+Checker = Callable[[Any, str], Any]
+
+
+def _check_bool(value: Any, where: str) -> bool:
+    if not isinstance(value, bool):
+        raise MessageError('wrong_type', f'{where} must be true or false')
+    return value
+
+
+def _check_int(value: Any, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        if isinstance(value, float) and value.is_integer():
+            value = int(value)
+        else:
+            raise MessageError('wrong_type', f'{where} must be an integer')
+    if not -MAX_INT <= value <= MAX_INT:
+        raise MessageError('out_of_range', f'{where} must fit in 64 bits')
+    return value
+
+
+def _check_float(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MessageError('wrong_type', f'{where} must be a number')
+    if not math.isfinite(value):
+        raise MessageError('not_finite', f'{where} is {value}')
+    return float(value)
+
+
+def _check_str(value: Any, where: str) -> str:
+    if not isinstance(value, str):
+        raise MessageError('wrong_type', f'{where} must be a string')
+    return value
+
+
+def _plain_ints(value: list) -> bool:
+    return all(type(v) is int for v in value) and (
+        not value or -MAX_INT <= min(value) and max(value) <= MAX_INT)
+
+
+def _plain_floats(value: list) -> bool:
+    return all(type(v) is float for v in value) and all(map(math.isfinite, value))
+
+
+#: Lists whose every element is already what its check returns, told in one pass (a policy
+#: table is thousands of ints); anything else goes element by element, for the error's index.
+_PLAIN = {int: _plain_ints, float: _plain_floats,
+          str: lambda value: all(type(v) is str for v in value)}
+
+
+@functools.lru_cache(maxsize=None)
+def _checker(tp: Any) -> Checker:
+    """Return the check of annotation ``tp`` (built once per annotation)."""
     origin = typing.get_origin(tp)
     if origin is typing.Union:
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if value is None:
-            return None
-        return _check(value, args[0], where)
+        inner = _checker(next(a for a in typing.get_args(tp) if a is not type(None)))
+        return lambda value, where: None if value is None else inner(value, where)
     if origin in (list, typing.List):
-        if not isinstance(value, list):
-            raise MessageError('wrong_type', f'{where} must be a list')
-        (inner,) = typing.get_args(tp)
-        return [_check(v, inner, f'{where}[{i}]') for i, v in enumerate(value)]
+        (item,) = typing.get_args(tp)
+        inner, plain = _checker(item), _PLAIN.get(item)
+
+        def check_list(value: Any, where: str) -> list:
+            if not isinstance(value, list):
+                raise MessageError('wrong_type', f'{where} must be a list')
+            if plain is not None and plain(value):
+                return list(value)
+            return [inner(v, f'{where}[{i}]') for i, v in enumerate(value)]
+        return check_list
     if origin in (dict, typing.Dict):
-        if not isinstance(value, dict):
-            raise MessageError('wrong_type', f'{where} must be an object')
-        _, vt = typing.get_args(tp)
-        return {str(k): _check(v, vt, f'{where}.{k}') for k, v in value.items()}
-    if tp is bool:
-        if not isinstance(value, bool):
-            raise MessageError('wrong_type', f'{where} must be true or false')
-        return value
-    if tp is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            if isinstance(value, float) and value.is_integer():
-                value = int(value)
-            else:
-                raise MessageError('wrong_type', f'{where} must be an integer')
-        if not -MAX_INT <= value <= MAX_INT:
-            raise MessageError('out_of_range', f'{where} must fit in 64 bits')
-        return value
-    if tp is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise MessageError('wrong_type', f'{where} must be a number')
-        if not math.isfinite(value):
-            raise MessageError('not_finite', f'{where} is {value}')
-        return float(value)
-    if tp is str:
-        if not isinstance(value, str):
-            raise MessageError('wrong_type', f'{where} must be a string')
-        return value
-    raise TypeError(f'unsupported annotation {tp!r} at {where}')
+        inner = _checker(typing.get_args(tp)[1])
+
+        def check_dict(value: Any, where: str) -> dict:
+            if not isinstance(value, dict):
+                raise MessageError('wrong_type', f'{where} must be an object')
+            return {str(k): inner(v, f'{where}.{k}') for k, v in value.items()}
+        return check_dict
+    scalar = {bool: _check_bool, int: _check_int, float: _check_float, str: _check_str}
+    if tp in scalar:
+        return scalar[tp]
+    raise TypeError(f'unsupported annotation {tp!r}')
 
 
 def _semantic(msg: Any) -> None:
@@ -164,8 +209,7 @@ def from_dict(data: Dict[str, Any], cls: Type[T]) -> T:
     Build and validate a message of type ``cls`` from a decoded dict (schema fields optional
     here; use :func:`decode` for wire text).
     """
-    hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls)}
+    hints, fields = _fields_of(cls)
     unknown = sorted(set(data) - set(fields) - {'schema', 'version'})
     if unknown:
         raise MessageError('unknown_field', ', '.join(unknown))
@@ -182,9 +226,20 @@ def from_dict(data: Dict[str, Any], cls: Type[T]) -> T:
     return msg
 
 
+@functools.lru_cache(maxsize=None)
+def _fields_of(cls: type) -> Tuple[Dict[str, Any], Dict[str, dataclasses.Field]]:
+    """Return a message type's annotations and fields (read once per type)."""
+    return typing.get_type_hints(cls), {f.name: f for f in dataclasses.fields(cls)}
+
+
+def _body(msg: Any) -> Dict[str, Any]:
+    """Return the message's fields, not copied (for reading only: checks, JSON)."""
+    return {name: getattr(msg, name) for name in _fields_of(type(msg))[1]}
+
+
 def validate(msg: Any) -> None:
     """Raise :class:`MessageError` if ``msg`` (a dataclass instance) is not valid."""
-    from_dict(dataclasses.asdict(msg), type(msg))
+    from_dict(_body(msg), type(msg))
 
 
 def _parse(text: Any) -> Dict[str, Any]:

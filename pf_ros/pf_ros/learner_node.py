@@ -121,11 +121,12 @@ class LearnerNode(NodeShell):
             self.publish_all(self.core.begin())
 
     def _tick(self) -> None:
-        """Re-send an overdue candidate (see LearnerCore.tick)."""
+        """Re-send an overdue candidate (see LearnerCore.tick); return freed memory."""
         out = self.core.tick()
         if self.core.dispatch_note:
             self.rt.logger.warning(self.core.dispatch_note)
         self.publish_all(out)
+        return_freed_memory()
 
     def _on_command(self, msg: Command):
         if stop_requested(self.rt, msg):
@@ -155,24 +156,24 @@ class LearnerNode(NodeShell):
             self.core.store.close()
 
 
-def return_freed_memory(threshold: int = 256 * 1024) -> bool:
+def return_freed_memory() -> bool:
     """
-    Make glibc give large freed blocks back to the system at once (Linux; else a no-op).
+    Give the heap's free pages back to the system (glibc's malloc_trim; else a no-op).
 
-    The posterior's temporaries grow with the archive (answers x samples); with glibc's
-    dynamic mmap threshold they would come from the heap and stay there, so that a long
-    session's memory grew with its longest archive. M_MMAP_THRESHOLD set once keeps every
-    block above ``threshold`` bytes mmapped. Returns whether it was set.
+    The posterior's temporaries grow with the archive (answers x samples); freed, they stay in
+    the heap, so that a long session's memory would follow its largest temporary. Trimmed
+    once a second (the node's tick) they are returned. (Fixing glibc's mmap threshold did it
+    too, but mapped and zeroed every temporary above it again: rejuvenation ran 2.7 times
+    slower.) Returns whether anything was returned.
     """
     try:
         import ctypes
-        return bool(ctypes.CDLL('libc.so.6').mallopt(-3, int(threshold)))  # M_MMAP_THRESHOLD
+        return bool(ctypes.CDLL('libc.so.6').malloc_trim(0))
     except (OSError, AttributeError):
         return False
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    return_freed_memory()
     return run_node('learner', LearnerNode, args)
 
 
