@@ -161,8 +161,9 @@ def failovers(workdir: str, n: int) -> Dict[str, Any]:
         for _ in range(n):
             victim = ran()[-1]
             other = 'executor_b' if victim == 'executor_a' else 'executor_a'
-            before = len(ran())
             procs.kill(victim)
+            probe.rt.spin(timeout_s=0.5)  # a demonstration the victim sent as it died is stored
+            before = len(ran())
             reached = probe.answers()
             if probe.wait(lambda: probe.answers() >= reached + 3, 60) and \
                     set(ran()[before:]) == {other}:
