@@ -29,7 +29,7 @@ def test_bad_triplets_are_refused(bad):
 
 
 def test_expected_features_by_linear_solve_match_rollouts():
-    world = GridWorld()
+    world = GridWorld(horizon=60)  # runs of 60 steps, so that 3,000 of them take seconds
     rng = np.random.default_rng(1)
     policy = rng.integers(5, size=25)
     exact = expected_features(world.transitions, policy, world.start, world.features,
