@@ -39,21 +39,20 @@ def schema_name(msg_or_type: Any) -> str:
     return SCHEMA_NAMES[cls]
 
 
+def _header(msg: Any) -> Dict[str, Any]:
+    name = schema_name(msg)
+    return {'schema': name, 'version': VERSIONS[name]}
+
+
 def to_dict(msg: Any) -> Dict[str, Any]:
     """Return the message as a JSON-ready dict with its ``schema`` and ``version``."""
-    body = dataclasses.asdict(msg)
-    name = schema_name(msg)
-    out: Dict[str, Any] = {'schema': name, 'version': VERSIONS[name]}
-    out.update(body)
-    return out
+    return dict(_header(msg), **dataclasses.asdict(msg))
 
 
 def encode(msg: Any) -> str:
     """Validate ``msg`` and return it as compact JSON text."""
     validate(msg)
-    name = schema_name(msg)
-    return json.dumps(dict({'schema': name, 'version': VERSIONS[name]}, **_body(msg)),
-                      separators=(',', ':'), allow_nan=False)
+    return json.dumps(dict(_header(msg), **_body(msg)), separators=(',', ':'), allow_nan=False)
 
 
 def _check(value: Any, tp: Any, where: str) -> Any:

@@ -8,8 +8,9 @@ pf/score (again), pf/status, pf/best_policy, pf/utility (std_msgs/Float64MultiAr
 Run: ``ros2 run pf_ros learner --ros-args --params-file config/gridworld.yaml`` or
 ``pf-learner [--transport dds] --ros-args -p task:=gridworld``.
 """
+import functools
 import sys
-from typing import List, Optional
+from typing import Any, List, Optional
 
 from pf_msgs_py import Command, Demonstration, Preference, Score, Transitions
 from pf_ros.graph import declare, NodeShell, run_node, SERVICES, stop_requested
@@ -166,11 +167,19 @@ def return_freed_memory() -> bool:
     too, but mapped and zeroed every temporary above it again: rejuvenation ran 2.7 times
     slower.) Returns whether anything was returned.
     """
+    libc = _libc()
+    return bool(libc.malloc_trim(0)) if libc is not None else False
+
+
+@functools.lru_cache(maxsize=1)
+def _libc() -> Optional[Any]:
+    """Return glibc (loaded once), or None where it is not the C library."""
     try:
         import ctypes
-        return bool(ctypes.CDLL('libc.so.6').malloc_trim(0))
-    except (OSError, AttributeError):
-        return False
+        libc = ctypes.CDLL('libc.so.6')
+        return libc if hasattr(libc, 'malloc_trim') else None
+    except OSError:
+        return None
 
 
 def main(args: Optional[List[str]] = None) -> int:
