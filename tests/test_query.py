@@ -87,6 +87,45 @@ def test_information_ratio_passes_over_a_pair_only_the_noise_decides():
     assert np.argmin(information_ratio(post, y, y_best)) == 1
 
 
+def test_information_ratio_with_m_a_learned_counts_what_the_answer_says_of_w_only():
+    """Every sample's w is the same: the answer can only tell how noisy the user is."""
+    post = Posterior(2, np.random.default_rng(3), n_samples=1000, competence=None)
+    post.samples[:] = [0.8, 0.6]
+    post.observe(np.array([0.3, -0.3]))  # the M_A samples now carry their own weights
+    y, y_best = np.array([[0.6, 0.4], [0.2, 0.8]]), np.array([0.4, 0.6])
+    u, ub = post.samples @ y.T, post.samples @ y_best
+    w = post.weights
+    p = answer_likelihood(u - ub[:, None], post.competences[:, None], post.lapse)
+    joint = _entropy(w @ p) - w @ _entropy(p)
+    assert np.all(joint > 1e-3)  # about (w, M_A), the answer would say something
+    ratio = information_ratio(post, y, y_best, power=1.0)
+    shortfall = w @ np.maximum(u.max(axis=1), ub) - eus_nl(post, y, y_best)
+    # about w nothing: the ratio's information is at its floor
+    np.testing.assert_allclose(ratio, np.maximum(shortfall, 1e-12) / 1e-12, rtol=1e-6)
+
+
+def test_information_ratio_with_m_a_learned_by_hand():
+    rng = np.random.default_rng(4)
+    post = Posterior(2, rng, n_samples=800, competence=None)
+    for d in ([0.4, -0.4], [0.1, -0.1], [-0.2, 0.2]):
+        post.observe(np.array(d))
+    y, y_best = np.array([[0.8, 0.2], [0.1, 0.9]]), np.array([0.3, 0.7])
+    grid = post.competence_grid
+    z = post.samples @ post.diffs.T  # (N, answers)
+    like = np.stack([np.prod(answer_likelihood(z, m, post.lapse), axis=1) for m in grid], 1)
+    given_w = like / like.sum(axis=1, keepdims=True)
+    np.testing.assert_allclose(post.competence_given_w(), given_w)
+    gap = post.samples @ y.T - (post.samples @ y_best)[:, None]
+    p_w = np.einsum('nkm,nm->nk', answer_likelihood(gap[:, :, None], grid, post.lapse),
+                    given_w)
+    w = post.weights
+    information = _entropy(w @ p_w) - w @ _entropy(p_w)
+    u, ub = post.samples @ y.T, post.samples @ y_best
+    shortfall = w @ np.maximum(u.max(axis=1), ub) - eus_nl(post, y, y_best)
+    np.testing.assert_allclose(information_ratio(post, y, y_best, power=2.0),
+                               shortfall ** 2 / information)
+
+
 def test_select_query_ids_ranks_the_sequences_points_by_the_ratio():
     post, opt, ybar = _posterior_with_answers(5)
     rng_state = post.rng.bit_generator.state

@@ -232,6 +232,20 @@ class Posterior:
             return np.zeros(0)
         return np.bincount(self.b_index, weights=self.weights, minlength=len(self.bases))
 
+    def competence_given_w(self) -> np.ndarray:
+        """
+        P(M_A = grid[k] | w_i, the answers) for each sample (N, K), exactly over the grid.
+
+        One column of ones when M_A is fixed. (Each sample carries one competence drawn from
+        this conditional; the whole row lets a caller average the competence out.)
+        """
+        grid = self.competence_grid
+        if len(grid) == 1:
+            return np.ones((self.n_samples, 1))
+        if len(self.diffs) == 0:
+            return np.full((self.n_samples, len(grid)), 1.0 / len(grid))
+        return softmax(self._competence_log_likelihood(self.samples), axis=1)
+
     def competence_mean(self) -> float:
         """Posterior mean of the user's competence M_A."""
         return float(self.weights @ self.competences)
@@ -416,10 +430,15 @@ class Posterior:
         if len(self.diffs) == 0:
             self.m_index[mv] = self.rng.integers(len(grid), size=len(mv))
             return np.zeros(len(mv))
-        z = self.samples[mv] @ self.diffs.T
-        ll = np.stack([answer_log_likelihood(z, m, self.lapse) for m in grid], axis=1)
+        ll = self._competence_log_likelihood(self.samples[mv])
         self.m_index[mv] = draw_log(self.rng, ll)
         return ll[np.arange(len(mv)), self.m_index[mv]]
+
+    def _competence_log_likelihood(self, samples: np.ndarray) -> np.ndarray:
+        """Log-likelihood of the archive for each sample (N, D) under each competence: (N, K)."""
+        z = samples @ self.diffs.T
+        return np.stack([answer_log_likelihood(z, m, self.lapse) for m in self.competence_grid],
+                        axis=1)
 
     def _gibbs_basis(self, mv: np.ndarray) -> np.ndarray:
         """Draw the smoothness basis of each sample in mv exactly from its conditional."""

@@ -121,15 +121,29 @@ def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
 
     shortfall ** power / information. The shortfall is E[max(max_k <w, y_k>, <w, y*>)] less
     EUS_NL(y_k, y*): what showing y_k gives up against the best of these candidates under each
-    w. The information is the mutual information between the answer and (w, M_A) (BALD), so a
-    pair whose outcome only the user's noise decides costs more.
+    w. The information is the mutual information between the answer and w (BALD), so a pair
+    whose outcome only the user's noise decides costs more. Where M_A is learned it is a
+    nuisance, averaged out of each w's answer (Posterior.competence_given_w): an answer that
+    would only tell the learner how noisy its user is does not count as information about what
+    they want.
     """
     u_new, u_best, p = _answers(posterior, y, y_best)
     w = posterior.weights
     best = np.maximum(u_new.max(axis=1), u_best[:, 0])
     shortfall = w @ best - _selected(u_new, u_best, p, w)
-    information = _binary_entropy(w @ p) - w @ _binary_entropy(p)
+    p_w = _answer_given_w(posterior, u_new - u_best, p)
+    information = _binary_entropy(w @ p_w) - w @ _binary_entropy(p_w)
     return np.maximum(shortfall, 1e-12) ** power / np.maximum(information, 1e-12)
+
+
+def _answer_given_w(posterior: Posterior, gap: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Each sample's probability of the answer "new" given its w alone (N, K), M_A averaged."""
+    given_w = posterior.competence_given_w()
+    if given_w.shape[1] == 1:
+        return p
+    grid = posterior.competence_grid
+    p_all = answer_likelihood(gap[:, :, None], grid[None, None, :], posterior.lapse)
+    return np.einsum('nkm,nm->nk', p_all, given_w)
 
 
 def knowledge_gradient(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
