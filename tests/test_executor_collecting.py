@@ -1,4 +1,6 @@
 """The executor collects its triplets after start-up, in chunks, and answers meanwhile."""
+import time
+
 from pf_msgs_py import decode, Status, Transitions
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
@@ -26,6 +28,10 @@ def test_humanoid_executor_answers_while_collecting():
                               reader_qos('transitions'))
     command = probe.create_publisher(TOPICS['command'][0])
     node = ExecutorNode(rt)  # returns at once: nothing collected yet
+    # a triplet as slow as the slowest machine's (50 ms), so that collection spans several
+    # chunks however fast this one simulates
+    draw = node.core.world.random_triplets
+    node.core.world.random_triplets = lambda k, rng: (time.sleep(0.05 * k), draw(k, rng))[1]
     try:
         assert node.core.collecting and node.core.status().progress == 0.0
         assert spin_all([rt, probe], lambda: any(

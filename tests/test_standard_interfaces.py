@@ -4,6 +4,7 @@
 and JointState from the humanoid executor; their DDS wire format and type hashes (the published
 Jazzy ones).
 """
+import itertools
 import struct
 
 import pytest
@@ -119,6 +120,8 @@ def test_humanoid_executor_publishes_robot_description_and_joint_states(tmp_path
         world = node.core.world
         cand = Candidate(policy_id=0, task='nao_lattice13',
                          actions=[int(a) for a in world.intended_policy()])
+        ticks = itertools.count()  # a control tick every 10 ms, however fast this machine
+        node.core.recorder.clock = lambda: 0.01 * next(ticks)  # simulates
         node.publish_all(node.core.on_candidate(cand, 0.0))  # held until the learner names it
         node.publish_all(node.core.on_learner_status(
             Status(node='learner', state='waiting_demonstration', pending_policy_id=0), 0.1))
