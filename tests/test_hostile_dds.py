@@ -5,6 +5,7 @@ extra fields, wrong types, NaN and infinity, huge strings and arrays, giant inte
 nesting, unknown, stale, future, forged-session and duplicate ids) and a flood is counted exactly
 once by every node that reads the topic; no node dies and the session's state is unchanged.
 """
+import json
 import os
 
 import pytest
@@ -43,7 +44,7 @@ def test_every_topic_refuses_and_counts_its_corpus_once(dds_domain, tmp_path):
         grown = {n: {k: v - counts[n].get(k, 0) for k, v in probe.status[n].rejected.items()
                      if v != counts[n].get(k, 0)} for n in counts}
         assert result['by_node'] == {n: (e, e) for n, (e, _) in result['by_node'].items()}, \
-            grown
+            json.dumps({'by_node': result['by_node'], 'grown': grown}, sort_keys=True)
         after = probe.status['learner']
         assert (after.n_answers, after.open_query_id, after.best_policy_id, after.w_mean) == \
             (before.n_answers, before.open_query_id, before.best_policy_id, before.w_mean)
