@@ -9,6 +9,7 @@ arrays, giant integers, and ids that are unknown, stale, from the future, of ano
 or duplicates. :data:`READERS` says which node reads which topic.
 """
 import json
+import time
 from typing import Any, Dict, List, Tuple
 
 from pf_msgs_py import (
@@ -73,8 +74,9 @@ def send(probe: Any, items: Dict[str, List[Tuple[str, str]]], flood: int = 0,
 
     ``flood``: that many more copies of one malformed preference, back to back. Returns
     ``tried`` (payload x reading node), ``counted`` (the nodes' rejection counts grew by as
-    much in all), ``by_node`` (expected, counted) and ``missing`` (labels not counted).
+    much in all), ``by_node`` (expected, counted) and ``seconds`` (until every count was in).
     """
+    t0 = time.monotonic()
     nodes = sorted({n for key in items for n in READERS[key]})
     before = {n: probe.status[n].rejected_total for n in nodes}
     expected = dict.fromkeys(nodes, 0)
@@ -91,10 +93,11 @@ def send(probe: Any, items: Dict[str, List[Tuple[str, str]]], flood: int = 0,
         return {n: probe.status[n].rejected_total - before[n] for n in nodes}
 
     probe.wait(lambda: all(grown()[n] >= expected[n] for n in nodes), timeout)
+    seconds = time.monotonic() - t0
     probe.rt.spin(timeout_s=1.0)  # a count beyond the expected one shows too
     counted = grown()
     return {'tried': sum(expected.values()), 'counted': sum(counted.values()),
-            'by_node': {n: (expected[n], counted[n]) for n in nodes}}
+            'by_node': {n: (expected[n], counted[n]) for n in nodes}, 'seconds': seconds}
 
 
 def corpus(session: str, open_query: int, pending_policy: int, best_policy: int,
