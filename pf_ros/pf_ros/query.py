@@ -138,12 +138,11 @@ def information_ratio(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
 
 def _answer_given_w(posterior: Posterior, gap: np.ndarray, p: np.ndarray) -> np.ndarray:
     """Each sample's probability of the answer "new" given its w alone (N, K), M_A averaged."""
-    given_w = posterior.competence_given_w()
-    if given_w.shape[1] == 1:
-        return p
     grid = posterior.competence_grid
-    p_all = answer_likelihood(gap[:, :, None], grid[None, None, :], posterior.lapse)
-    return np.einsum('nkm,nm->nk', p_all, given_w)
+    if len(grid) == 1:  # M_A fixed: each sample's answer is already w's alone
+        return p
+    p_all = answer_likelihood(gap[:, :, None], grid, posterior.lapse)
+    return np.einsum('nkm,nm->nk', p_all, posterior.competence_given_w())
 
 
 def knowledge_gradient(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
