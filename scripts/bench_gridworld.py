@@ -34,6 +34,9 @@ def main() -> None:
                              'target is a block, a single state or three states '
                              '(Posterior.over gridworld.target_family; dense targets are not in '
                              'it)')
+    parser.add_argument('--ties', action='store_true',
+                        help="a user who says 'tie' between runs of equal utility, where the "
+                             "paper's flips a coin (settings named '... user says tie')")
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a learner parameter (PFConfig field), e.g. restarts=5')
     args = parser.parse_args()
@@ -52,6 +55,8 @@ def main() -> None:
                          f'{", ".join(s.name for s in paper_settings(base))}')
     if args.oracle:
         settings = [s.told_the_family() for s in settings]
+    if args.ties:
+        settings = [s.saying_ties() for s in settings]
     start = time.time()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     rows, complete = run_rows('gridworld', partial(GridWorld.for_seed, args.targets), settings,
@@ -62,7 +67,7 @@ def main() -> None:
     plots = plot_curves(pooled, prefix) if pooled else []
     write_json(args.json, rows, command='scripts/bench_gridworld.sh', seeds=args.seeds,
                first_seed=args.first_seed, targets=args.targets, overrides=args.set,
-               oracle=args.oracle,
+               oracle=args.oracle, ties=args.ties,
                budget=args.budget, wall_time_s=time.time() - start, plots=plots,
                complete=complete)
     print(f'\nwrote {args.json} and {", ".join(plots)} in {time.time() - start:.0f} s'

@@ -61,6 +61,23 @@ def test_an_oracle_setting_believes_only_the_family_and_learns_within_it():
     assert len(result.normalised) == 12
 
 
+def test_a_setting_whose_user_says_tie_archives_ties_that_move_the_belief():
+    setting = Setting('M_E=0.25 M_A=0.25', .25, PFConfig(n_samples=200)).saying_ties()
+    assert setting.user_ties and setting.name == 'M_E=0.25 M_A=0.25 user says tie'
+    world = GridWorld(target=[(4, 4)])  # one far state: the runs that miss it are worth the same
+    result = session(world, setting, 12, 0, keep_loop=True)
+    loop = result.loop
+    words = [a.answer for a in loop.archive.answers]
+    assert 'tie' in words and set(words) <= {'new', 'best', 'tie'}
+    for a in loop.archive.answers:
+        if a.answer == 'tie':  # only between runs the hidden utility cannot tell apart
+            gap = world.w_star @ (loop.archive.features(a.new_policy_id)
+                                  - loop.archive.features(a.best_policy_id))
+            assert abs(gap) < 1e-9
+    decisive = sum(w in ('new', 'best') for w in words)
+    assert len(loop.posterior.diffs) == decisive + 2 * words.count('tie')
+
+
 def _run(seed, target, qts, budget=10):
     curve = [0.0] * budget if qts is None else [0.0] * (qts - 1) + [1.0] * (budget - qts + 1)
     return {'setting': 's', 'seed': seed, 'target': target, 'normalised': curve,

@@ -56,6 +56,42 @@ def test_event_flow_answers_move_the_best_and_the_posterior():
     assert loop.recommend().shape == (world.horizon - 1, world.n_states)  # a table (T, S)
 
 
+def test_a_tie_says_the_two_are_worth_about_the_same():
+    world, rng, loop = _loop()
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    gap = loop.archive.features(q.new_policy_id) - loop.best_features
+
+    def spread():  # posterior-mean |utility gap| between the two demonstrations
+        p = loop.posterior
+        return float(p.weights @ np.abs(p.samples @ gap))
+
+    before = spread()
+    best = loop.best_policy_id
+    loop.on_answer(q.query_id, 'tie')
+    assert loop.best_policy_id == best and len(loop.posterior.diffs) == 2
+    np.testing.assert_allclose(loop.posterior.diffs, [gap, -gap])
+    assert spread() < 0.8 * before, (spread(), before)
+
+
+def test_a_person_who_finds_every_run_alike_is_shown_other_places():
+    """Ties inform the belief, so a learner told "the same" goes to look elsewhere."""
+    world = GridWorld(target=[(2, 2)])
+    rng = np.random.default_rng(1)
+    loop = PFLoop(tabular_optimiser(world, rng), SMALL, np.random.default_rng(2))
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    places = set()
+    for _ in range(15):
+        q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+        places.add(int(np.argmax(c.expected)))  # where the run was to spend most of its time
+        c = loop.on_answer(q.query_id, 'tie')
+    assert len(places) >= 8, sorted(places)
+
+
 @pytest.mark.parametrize('bad,error', [
     ([np.nan] * 25, InvalidFeatures), ([np.inf] + [0.0] * 24, InvalidFeatures),
     ([0.1] * 24, DimensionMismatch), ('not numbers', InvalidFeatures),

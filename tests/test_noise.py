@@ -51,3 +51,12 @@ def test_ties_are_coin_flips_and_never_errors():
     answers = [user.prefers_new(0.3, 0.3 + 1e-13) for _ in range(2000)]
     assert user.errors == 0
     assert 0.45 < np.mean(answers) < 0.55
+
+
+def test_a_user_who_says_ties_calls_equal_runs_a_tie_and_judges_the_rest():
+    plain = ScriptedUser(0.25, np.random.default_rng(4))
+    assert {plain.answer(0.3, 0.3) for _ in range(200)} == {'new', 'best'}  # coin flips
+    user = ScriptedUser(0.25, np.random.default_rng(4), says_ties=True)
+    assert [user.answer(0.3, 0.3 + 1e-13) for _ in range(50)] == ['tie'] * 50
+    assert user.answer(0.9, 0.1) == 'new' and user.answer(0.1, 0.9) == 'best'  # gap >= M
+    assert (user.answers, user.errors) == (52, 0)

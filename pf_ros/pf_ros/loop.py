@@ -358,8 +358,9 @@ class PFLoop:
         """
         Learn from the answer to the open query and return the next candidate.
 
-        'new' / 'best' condition the posterior on that demonstration winning; 'tie' and
-        'skip' are archived without moving the belief or the best so far.
+        'new' / 'best' condition the posterior on that demonstration winning, 'tie' on the two
+        being worth about the same (_answer_gaps); 'tie' and 'skip' leave the best so far, and
+        'skip' is archived without moving the belief.
         """
         query = self.check_answer(query_id, answer)
         record = AnswerRecord(query.query_id, query.new_policy_id, query.best_policy_id, answer)
@@ -407,7 +408,7 @@ class PFLoop:
 
     def _gaps(self, answers: Sequence[AnswerRecord]) -> np.ndarray:
         """Return the posterior's archive: winner minus loser for each decisive answer."""
-        gaps = [g for g in (self._answer_gap(r) for r in answers) if g is not None]
+        gaps = [g for r in answers for g in self._answer_gaps(r)]
         return np.array(gaps).reshape(-1, self.dim)
 
     def _best_after(self, answers: Sequence[AnswerRecord]) -> Optional[int]:
@@ -523,15 +524,21 @@ class PFLoop:
             self.optimiser.observe_transitions(record.transitions)
         self.pending = None
 
-    def _answer_gap(self, record: AnswerRecord) -> Optional[np.ndarray]:
-        """Winner's features minus the loser's, or None for a tie or a skip."""
+    def _answer_gaps(self, record: AnswerRecord) -> List[np.ndarray]:
+        """
+        Return what an answer tells the posterior, as winner-minus-loser feature gaps.
+
+        One gap for 'new' or 'best'; for a 'tie' both, as if each demonstration had beaten
+        the other once (a likelihood P(z) P(-z), highest where the two are worth the same:
+        the person could not tell them apart); none for a 'skip'.
+        """
         y_new = self.archive.features(record.new_policy_id)
         y_best = self.archive.features(record.best_policy_id)
-        return {'new': y_new - y_best, 'best': y_best - y_new}.get(record.answer)
+        return {'new': [y_new - y_best], 'best': [y_best - y_new],
+                'tie': [y_new - y_best, y_best - y_new]}.get(record.answer, [])
 
     def _apply_answer(self, record: AnswerRecord) -> None:
-        gap = self._answer_gap(record)
-        if gap is not None:
+        for gap in self._answer_gaps(record):
             self.posterior.observe(gap)
         if record.answer == 'new':
             self.best_policy_id = record.new_policy_id

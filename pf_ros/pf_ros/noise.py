@@ -49,11 +49,13 @@ def answer_log_likelihood(z: np.ndarray, competence: ArrayLike, lapse: float = 0
 class ScriptedUser:
     """An emulated user of competence M_E who judges demonstrations by a hidden utility."""
 
-    def __init__(self, competence: float, rng: np.random.Generator):
+    def __init__(self, competence: float, rng: np.random.Generator, says_ties: bool = False):
+        """says_ties: answer 'tie' between demonstrations of equal utility (see answer)."""
         if not competence > 0:
             raise ValueError(f'competence M_E must be positive, got {competence!r}')
         self.competence = float(competence)
         self.rng = rng
+        self.says_ties = bool(says_ties)
         self.answers = 0
         self.errors = 0
 
@@ -72,6 +74,18 @@ class ScriptedUser:
         if gap != 0.0 and answer != (gap > 0):
             self.errors += 1
         return answer
+
+    def answer(self, u_new: float, u_best: float) -> str:
+        """
+        Answer a query as a word: 'new' or 'best' (prefers_new), or 'tie'.
+
+        With says_ties, demonstrations equal in utility (a gap below TIE_TOLERANCE) are called
+        a tie instead of a coin flip: a person who can say "the same" does.
+        """
+        if self.says_ties and abs(float(u_new) - float(u_best)) < TIE_TOLERANCE:
+            self.answers += 1
+            return 'tie'
+        return 'new' if self.prefers_new(u_new, u_best) else 'best'
 
     @property
     def error_rate(self) -> float:

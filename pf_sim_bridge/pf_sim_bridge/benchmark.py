@@ -33,16 +33,23 @@ class Setting:
 
     oracle: the learner's belief is the exact posterior over the world's target family
     (world.target_family()) instead of config's prior: a bound on what any prior could give.
+    user_ties: the scripted user says 'tie' between runs of equal utility, where the paper's
+    flips a coin (ScriptedUser.says_ties).
     """
 
     name: str
     user_competence: float
     config: PFConfig
     oracle: bool = False
+    user_ties: bool = False
 
     def told_the_family(self) -> 'Setting':
         """Return this setting with the oracle's belief (its name says so)."""
         return replace(self, name=self.name + ' oracle prior', oracle=True)
+
+    def saying_ties(self) -> 'Setting':
+        """Return this setting with a user who says 'tie' (its name says so)."""
+        return replace(self, name=self.name + ' user says tie', user_ties=True)
 
 
 def session(world: Any, setting: Setting, budget: int, seed: int,
@@ -50,7 +57,7 @@ def session(world: Any, setting: Setting, budget: int, seed: int,
     """Run one scripted session of a setting on a world (run_scripted_session's kwargs)."""
     support = world.target_family() if setting.oracle else None
     return run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
-                                support=support, **kwargs)
+                                support=support, user_ties=setting.user_ties, **kwargs)
 
 
 def learner_config(assignments: Sequence[str], base: Optional[PFConfig] = None) -> PFConfig:

@@ -74,7 +74,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
                          learn_moves: bool = True, keep_loop: bool = False,
                          support: Optional[Tuple[np.ndarray, np.ndarray]] = None,
-                         ) -> SessionResult:
+                         user_ties: bool = False) -> SessionResult:
     """
     Run `budget` queries of PF against `world` with a scripted user of competence M_E.
 
@@ -83,6 +83,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     utility, latency, answered new) is called after each query. keep_loop keeps the learner in
     the result (for probes that go on from its final belief). support (hypotheses, log prior):
     the learner's belief is the exact posterior over them (Posterior.over), not config's prior.
+    user_ties: the user answers 'tie' between runs of equal utility (ScriptedUser.says_ties).
     """
     rng = np.random.default_rng(seed)
     world_rng, learner_rng, user_rng = (np.random.default_rng(s)
@@ -91,7 +92,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
         support[0], learner_rng, support[1], config.competence, config.competence_grid,
         config.lapse)
     loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng, posterior=posterior)
-    user = ScriptedUser(user_competence, user_rng)
+    user = ScriptedUser(user_competence, user_rng, says_ties=user_ties)
     normalised = normalised_scale(world)
     result = SessionResult()
 
@@ -105,11 +106,12 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     for q in range(1, budget + 1):
         demo, query = demonstrate(candidate)
         errors_before = user.errors
-        new = user.prefers_new(demo.utility, best.utility)
+        answer = user.answer(demo.utility, best.utility)
+        new = answer == 'new'
         if new:
             best = demo
         start = time.perf_counter()
-        candidate = loop.on_answer(query.query_id, 'new' if new else 'best')
+        candidate = loop.on_answer(query.query_id, answer)
         result.latencies.append(time.perf_counter() - start)
         result.user_errors.append(user.errors > errors_before)
         score = normalised(loop.recommend())
