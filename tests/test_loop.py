@@ -165,6 +165,27 @@ def test_restore_resumes_the_same_belief_and_open_query(config):
     assert fresh.n_answers == 5
 
 
+
+def test_a_stored_belief_is_used_only_beside_the_answer_gaps_it_was_taken_after():
+    world, rng, loop = _loop(3)
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    for answer in ('new', 'tie', 'best'):
+        q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+        c = loop.on_answer(q.query_id, answer)
+    belief, a = loop.belief(), loop.archive
+    assert int(belief.posterior['n_gaps']) == 4  # a tie is two gaps
+    older = replace(belief, posterior={k: v for k, v in belief.posterior.items()
+                                       if k != 'n_gaps'})  # a belief of an older version
+    other = replace(belief, posterior={**belief.posterior, 'n_gaps': np.array(3)})
+    for stored, exact in ((belief, True), (older, False), (other, False)):
+        _, _, fresh = _loop(4)
+        fresh.restore(list(a.demos.values()), a.answers, belief=stored)
+        np.testing.assert_array_equal(fresh.posterior.diffs, loop.posterior.diffs)
+        assert np.array_equal(fresh.posterior.samples, loop.posterior.samples) == exact
+
+
 def test_queries_to_success_definition():
     assert queries_to_success([0.1, 0.97, 0.5, 0.96, 1.0]) == 4
     assert queries_to_success([0.99, 0.99]) == 1

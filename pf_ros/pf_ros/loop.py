@@ -437,7 +437,7 @@ class PFLoop:
                     self.posterior.set_state(belief.posterior, self._gaps(done))
                     self.rng.bit_generator.state = belief.rng_state
                 except (ValueError, TypeError, KeyError):
-                    pass  # a belief of another configuration: refit
+                    pass  # a belief of another configuration or an older version: refit
                 else:
                     for gap in self._gaps(self.archive.answers[belief.n_answers:]):
                         self.posterior.observe(gap)

@@ -292,16 +292,22 @@ class Posterior:
         """
         Return a copy of everything the belief is but its archive of answer gaps.
 
-        (To go back to it exactly: an undo, a restarted learner.)
+        (To go back to it exactly: an undo, a restarted learner.) `n_gaps`: how many answer
+        gaps it had seen, so that it is never restored beside another archive.
         """
-        return {k: np.copy(getattr(self, k)) for k in self._STATE}
+        state = {k: np.copy(getattr(self, k)) for k in self._STATE}
+        state['n_gaps'] = np.array(len(self.diffs))
+        return state
 
     def set_state(self, state: dict, diffs: np.ndarray) -> None:
         """
         Return to a state taken by state(), given the answer gaps it had seen.
 
-        ValueError (nothing changes) when the state does not fit this posterior.
+        ValueError (nothing changes) when the state does not fit this posterior or was taken
+        after another number of gaps; KeyError when it lacks a part (a state of an older
+        version).
         """
+        n_gaps = int(np.asarray(state['n_gaps']))
         shapes = {'_latent': self._latent.shape, 'samples': self.samples.shape,
                   'b_index': self.b_index.shape, 'm_index': self.m_index.shape,
                   'log_weights': self.log_weights.shape, 'step_size': self.step_size.shape}
@@ -310,6 +316,9 @@ class Posterior:
         diffs = np.asarray(diffs, dtype=float).reshape(-1, self.dim)
         if bad or not all(np.all(np.isfinite(v)) for v in values.values()):
             raise ValueError(f'belief state does not fit this posterior ({bad or "not finite"})')
+        if n_gaps != len(diffs):
+            raise ValueError(f'belief state was taken after {n_gaps} answer gaps, not '
+                             f'{len(diffs)}')
         for k, value in values.items():
             setattr(self, k, value.astype(float) if k == 'step_size' else value)
         self.diffs = diffs
