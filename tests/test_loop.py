@@ -165,7 +165,6 @@ def test_restore_resumes_the_same_belief_and_open_query(config):
     assert fresh.n_answers == 5
 
 
-
 def test_a_stored_belief_is_used_only_beside_the_answer_gaps_it_was_taken_after():
     world, rng, loop = _loop(3)
     c = loop.propose()
