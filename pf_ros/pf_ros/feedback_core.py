@@ -195,8 +195,8 @@ class FeedbackCore(RejectionCounter):
         new_key, best_key = (q.session, q.new_policy_id), (q.session, q.best_policy_id)
         if new_key not in self.utilities or best_key not in self.utilities:
             return []  # wait for both scores
-        new = self.user.prefers_new(self.utilities[new_key], self.utilities[best_key])
-        return self._answer('new' if new else 'best', 'scripted', now)
+        answer = self.user.answer(self.utilities[new_key], self.utilities[best_key])
+        return self._answer(answer, 'scripted', now)
 
     def _next_query_id(self) -> int:
         """Return the id of the query after every one known (the one an answer may overtake)."""

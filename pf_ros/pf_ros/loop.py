@@ -407,7 +407,7 @@ class PFLoop:
         return self.open_query
 
     def _gaps(self, answers: Sequence[AnswerRecord]) -> np.ndarray:
-        """Return the posterior's archive: winner minus loser for each decisive answer."""
+        """Return the posterior's archive: every answer's gaps (_answer_gaps), in order."""
         gaps = [g for r in answers for g in self._answer_gaps(r)]
         return np.array(gaps).reshape(-1, self.dim)
 

@@ -46,6 +46,12 @@ def answer_log_likelihood(z: np.ndarray, competence: ArrayLike, lapse: float = 0
     return np.log(answer_likelihood(z, competence, lapse)).sum(axis=-1)
 
 
+def utility_gap(u_new: float, u_best: float) -> float:
+    """Return u_new - u_best, 0 where the two are equal up to rounding (TIE_TOLERANCE)."""
+    gap = float(u_new) - float(u_best)
+    return 0.0 if abs(gap) < TIE_TOLERANCE else gap
+
+
 class ScriptedUser:
     """An emulated user of competence M_E who judges demonstrations by a hidden utility."""
 
@@ -66,9 +72,7 @@ class ScriptedUser:
         An error is an answer for the one with strictly lower true utility; ties (gaps below
         TIE_TOLERANCE, i.e. equal up to rounding) are coin flips and never count as errors.
         """
-        gap = float(u_new) - float(u_best)
-        if abs(gap) < TIE_TOLERANCE:
-            gap = 0.0
+        gap = utility_gap(u_new, u_best)
         answer = bool(self.rng.random() < preference_probability(gap, self.competence))
         self.answers += 1
         if gap != 0.0 and answer != (gap > 0):
@@ -82,7 +86,7 @@ class ScriptedUser:
         With says_ties, demonstrations equal in utility (a gap below TIE_TOLERANCE) are called
         a tie instead of a coin flip: a person who can say "the same" does.
         """
-        if self.says_ties and abs(float(u_new) - float(u_best)) < TIE_TOLERANCE:
+        if self.says_ties and utility_gap(u_new, u_best) == 0.0:
             self.answers += 1
             return 'tie'
         return 'new' if self.prefers_new(u_new, u_best) else 'best'
