@@ -30,10 +30,10 @@ def main() -> None:
     parser.add_argument('--only', default='',
                         help='comma-separated setting names to run (default: all)')
     parser.add_argument('--oracle', action='store_true',
-                        help='a bound, not a learner: the learner believes exactly that the '
-                             'target is a block, a single state or three states '
-                             '(Posterior.over gridworld.target_family; dense targets are not in '
-                             'it)')
+                        help="a bound, not a learner: the learner's prior is the law random "
+                             'targets are drawn from, a quarter each on the blocks, the single '
+                             'states, the triples (gridworld.target_family) and the sphere '
+                             '(dense targets; Posterior.over with sphere_share)')
     parser.add_argument('--ties', action='store_true',
                         help="a user who says 'tie' between runs of equal utility, where the "
                              "paper's flips a coin (settings named '... user says tie')")

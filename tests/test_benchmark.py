@@ -48,16 +48,20 @@ def test_the_gridworld_family_holds_every_finite_target_a_seed_can_draw():
         assert found == (0 if world.target_name == 'dense' else 1), world.target_name
 
 
-def test_an_oracle_setting_believes_only_the_family_and_learns_within_it():
+def test_an_oracle_setting_believes_the_targets_law_and_learns_within_it():
     setting = Setting('M_E=0.25 M_A=0.25', .25, PFConfig(n_samples=200)).told_the_family()
     assert setting.oracle and setting.name == 'M_E=0.25 M_A=0.25 oracle prior'
     world = GridWorld()
-    family, log_prior = world.target_family()
+    family, _ = world.target_family()
+    fresh = session(world, setting, 0, 0, keep_loop=True).loop.posterior
+    atoms = fresh.fixed
+    assert atoms.sum() == len(family) and (~atoms).sum() == 200  # the dense kind: sampled
+    assert fresh.weights[atoms].sum() == pytest.approx(1 - world.family_sphere_share)
     result = session(world, setting, 12, 0, keep_loop=True)
     post = result.loop.posterior
-    np.testing.assert_allclose(post.samples, family, atol=1e-12)  # the family, never moved
-    truth = np.flatnonzero(np.all(np.isclose(family, world.w_star), axis=1))[0]
-    assert post.weights[truth] > 5 * np.exp(log_prior[truth])
+    np.testing.assert_allclose(post.samples[atoms], family, atol=1e-12)  # never moved
+    truth = np.flatnonzero(np.all(np.isclose(post.samples[atoms], world.w_star), axis=1))[0]
+    assert post.weights[atoms][truth] > 5 * fresh.weights[atoms][truth]
     assert len(result.normalised) == 12
 
 

@@ -253,6 +253,20 @@ def test_a_fixed_support_rejects_what_is_not_a_family():
     np.testing.assert_allclose(one.mean(), [0.0, 1.0])
 
 
+def test_a_family_with_a_sphere_share_weighs_both_parts_by_their_evidence():
+    rng = np.random.default_rng(2)
+    hyps = np.eye(3)
+    post = Posterior.over(hyps, rng, np.log([0.5, 0.25, 0.25]), sphere_share=0.25,
+                          n_samples=400)
+    assert post.weights[post.fixed].sum() == pytest.approx(0.75)
+    np.testing.assert_allclose(post.weights[post.fixed], [0.375, 0.1875, 0.1875])
+    for _ in range(20):  # feature 0 keeps beating feature 1: the atom e_0 explains it best
+        post.observe(np.array([1.0, -1.0, 0.0]))
+    assert post.weights[post.fixed][0] > 0.75
+    with pytest.raises(ValueError, match='sphere_share'):
+        Posterior.over(hyps, rng, sphere_share=1.0)
+
+
 def test_a_centred_posterior_lives_where_answers_see_and_matches_its_grid_posterior():
     """Time-share gaps sum to zero: the centred belief is the posterior on the plane's circle."""
     rng = np.random.default_rng(3)

@@ -140,13 +140,23 @@ class Posterior:
     def over(cls, hypotheses: np.ndarray, rng: np.random.Generator,
              log_prior: Optional[np.ndarray] = None, competence: Optional[float] = 0.25,
              competence_grid: Sequence[float] = DEFAULT_COMPETENCE_GRID,
-             lapse: float = 0.01) -> 'Posterior':
+             lapse: float = 0.01, sphere_share: float = 0.0,
+             n_samples: int = 2000) -> 'Posterior':
         """
         Return the exact posterior over a finite set of utility weights (K, D), normalised here.
 
         log_prior (K,) weighs them (default uniform). With competence None, each hypothesis is
         paired with every competence of the grid (uniform), so M_A is learned exactly too.
+        sphere_share in [0, 1): that share of the prior is the uniform law on the sphere
+        (`n_samples` moving samples, neither smoothed nor centred), for a family with a
+        continuous kind as well (the gridworld's dense targets); the rest is the hypotheses'.
         """
+        if not 0.0 <= sphere_share < 1.0:
+            raise ValueError(f'sphere_share must lie in [0, 1), got {sphere_share!r}')
+        if sphere_share > 0.0:
+            return cls(np.shape(hypotheses)[-1], rng, n_samples=n_samples,
+                       competence=competence, competence_grid=competence_grid, lapse=lapse,
+                       atoms=(hypotheses, log_prior), atom_share=1.0 - sphere_share)
         w = np.atleast_2d(np.asarray(hypotheses, dtype=float))
         if len(w) == 1 and competence is not None:  # a belief needs two samples: two copies
             w = np.r_[w, w]

@@ -31,8 +31,9 @@ class Setting:
     """
     A user competence M_E and the learner's configuration (its M_A, or learned).
 
-    oracle: the learner's belief is the exact posterior over the world's target family
-    (world.target_family()) instead of config's prior: a bound on what any prior could give.
+    oracle: the learner's belief is the exact posterior under the law the world's targets are
+    drawn from (world.target_family(), and the sphere for the share it leaves out,
+    world.family_sphere_share) instead of config's prior: a bound on what any prior could give.
     user_ties: the scripted user says 'tie' between runs of equal utility, where the paper's
     flips a coin (ScriptedUser.says_ties).
     """
@@ -55,7 +56,9 @@ class Setting:
 def session(world: Any, setting: Setting, budget: int, seed: int,
             **kwargs: Any) -> SessionResult:
     """Run one scripted session of a setting on a world (run_scripted_session's kwargs)."""
-    support = world.target_family() if setting.oracle else None
+    support = None
+    if setting.oracle:
+        support = (*world.target_family(), getattr(world, 'family_sphere_share', 0.0))
     return run_scripted_session(world, setting.user_competence, setting.config, budget, seed,
                                 support=support, user_ties=setting.user_ties, **kwargs)
 

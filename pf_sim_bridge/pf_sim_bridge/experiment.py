@@ -73,7 +73,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                              tabular_optimiser),
                          on_query: Optional[Callable[[int, float, float, bool], None]] = None,
                          learn_moves: bool = True, keep_loop: bool = False,
-                         support: Optional[Tuple[np.ndarray, np.ndarray]] = None,
+                         support: Optional[Tuple[np.ndarray, np.ndarray, float]] = None,
                          user_ties: bool = False) -> SessionResult:
     """
     Run `budget` queries of PF against `world` with a scripted user of competence M_E.
@@ -81,8 +81,9 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
     The world's ``run(policy, rng)`` gives each demonstration (features, true utility, moves);
     with learn_moves the moves refine the learner's model. on_query(query number, normalised
     utility, latency, answered new) is called after each query. keep_loop keeps the learner in
-    the result (for probes that go on from its final belief). support (hypotheses, log prior):
-    the learner's belief is the exact posterior over them (Posterior.over), not config's prior.
+    the result (for probes that go on from its final belief). support (hypotheses, log prior,
+    sphere share): the learner's belief is the exact posterior over them, with that share of the
+    prior uniform on the sphere (Posterior.over), not config's prior.
     user_ties: the user answers 'tie' between runs of equal utility (ScriptedUser.says_ties).
     """
     rng = np.random.default_rng(seed)
@@ -90,7 +91,7 @@ def run_scripted_session(world: Any, user_competence: float, config: PFConfig, b
                                         for s in rng.bit_generator.seed_seq.spawn(3))
     posterior = None if support is None else Posterior.over(
         support[0], learner_rng, support[1], config.competence, config.competence_grid,
-        config.lapse)
+        config.lapse, sphere_share=support[2], n_samples=config.n_samples)
     loop = PFLoop(make_optimiser(world, world_rng), config, learner_rng, posterior=posterior)
     user = ScriptedUser(user_competence, user_rng, says_ties=user_ties)
     normalised = normalised_scale(world)

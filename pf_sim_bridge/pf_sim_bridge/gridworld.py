@@ -28,6 +28,9 @@ ACTIONS = ('up', 'down', 'left', 'right', 'stay')
 _MOVES = ((-1, 0), (1, 0), (0, -1), (0, 1), (0, 0))
 #: The kinds of hidden utility `random` targets cycle through (seed modulo 4).
 TARGET_KINDS = ('block', 'single', 'several', 'dense')
+#: The share of `random` targets drawn from a continuous law (`dense`: uniform directions on
+#: the sphere), outside target_family's finite hypotheses: a bound's prior gives it the sphere.
+DENSE_SHARE = 1.0 / len(TARGET_KINDS)
 TARGET_FAMILIES = ('corner', 'random')
 
 
@@ -77,7 +80,8 @@ def target_family(size: int = 5, start: Tuple[int, int] = (0, 0)) -> Tuple[np.nd
 
     Every 2 x 2 block, single state and three states that `block`, `single` and `several` may
     draw (the corner block among them), each kind a third of the mass; `dense` has no finite
-    family. For a bound: a learner told the family knows all a prior could.
+    family (a bound's prior gives it DENSE_SHARE on the sphere, the rest to these). For a
+    bound: a learner told the targets' law knows all a prior could.
     """
     n = size * size
     others = _others(size, start)
@@ -226,6 +230,9 @@ class GridWorld:
     def target_family(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return the finite family of hidden utilities targets are drawn from (target_family)."""
         return target_family(self.size, divmod(self.start, self.size))
+
+    #: The share of the targets' law that target_family leaves out (the dense kind, DENSE_SHARE).
+    family_sphere_share = DENSE_SHARE
 
     def optimal_policy(self) -> np.ndarray:
         """Return the optimal policy table for w* in the true world (backward induction)."""
