@@ -105,6 +105,8 @@ class GridWorld:
     """A size x size grid; moves succeed with probability 1 - slip, a move into a wall fails."""
 
     n_actions = len(ACTIONS)
+    #: The share of the targets' law that target_family leaves out (the dense kind, DENSE_SHARE).
+    family_sphere_share = DENSE_SHARE
 
     def __init__(self, size: int = 5, slip: float = 0.5, gamma: float = 0.95,
                  horizon: int = 300, start: Tuple[int, int] = (0, 0),
@@ -230,9 +232,6 @@ class GridWorld:
     def target_family(self) -> Tuple[np.ndarray, np.ndarray]:
         """Return the finite family of hidden utilities targets are drawn from (target_family)."""
         return target_family(self.size, divmod(self.start, self.size))
-
-    #: The share of the targets' law that target_family leaves out (the dense kind, DENSE_SHARE).
-    family_sphere_share = DENSE_SHARE
 
     def optimal_policy(self) -> np.ndarray:
         """Return the optimal policy table for w* in the true world (backward induction)."""
