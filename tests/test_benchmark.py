@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pf_ros.loop import PFConfig
-from pf_sim_bridge.benchmark import print_table, rows_of, session, Setting
+from pf_sim_bridge.benchmark import print_table, rows_of, run_jobs, session, Setting
 from pf_sim_bridge.experiment import run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, target_kind, TARGET_KINDS, target_weights
 from pf_sim_bridge.humanoid.lattice_spec import build_lattice
@@ -165,3 +165,20 @@ def test_the_probe_runs_on_a_replayed_lattice_with_its_targets(script):
         assert same['duel_p@0.25'] == 0.5 and same['duel_answers@0.25'] is None
     finally:
         world.close()
+
+
+def _echo(job):
+    if job == 'stop':  # what a Ctrl-C does to the loop over finished runs
+        raise KeyboardInterrupt
+    return {'job': job}
+
+
+def test_runs_report_each_tenth_into_a_log_and_an_interrupt_keeps_what_finished(capsys):
+    records, complete = run_jobs(_echo, list(range(20)), 'toy', processes=1)
+    lines = [x for x in capsys.readouterr().err.splitlines() if x.startswith('toy: ')]
+    assert complete and len(records) == 20
+    assert len(lines) == 10, lines
+    assert lines[0].startswith('toy: 2/20 done,') and lines[-1].startswith('toy: 20/20 done,')
+    records, complete = run_jobs(_echo, [0, 1, 2, 'stop', 4], 'toy', processes=1)
+    assert not complete and [r['job'] for r in records] == [0, 1, 2]
+    assert 'interrupted: 3 of 5 runs finished' in capsys.readouterr().err

@@ -128,7 +128,7 @@ def run_jobs(worker: Callable[[Any], Dict[str, Any]], jobs: Sequence[Any], desc:
     """
     processes = processes or min(os.cpu_count() or 1, len(jobs))
     records: List[Dict[str, Any]] = []
-    bar = progress(len(jobs), desc)
+    bar = progress(len(jobs), desc, report=True)
     context = mp.get_context('spawn' if spawn else 'fork')
     pool = context.Pool(processes) if processes > 1 else None
     try:
