@@ -1,7 +1,7 @@
 """Progress bars with an ETA for long work (triplets, sessions, benchmarks), on stderr."""
 import sys
 import time
-from typing import Any, Callable
+from typing import Any
 
 
 class NoBar:
@@ -12,14 +12,12 @@ class NoBar:
     estimate of the time left), so a benchmark run into a log file still shows it is going.
     """
 
-    def __init__(self, total: int, desc: str = '', report: bool = False,
-                 clock: Callable[[], float] = time.monotonic):
+    def __init__(self, total: int, desc: str = '', report: bool = False):
         self.total = total
         self.n = 0
         self.desc = desc
         self.report = report
-        self._clock = clock
-        self._start = clock()
+        self._start = time.monotonic()
         self._tenths = 0
 
     def update(self, k: int = 1) -> None:
@@ -30,7 +28,7 @@ class NoBar:
         tenths = min(10, self.n * 10 // self.total)
         if tenths > self._tenths:
             self._tenths = tenths
-            spent = self._clock() - self._start
+            spent = time.monotonic() - self._start
             left = spent * max(self.total - self.n, 0) / self.n
             print(f'{self.desc}: {self.n}/{self.total} done, {spent:.0f} s, about {left:.0f} s '
                   'to go', file=sys.stderr, flush=True)
