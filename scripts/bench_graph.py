@@ -22,6 +22,7 @@ from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.runtime.dds import DdsRuntime
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
 from pf_sim_bridge.benchmark import print_figures
+from pf_sim_bridge.executor_core import TASKS
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.dirname(sys.executable)
@@ -143,6 +144,11 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
     parser.add_argument('--json', default='')
     opts = parser.parse_args(argv)
+    if min(opts.queries, opts.repeat) < 1 or opts.rtt_samples < 2 or opts.seed < 0:
+        parser.error('--queries and --repeat must be positive, --rtt-samples at least 2, '
+                     '--first-seed non-negative')
+    if opts.task not in TASKS:
+        parser.error(f'--task: unknown task {opts.task!r}; known: {", ".join(sorted(TASKS))}')
     params = {'seed': opts.seed}
     locals_, graphs, same = [], [], True
     with tempfile.TemporaryDirectory(prefix='pf_bench_graph_') as workdir:

@@ -30,6 +30,7 @@ from pf_ros.mdp import TabularOptimiser
 from pf_sim_bridge.benchmark import learner_config, print_table, rows_of, run_jobs, run_record
 from pf_sim_bridge.benchmark import session, Setting, write_json
 from pf_sim_bridge.humanoid.lattice import PostureLattice
+from pf_sim_bridge.humanoid.lattice_spec import build_lattice, SIZES as LATTICE_SIZES
 from pf_sim_bridge.humanoid.replay import ReplayLattice
 from pf_sim_bridge.humanoid.robot import Humanoid, posture
 
@@ -163,6 +164,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                     help='override a learner parameter (PFConfig field), e.g. restarts=5')
     args = ap.parse_args(argv)
+    if min(args.seeds, args.budget13, args.budget20, args.n_triplets, args.workers) < 1 \
+            or args.first_seed < 0 or args.user_competence <= 0 \
+            or args.throughput_seconds <= 0:
+        ap.error('--seeds, --budget13, --budget20, --n-triplets, --workers, '
+                 '--user-competence and --throughput-seconds must be positive, '
+                 '--first-seed non-negative')
+    unknown = sorted(set(args.sizes) - set(LATTICE_SIZES))
+    if unknown:
+        ap.error(f'--sizes: no lattice of {unknown[0]} postures; known: '
+                 f'{", ".join(map(str, sorted(LATTICE_SIZES)))}')
+    postures = {}  # size -> every posture but the start: the targets `all` takes in turn
+    for size in args.sizes:
+        spec = build_lattice(size)
+        postures[size] = [n for i, n in enumerate(spec.names) if i != spec.start]
+        if args.targets != 'all' and args.targets not in postures[size]:
+            ap.error(f'--targets must be all or a posture of the {size}-posture lattice: '
+                     f'{", ".join(postures[size])}')
     try:
         bases = {size: learner_config(args.set, task_config(
             os.path.join(args.params_dir, f'nao_lattice{size}.yaml'))) for size in args.sizes}
@@ -180,10 +198,6 @@ def main(argv: Optional[List[str]] = None) -> int:
     for size in args.sizes:
         t0 = time.perf_counter()
         world = PostureLattice(size)
-        names = [n for n in world.spec.names if n != world.spec.names[world.start]]
-        if args.targets != 'all' and args.targets not in names:
-            ap.error(f'--targets must be all or a posture of the {size}-posture lattice: '
-                     f'{", ".join(names)}')
         reference = reference_model(world, args.cache)
         world.close()
         ref_wall = time.perf_counter() - t0
@@ -199,7 +213,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                                     replace(PAPER_CONFIG, competence=m_a_cfg)))
         if args.oracle:
             settings = [s.told_the_family() for s in settings]
-        targets = names if args.targets == 'all' else [args.targets]
+        targets = postures[size] if args.targets == 'all' else [args.targets]
         for setting in settings:
             rows.extend(_rows(args, size, setting, budget, targets, reference, ref_wall, tp))
         if any(r.get('partial') for r in rows):

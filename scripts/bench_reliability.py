@@ -302,7 +302,9 @@ def main(argv: List[str]) -> int:
     parser.add_argument('--failovers', type=int, default=3)
     parser.add_argument('--flood', type=int, default=200)
     parser.add_argument('--soak-answers', type=int, default=2000)
-    parser.add_argument('--resume-at', type=int, default=1000)
+    parser.add_argument('--resume-at', type=int, default=None,
+                        help='answers at which the soak restarts the learner (default 1000, '
+                             'or --soak-answers if fewer)')
     parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
     parser.add_argument('--only', default='', help='comma-separated sections: kills, '
                         'subsets, failovers, malformed, soak')
@@ -312,6 +314,16 @@ def main(argv: List[str]) -> int:
     opts = parser.parse_args(argv)
     everything = {'kills', 'subsets', 'failovers', 'malformed', 'soak'}
     only = set(filter(None, opts.only.split(','))) or everything
+    if only - everything:
+        parser.error(f'--only: unknown section {sorted(only - everything)[0]!r}; known: '
+                     f'{", ".join(sorted(everything))}')
+    if opts.resume_at is None:
+        opts.resume_at = min(1000, opts.soak_answers)
+    if min(opts.kills, opts.failovers, opts.flood, opts.resume_at) < 1 or opts.seed < 0 \
+            or opts.soak_answers < 100 or opts.resume_at > opts.soak_answers:
+        parser.error('--kills, --failovers, --flood and --resume-at must be positive, '
+                     '--soak-answers at least 100 (memory growth counts from answer 100) and '
+                     'at least --resume-at, --first-seed non-negative')
     rng = np.random.default_rng(opts.seed)
     result: Dict[str, Any] = {}
     t0 = time.monotonic()

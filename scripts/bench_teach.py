@@ -99,6 +99,9 @@ def main(argv: List[str]) -> int:
     ap.add_argument('--task', default='nao_lattice13')
     ap.add_argument('--json', default=os.path.join(ROOT, 'results', 'bench_teach.json'))
     opts = ap.parse_args(argv)
+    if min(opts.seeds, opts.budget) < 1 or opts.first_seed < 0 or opts.competence <= 0:
+        ap.error('--seeds, --budget and --competence must be positive, --first-seed '
+                 'non-negative')
     base = os.path.join(ROOT, 'results', 'bench_teach')
     os.makedirs(base, exist_ok=True)
     runs = []

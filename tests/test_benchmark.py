@@ -182,3 +182,45 @@ def test_runs_report_each_tenth_into_a_log_and_an_interrupt_keeps_what_finished(
     records, complete = run_jobs(_echo, [0, 1, 2, 'stop', 4], 'toy', processes=1)
     assert not complete and [r['job'] for r in records] == [0, 1, 2]
     assert 'interrupted: 3 of 5 runs finished' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['--seeds', '0'], 'must be positive'),
+    (['--first-seed', '-1'], 'non-negative'),
+    (['--budget20', '0'], 'must be positive'),
+    (['--sizes', '13', '7'], 'no lattice of 7 postures; known: 13, 20'),
+    (['--targets', 'cartwheel'], 'a posture of the 13-posture lattice'),
+    (['--sizes', '20', '--targets', 'right_hand_up3'], None),
+])
+def test_the_humanoid_benchmark_refuses_bad_options_before_it_simulates(
+        script, capsys, monkeypatch, argv, says):
+    bench = script('bench_humanoid')
+
+    def no_simulation(seconds):  # reached only once every option is valid
+        raise RuntimeError('simulating')
+
+    monkeypatch.setattr(bench, 'throughput', no_simulation)
+    if says is None:  # a posture of the 20-posture lattice only: valid for --sizes 20
+        with pytest.raises(RuntimeError, match='simulating'):
+            bench.main(argv)
+        return
+    with pytest.raises(SystemExit) as exc:
+        bench.main(argv)
+    assert exc.value.code == 2 and says in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('name, argv, says', [
+    ('bench_graph', ['--queries', '0'], 'must be positive'),
+    ('bench_graph', ['--task', 'cartwheel'], "unknown task 'cartwheel'"),
+    ('bench_reliability', ['--kills', '-1'], 'must be positive'),
+    ('bench_reliability', ['--only', 'kill'], "unknown section 'kill'"),
+    ('bench_reliability', ['--soak-answers', '50'], 'at least 100'),
+    ('bench_reliability', ['--soak-answers', '500', '--resume-at', '600'],
+     'at least --resume-at'),
+    ('bench_teach', ['--seeds', '0'], 'must be positive'),
+    ('bench_teach', ['--competence', '0'], 'must be positive'),
+])
+def test_every_benchmark_refuses_bad_options_with_a_reason(script, capsys, name, argv, says):
+    with pytest.raises(SystemExit) as exc:
+        script(name).main(argv)
+    assert exc.value.code == 2 and says in capsys.readouterr().err
