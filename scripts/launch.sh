@@ -9,6 +9,9 @@
 #                                       terminal (`pf-say --session DIR new`).
 #   pf_start NAME PKG EXE ARGS...       starts a node in the background, log in DIR/NAME.log
 #   pf_run PKG EXE ARGS...              runs a node in the foreground (this terminal)
+#   pf_watch                            tells this terminal, once, when a node pf_start started
+#                                       is gone, with its log's last line (a person should
+#                                       never wait on a node that is not there)
 # Sets ROOT, MODE, PY, PARAMS, DIR, TRANSPORT, PIDS; on exit every started node is stopped.
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
@@ -48,7 +51,7 @@ pf_launch_init() {
     printf 'export ROS_AUTOMATIC_DISCOVERY_RANGE=%q\n' "$ROS_AUTOMATIC_DISCOVERY_RANGE"
     [ "$MODE" = scripts ] && printf 'export PF_TRANSPORT=%q\n' "$TRANSPORT"
   } > "$DIR/pf.env"
-  PIDS=()
+  PIDS=(); PF_NAMES=(); PF_WATCHER=""
   trap pf_cleanup EXIT
   trap 'exit 130' INT TERM
 }
@@ -72,7 +75,38 @@ pf_start() {
   local name="$1"; shift
   ( PF_DETACH=1 pf_exec_node "$@" ) >"$DIR/$name.log" 2>&1 &
   PIDS+=($!)
+  PF_NAMES+=("$name")
   echo "${PIDS[*]}" > "$DIR/pids"
+}
+
+pf_alive() {  # a process that exists and has not ended (a zombie has)
+  local stat
+  stat="$(cat "/proc/$1/stat" 2>/dev/null)" || { kill -0 "$1" 2>/dev/null; return; }
+  stat="${stat##*) }"
+  [ "${stat%% *}" != Z ]
+}
+
+pf_watch() {
+  local pids=("${PIDS[@]}") names=("${PF_NAMES[@]}") me
+  me="$(basename "$0")"
+  (
+    declare -A told=()
+    while sleep 1; do
+      for i in "${!names[@]}"; do
+        [ -n "${told[$i]:-}" ] && continue
+        pf_alive "${pids[$i]}" && continue
+        told[$i]=1
+        local log="$DIR/${names[$i]}.log" last
+        last="$(grep -v '^[[:space:]]*$' "$log" 2>/dev/null | tail -n 1)"
+        printf '\r\n%s: the %s node stopped; its log (%s) ends: %s\n' \
+          "$me" "${names[$i]}" "$log" "${last:-(empty)}" >&2
+        printf '%s: every answer given is stored: q quits, and the same command with --dir %s' \
+          "$me" "$DIR" >&2
+        printf ' resumes\n' >&2
+      done
+    done
+  ) &
+  PF_WATCHER=$!
 }
 
 pf_run() {
@@ -81,6 +115,7 @@ pf_run() {
 
 pf_cleanup() {
   local pid
+  [ -n "${PF_WATCHER:-}" ] && kill -TERM "$PF_WATCHER" 2>/dev/null
   for pid in "${PIDS[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
   for _ in 1 2 3 4 5 6 7 8 9 10; do
     local any=0

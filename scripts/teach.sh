@@ -18,6 +18,10 @@ shift
 SEED=0; LEARNER_COMPETENCE=""; TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; RENDER=1
 while [ $# -gt 0 ]; do
   case "$1" in
+    --seed|--learner-competence|--transport|--dir)
+      [ $# -ge 2 ] || { echo "teach.sh: $1 needs a value" >&2; exit 2; };;
+  esac
+  case "$1" in
     --seed) SEED="$2"; shift 2;;
     --learner-competence) LEARNER_COMPETENCE="$2"; shift 2;;
     --transport) TRANSPORT="$2"; shift 2;;
@@ -26,6 +30,11 @@ while [ $# -gt 0 ]; do
     *) echo "teach.sh: unknown option $1" >&2; exit 2;;
   esac
 done
+[[ "$SEED" =~ ^[0-9]+$ ]] || { echo "teach.sh: --seed must be a whole number >= 0, got '$SEED'" >&2
+  exit 2; }
+[ -z "$LEARNER_COMPETENCE" ] || [[ "$LEARNER_COMPETENCE" =~ ^-?[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$ ]] \
+  || { echo "teach.sh: --learner-competence must be a number (<= 0: learned), got" \
+         "'$LEARNER_COMPETENCE'" >&2; exit 2; }
 # shellcheck source=launch.sh
 source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"
@@ -51,9 +60,14 @@ MON=(--record-only --dir "$DIR" --task "$TASK")
 [ "$MODE" = scripts ] && MON+=(--transport "$TRANSPORT")
 setsid "$PY" "$ROOT/scripts/session_monitor.py" "${MON[@]}" >"$DIR/monitor.log" 2>&1 &
 PIDS+=($!)
+pf_watch
 set +e
 pf_run pf_ros feedback "${FB_ARGS[@]}" 2>"$DIR/feedback.log"
 CODE=$?
 set -e
+if [ "$CODE" != 0 ] && [ "$CODE" != 130 ]; then
+  echo "teach: the feedback node stopped (exit $CODE); its log ends:" \
+    "$(grep -v '^[[:space:]]*$' "$DIR/feedback.log" | tail -n 1)" >&2
+fi
 echo "teach: report: pf-report $DIR   (node logs in $DIR)"
 exit "$CODE"

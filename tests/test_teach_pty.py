@@ -5,6 +5,7 @@ A person's keys answer, undo, Ctrl-C while an answer is in flight, a restart res
 the session's SQLite archive holds exactly the answers the terminal showed as taken.
 """
 import os
+import signal
 import sqlite3
 import subprocess
 import sys
@@ -122,3 +123,37 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(dds_domain, 
     for pid in (folder / 'pids').read_text().split():  # every node stopped
         assert not os.path.exists(f'/proc/{pid}') or \
             open(f'/proc/{pid}/stat').read().split(')')[-1].split()[0] == 'Z'
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['--seed', 'x'], "--seed must be a whole number >= 0, got 'x'"),
+    (['--learner-competence', 'abc'], '--learner-competence must be a number'),
+    (['--seed'], '--seed needs a value'),
+])
+def test_teach_refuses_bad_options_before_it_starts_a_node(tmp_path, argv, says):
+    folder = tmp_path / 'never'
+    done = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'teach.sh'), 'gridworld',
+                           '--dir', str(folder)] + argv, capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2 and says in done.stderr
+    assert not folder.exists()  # refused before a session folder or a node
+
+
+def test_teach_tells_the_person_when_a_node_stops(dds_domain, tmp_path):
+    env = dict(os.environ, PF_NO_VIEWER='1', PF_TRANSPORT='dds')
+    env.pop('CYCLONEDDS_URI', None)
+    folder = tmp_path / 'teach'
+    d = TeachDriver('gridworld', ['--dir', str(folder), '--transport', 'dds'], env=env,
+                    log=str(tmp_path / 'screen.log'))
+    try:
+        d.expect(r'== query #1 ==', 120)
+        learner = int((folder / 'pids').read_text().split()[1])  # executor, learner
+        os.kill(learner, signal.SIGKILL)  # as the kernel's OOM killer would
+        m = d.expect(r'the learner node stopped; its log \((\S+)\) ends: (.*)', 10)
+        assert m.group(1) == str(folder / 'learner.log') and 'learner ready' in m.group(2)
+        d.expect(rf'q quits, and the same command with --dir {folder} resumes', 5)
+        d.key('q')
+        d.expect(r'bye', 30)
+        assert d.wait(60) == 0
+    finally:
+        d.close()
