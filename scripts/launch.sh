@@ -9,11 +9,29 @@
 #                                       terminal (`pf-say --session DIR new`).
 #   pf_start NAME PKG EXE ARGS...       starts a node in the background, log in DIR/NAME.log
 #   pf_run PKG EXE ARGS...              runs a node in the foreground (this terminal)
+#   pf_need_value OPTION ARGC           exits 2 unless the option has a value after it
+#   pf_check_int OPTION VALUE MIN       exits 2 unless VALUE is a whole number >= MIN
+#   pf_check_number OPTION VALUE        exits 2 unless VALUE is a number
 #   pf_watch                            tells this terminal, once, when a node pf_start started
 #                                       is gone, with its log's last line (a person should
 #                                       never wait on a node that is not there)
 # Sets ROOT, MODE, PY, PARAMS, DIR, TRANSPORT, PIDS; on exit every started node is stopped.
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# Options are checked before any node starts, so that a typo costs no session.
+pf_need_value() {
+  [ "$2" -ge 2 ] || { echo "$(basename "$0"): $1 needs a value" >&2; exit 2; }
+}
+
+pf_check_int() {
+  [[ "$2" =~ ^[0-9]+$ ]] && [ "$2" -ge "$3" ] || {
+    echo "$(basename "$0"): $1 must be a whole number >= $3, got '$2'" >&2; exit 2; }
+}
+
+pf_check_number() {
+  [[ "$2" =~ ^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]] || {
+    echo "$(basename "$0"): $1 must be a number, got '$2'" >&2; exit 2; }
+}
 
 pf_launch_init() {
   local task="$1"

@@ -24,7 +24,10 @@ TASK="${1:-}"
 shift
 BUDGET=30; TIMEOUT=300; SEED=0; COMPETENCE=""; LEARNER_COMPETENCE=""; CONFIRM=1
 TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; JSON=""; LEARNER_EXTRA=()
+# shellcheck source=launch.sh
+source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
 while [ $# -gt 0 ]; do
+  case "$1" in --*) pf_need_value "$1" $#;; esac
   case "$1" in
     --budget) BUDGET="$2"; shift 2;;
     --timeout) TIMEOUT="$2"; shift 2;;
@@ -39,8 +42,14 @@ while [ $# -gt 0 ]; do
     *) echo "session.sh: unknown option $1" >&2; exit 2;;
   esac
 done
-# shellcheck source=launch.sh
-source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
+pf_check_int --budget "$BUDGET" 1
+pf_check_int --seed "$SEED" 0
+pf_check_int --confirm "$CONFIRM" 1
+pf_check_number --timeout "$TIMEOUT"
+awk -v t="$TIMEOUT" 'BEGIN { exit !(t > 0) }' || {
+  echo "session.sh: --timeout must be positive, got '$TIMEOUT'" >&2; exit 2; }
+[ -z "$COMPETENCE" ] || pf_check_number --competence "$COMPETENCE"
+[ -z "$LEARNER_COMPETENCE" ] || pf_check_number --learner-competence "$LEARNER_COMPETENCE"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"
 echo "session: task $TASK, budget $BUDGET queries, timeout ${TIMEOUT}s, $MODE" \
   "(transport $TRANSPORT, ROS_DOMAIN_ID $ROS_DOMAIN_ID), folder $DIR"

@@ -15,12 +15,11 @@ TASK="${1:-}"
   echo "usage: $0 TASK [--dir DIR] [--seed K] [--learner-competence M_A] [--transport T]" \
     "[--no-render]" >&2; exit 2; }
 shift
+# shellcheck source=launch.sh
+source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
 SEED=0; LEARNER_COMPETENCE=""; TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; RENDER=1
 while [ $# -gt 0 ]; do
-  case "$1" in
-    --seed|--learner-competence|--transport|--dir)
-      [ $# -ge 2 ] || { echo "teach.sh: $1 needs a value" >&2; exit 2; };;
-  esac
+  case "$1" in --seed|--learner-competence|--transport|--dir) pf_need_value "$1" $#;; esac
   case "$1" in
     --seed) SEED="$2"; shift 2;;
     --learner-competence) LEARNER_COMPETENCE="$2"; shift 2;;
@@ -30,13 +29,8 @@ while [ $# -gt 0 ]; do
     *) echo "teach.sh: unknown option $1" >&2; exit 2;;
   esac
 done
-[[ "$SEED" =~ ^[0-9]+$ ]] || { echo "teach.sh: --seed must be a whole number >= 0, got '$SEED'" >&2
-  exit 2; }
-[ -z "$LEARNER_COMPETENCE" ] || [[ "$LEARNER_COMPETENCE" =~ ^-?[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$ ]] \
-  || { echo "teach.sh: --learner-competence must be a number (<= 0: learned), got" \
-         "'$LEARNER_COMPETENCE'" >&2; exit 2; }
-# shellcheck source=launch.sh
-source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
+pf_check_int --seed "$SEED" 0
+[ -z "$LEARNER_COMPETENCE" ] || pf_check_number --learner-competence "$LEARNER_COMPETENCE"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"
 RESUME=""
 [ -f "$DIR/session.sqlite" ] && RESUME=" (resuming)"

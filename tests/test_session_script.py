@@ -64,3 +64,20 @@ def test_session_humanoid_reach_over_three_processes_improves(tmp_path):
     # the first demonstration is optimal for a prior draw; an answer later the recommendation
     # is better than random parameters (0) and holds the hand up (reach optimum is 1)
     assert max(scores) > 0.5, summary['lines']
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['--budget', 'x'], "--budget must be a whole number >= 1, got 'x'"),
+    (['--confirm', '0'], "--confirm must be a whole number >= 1, got '0'"),
+    (['--seed', '1.5'], "--seed must be a whole number >= 0, got '1.5'"),
+    (['--timeout', '-5'], "--timeout must be positive, got '-5'"),
+    (['--competence', 'abc'], "--competence must be a number, got 'abc'"),
+    (['--json'], '--json needs a value'),
+])
+def test_bad_options_are_refused_before_a_node_starts(tmp_path, argv, says):
+    folder = tmp_path / 'never'
+    done = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), 'gridworld',
+                           '--dir', str(folder)] + argv, capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2 and says in done.stderr
+    assert not folder.exists()
