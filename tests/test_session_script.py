@@ -1,4 +1,4 @@
-"""The session script, scripts/session.sh.
+"""The session script, scripts/session.sh (and teach.sh's options, checked alike).
 
 scripts/session.sh: three real processes over the dds backend; success within the budget on the
 13-posture humanoid lattice, failure exit on a spent budget, children always stopped.
@@ -66,17 +66,20 @@ def test_session_humanoid_reach_over_three_processes_improves(tmp_path):
     assert max(scores) > 0.5, summary['lines']
 
 
-@pytest.mark.parametrize('argv, says', [
-    (['--budget', 'x'], "--budget must be a whole number >= 1, got 'x'"),
-    (['--confirm', '0'], "--confirm must be a whole number >= 1, got '0'"),
-    (['--seed', '1.5'], "--seed must be a whole number >= 0, got '1.5'"),
-    (['--timeout', '-5'], "--timeout must be positive, got '-5'"),
-    (['--competence', 'abc'], "--competence must be a number, got 'abc'"),
-    (['--json'], '--json needs a value'),
+@pytest.mark.parametrize('script, argv, says', [
+    ('session.sh', ['--budget', 'x'], "--budget must be a whole number >= 1, got 'x'"),
+    ('session.sh', ['--confirm', '0'], "--confirm must be a whole number >= 1, got '0'"),
+    ('session.sh', ['--seed', '1.5'], "--seed must be a whole number >= 0, got '1.5'"),
+    ('session.sh', ['--timeout', '-5'], "--timeout must be positive, got '-5'"),
+    ('session.sh', ['--competence', 'abc'], "--competence must be a number, got 'abc'"),
+    ('session.sh', ['--json'], '--json needs a value'),
+    ('teach.sh', ['--seed', 'x'], "--seed must be a whole number >= 0, got 'x'"),
+    ('teach.sh', ['--learner-competence', 'abc'], '--learner-competence must be a number'),
+    ('teach.sh', ['--seed'], '--seed needs a value'),
 ])
-def test_bad_options_are_refused_before_a_node_starts(tmp_path, argv, says):
+def test_bad_options_are_refused_before_a_node_starts(tmp_path, script, argv, says):
     folder = tmp_path / 'never'
-    done = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), 'gridworld',
+    done = subprocess.run(['bash', os.path.join(ROOT, 'scripts', script), 'gridworld',
                            '--dir', str(folder)] + argv, capture_output=True, text=True,
                           timeout=30)
     assert done.returncode == 2 and says in done.stderr

@@ -125,20 +125,6 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(dds_domain, 
             open(f'/proc/{pid}/stat').read().split(')')[-1].split()[0] == 'Z'
 
 
-@pytest.mark.parametrize('argv, says', [
-    (['--seed', 'x'], "--seed must be a whole number >= 0, got 'x'"),
-    (['--learner-competence', 'abc'], '--learner-competence must be a number'),
-    (['--seed'], '--seed needs a value'),
-])
-def test_teach_refuses_bad_options_before_it_starts_a_node(tmp_path, argv, says):
-    folder = tmp_path / 'never'
-    done = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'teach.sh'), 'gridworld',
-                           '--dir', str(folder)] + argv, capture_output=True, text=True,
-                          timeout=30)
-    assert done.returncode == 2 and says in done.stderr
-    assert not folder.exists()  # refused before a session folder or a node
-
-
 def test_teach_tells_the_person_when_a_node_stops(dds_domain, tmp_path):
     env = dict(os.environ, PF_NO_VIEWER='1', PF_TRANSPORT='dds')
     env.pop('CYCLONEDDS_URI', None)
