@@ -105,8 +105,17 @@ def main(argv: Optional[List[str]] = None) -> int:
         ap.error(f'--bicycle-features must be one of {sorted(FEATURE_SETS)}')
     if any(w not in WORLDS for w in worlds) or args.seeds < 1:
         ap.error(f'--worlds must name some of {WORLDS}; --seeds must be positive')
+    if min(args.first_seed, args.budget, args.model_processes, args.model_budget) < 0:
+        ap.error('--first-seed, --budget, --model-processes and --model-budget must not be '
+                 'negative (0: the default)')
     wanted_opt = {o for o in args.optimisers.split(',') if o}
-    wanted_m = {float(m) for m in args.settings.split(',') if m}
+    try:
+        wanted_m = {float(m) for m in args.settings.split(',') if m}
+    except ValueError:
+        wanted_m = {0.0}
+    if min(wanted_m, default=1.0) <= 0:
+        ap.error(f'--settings must be positive competences separated by commas, '
+                 f'got {args.settings!r}')
     rows_spec = []
     for w in worlds:
         _, optimisers, budget = _world(w)

@@ -219,6 +219,8 @@ def test_the_humanoid_benchmark_refuses_bad_options_before_it_simulates(
      'at least --resume-at'),
     ('bench_teach', ['--seeds', '0'], 'must be positive'),
     ('bench_teach', ['--competence', '0'], 'must be positive'),
+    ('bench_continuous', ['--first-seed', '-1'], 'must not be negative'),
+    ('bench_continuous', ['--settings', '1,abc'], "got '1,abc'"),
 ])
 def test_every_benchmark_refuses_bad_options_with_a_reason(script, capsys, name, argv, says):
     with pytest.raises(SystemExit) as exc:
