@@ -1,6 +1,8 @@
 """A node given a bad command line stops with its reason and status 2, not a traceback."""
+import select
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -77,3 +79,37 @@ def test_pf_say_refuses_hostile_answers_with_a_reason(text, capsys):
     assert say.main([text, '--transport', 'local', '--timeout', '0.1']) == 1
     err = capsys.readouterr().err
     assert err.startswith('pf-say: ') and 'Traceback' not in err
+
+
+@pytest.mark.parametrize('backend', BACKENDS)
+def test_a_parameter_the_node_does_not_have_is_refused_with_the_reason(backend, tmp_path):
+    argv = ['--transport', backend, '--ros-args', '-p', 'competance:=0.5',
+            '-p', 'use_sim_time:=false']  # a typo, and a parameter every ROS 2 node has
+    code = f'import sys; from pf_ros.learner_node import main; sys.exit(main({argv!r}))'
+    proc = subprocess.Popen([sys.executable, '-P', '-c', code], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, cwd=str(tmp_path))
+    seen, deadline = [], time.monotonic() + 60
+    try:
+        while time.monotonic() < deadline and not any('refused' in s for s in seen):
+            if select.select([proc.stdout], [], [], 1.0)[0]:
+                seen.append(proc.stdout.readline())
+        time.sleep(0.5)  # and nothing refused after it (use_sim_time)
+        while select.select([proc.stdout], [], [], 0.5)[0] and proc.poll() is None:
+            seen.append(proc.stdout.readline())
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
+    refused = [s for s in seen if 'refused to set parameter' in s]
+    assert len(refused) == 1, ''.join(seen)
+    assert 'parameter competance: learner has no such parameter (a typo?)' in refused[0]
+    assert ' competence,' in refused[0]  # the parameters it has, to find the right one
+
+
+def test_only_undeclared_names_are_refused_and_each_is_counted():
+    from pf_ros.runtime.local import LocalBus, LocalRuntime
+    rt = LocalRuntime('n', LocalBus(), parameters={'a': 1, 'b_typo': 2, 'use_sim_time': True})
+    refused = []
+    rt.add_on_refused_parameter(lambda name, reason: refused.append(name))
+    assert rt.declare_parameter('a', 0) == 1
+    assert rt.refuse_undeclared(['a', 'b_typo', 'use_sim_time']) == ['b_typo']
+    assert refused == ['b_typo'] and rt.parameters() == {'a': 1}

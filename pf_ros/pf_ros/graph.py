@@ -173,7 +173,7 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
     and exit status 2, not a traceback.
     """
     try:
-        rt, _ = make_runtime(name, sys.argv[1:] if args is None else args)
+        rt, ros = make_runtime(name, sys.argv[1:] if args is None else args)
     except (ValueError, OSError) as exc:
         print(f'{name}: {exc}', file=sys.stderr)
         return 2
@@ -184,6 +184,7 @@ def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
         print(f'{name}: {exc}', file=sys.stderr)
         rt.shutdown()
         return 2
+    rt.refuse_undeclared(ros.params)  # a -p typo is said and counted, not silently ignored
     interrupted = False
     try:
         rt.spin()

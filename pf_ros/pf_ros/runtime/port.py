@@ -14,12 +14,14 @@ import logging
 import sys
 import time
 import traceback
-from typing import Any, Callable, Dict, List, Optional, Sequence as Seq, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence as Seq, Tuple
 
 from pf_ros.runtime import names, parameters
 from pf_ros.runtime.parameters import ParamSpec
 
 TriggerCallback = Callable[[], Tuple[bool, str]]
+#: Parameters every rclpy node has without declaring them: given on a command line, never a typo.
+STANDARD_PARAMETERS = ('use_sim_time', 'start_type_description_service')
 #: the default message type: the JSON protocol's carrier
 STRING = 'std_msgs/msg/String'
 #: the other types a node may publish (each backend knows them)
@@ -168,6 +170,19 @@ class Runtime(abc.ABC):
             return self._refuse(name, reason)
         self.logger.info(f'parameter {name} set to {self._params[name]!r}')
         return True, ''
+
+    def refuse_undeclared(self, given: Iterable[str]) -> List[str]:
+        """
+        Refuse (log and count, as a refused set) each given parameter the node never declared.
+
+        For the command line's ``-p`` names once the node is built: a typo there would
+        otherwise change nothing, silently. Returns the refused names.
+        """
+        unknown = sorted(set(given) - set(self._specs) - set(STANDARD_PARAMETERS))
+        for name in unknown:
+            self._refuse(name, f'{self.node_name} has no such parameter (a typo?), so it changes '
+                               f'nothing; its parameters: {", ".join(sorted(self._specs))}')
+        return unknown
 
     def add_on_refused_parameter(self, callback: Callable[[str, str], None]) -> None:
         """``callback(name, reason)`` for every refused set (the node counts them)."""
