@@ -112,8 +112,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         wanted_m = {float(m) for m in args.settings.split(',') if m}
     except ValueError:
-        wanted_m = {0.0}
-    if min(wanted_m, default=1.0) <= 0:
+        wanted_m = None
+    if wanted_m is None or min(wanted_m, default=1.0) <= 0:
         ap.error(f'--settings must be positive competences separated by commas, '
                  f'got {args.settings!r}')
     rows_spec = []

@@ -12,6 +12,8 @@
 #   pf_need_value OPTION ARGC           exits 2 unless the option has a value after it
 #   pf_check_int OPTION VALUE MIN       exits 2 unless VALUE is a whole number >= MIN
 #   pf_check_number OPTION VALUE        exits 2 unless VALUE is a number
+#   pf_check_positive OPTION VALUE      exits 2 unless VALUE is a number > 0
+#   pf_log_end NAME                     the last non-empty line of DIR/NAME.log
 #   pf_watch                            tells this terminal, once, when a node pf_start started
 #                                       is gone, with its log's last line (a person should
 #                                       never wait on a node that is not there)
@@ -31,6 +33,12 @@ pf_check_int() {
 pf_check_number() {
   [[ "$2" =~ ^-?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?$ ]] || {
     echo "$(basename "$0"): $1 must be a number, got '$2'" >&2; exit 2; }
+}
+
+pf_check_positive() {
+  pf_check_number "$1" "$2"
+  awk -v x="$2" 'BEGIN { exit !(x > 0) }' || {
+    echo "$(basename "$0"): $1 must be positive, got '$2'" >&2; exit 2; }
 }
 
 pf_launch_init() {
@@ -104,6 +112,10 @@ pf_alive() {  # a process that exists and has not ended (a zombie has)
   [ "${stat%% *}" != Z ]
 }
 
+pf_log_end() {
+  grep -v '^[[:space:]]*$' "$DIR/$1.log" 2>/dev/null | tail -n 1
+}
+
 pf_watch() {
   local pids=("${PIDS[@]}") names=("${PF_NAMES[@]}") me
   me="$(basename "$0")"
@@ -114,13 +126,12 @@ pf_watch() {
         [ -n "${told[$i]:-}" ] && continue
         pf_alive "${pids[$i]}" && continue
         told[$i]=1
-        local log="$DIR/${names[$i]}.log" last
-        last="$(grep -v '^[[:space:]]*$' "$log" 2>/dev/null | tail -n 1)"
+        local last
+        last="$(pf_log_end "${names[$i]}")"
         printf '\r\n%s: the %s node stopped; its log (%s) ends: %s\n' \
-          "$me" "${names[$i]}" "$log" "${last:-(empty)}" >&2
-        printf '%s: every answer given is stored: q quits, and the same command with --dir %s' \
-          "$me" "$DIR" >&2
-        printf ' resumes\n' >&2
+          "$me" "${names[$i]}" "$DIR/${names[$i]}.log" "${last:-(empty)}" >&2
+        printf '%s: %s %s resumes\n' "$me" 'every answer given is stored: q quits, and the' \
+          "same command with --dir $DIR" >&2
       done
     done
   ) &

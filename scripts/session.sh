@@ -45,9 +45,7 @@ done
 pf_check_int --budget "$BUDGET" 1
 pf_check_int --seed "$SEED" 0
 pf_check_int --confirm "$CONFIRM" 1
-pf_check_number --timeout "$TIMEOUT"
-awk -v t="$TIMEOUT" 'BEGIN { exit !(t > 0) }' || {
-  echo "session.sh: --timeout must be positive, got '$TIMEOUT'" >&2; exit 2; }
+pf_check_positive --timeout "$TIMEOUT"
 [ -z "$COMPETENCE" ] || pf_check_number --competence "$COMPETENCE"
 [ -z "$LEARNER_COMPETENCE" ] || pf_check_number --learner-competence "$LEARNER_COMPETENCE"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"

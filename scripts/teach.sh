@@ -60,8 +60,7 @@ pf_run pf_ros feedback "${FB_ARGS[@]}" 2>"$DIR/feedback.log"
 CODE=$?
 set -e
 if [ "$CODE" != 0 ] && [ "$CODE" != 130 ]; then
-  echo "teach: the feedback node stopped (exit $CODE); its log ends:" \
-    "$(grep -v '^[[:space:]]*$' "$DIR/feedback.log" | tail -n 1)" >&2
+  echo "teach: the feedback node stopped (exit $CODE); its log ends: $(pf_log_end feedback)" >&2
 fi
 echo "teach: report: pf-report $DIR   (node logs in $DIR)"
 exit "$CODE"
