@@ -30,7 +30,7 @@ learner:
     optimiser_options: "{budget: 24, processes: 2}"  # rollouts per optimise call; worker processes
 executor:
   ros__parameters:
-    task: nao_wave        # gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
+    task: nao_wave        # gridworld | cartpole | bicycle | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
     target: ""             # continuous tasks have one target, their hidden utility: leave empty
     seed: 0                # world random seed (each motion's start phase)
     n_triplets: 1000       # discrete worlds only (a continuous world sends no triplets)

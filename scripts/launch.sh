@@ -45,7 +45,11 @@ pf_launch_init() {
   local task="$1"
   TRANSPORT="$2"; DIR="$3"
   PARAMS="$ROOT/config/$task.yaml"
-  [ -f "$PARAMS" ] || { echo "$(basename "$0"): no parameter file $PARAMS" >&2; exit 2; }
+  if [ ! -f "$PARAMS" ]; then
+    local known; known=$(cd "$ROOT/config" && ls -- *.yaml | sed 's/\.yaml$//' | tr '\n' ' ')
+    echo "$(basename "$0"): unknown task '$task' (no $PARAMS); tasks: ${known% }" >&2
+    exit 2
+  fi
   if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix pf_ros >/dev/null 2>&1 \
       && [ "$TRANSPORT" != "dds" ]; then
     MODE=ros2; PY=python3

@@ -4,7 +4,7 @@
 #                           [--learner-competence M_A] [--confirm K]
 #                           [--transport auto|rclpy|dds] [--dir SESSION_DIR] [--json PATH]
 #                           [--learner-param NAME:=VALUE ...]
-# TASK: gridworld | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
+# TASK: gridworld | cartpole | bicycle | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
 # (parameters from config/TASK.yaml). --learner-param overrides one learner parameter (again
 # for more), e.g. --learner-param 'optimiser_options:="{budget: 24}"' for a quick session
 # (a YAML string: quoted inside, as ros2 run would need it).

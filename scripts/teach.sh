@@ -41,7 +41,7 @@ echo "teach: from another terminal: pf-say --session $DIR new   (or: source $DIR
 ROSARGS=(--ros-args --params-file "$PARAMS" -p "seed:=$SEED")
 EXEC_ARGS=("${ROSARGS[@]}")
 FB_ARGS=("${ROSARGS[@]}" -p mode:=terminal)
-if [ "$RENDER" = 1 ] && [ "$TASK" != gridworld ]; then
+if [ "$RENDER" = 1 ] && [ "${TASK#nao_}" != "$TASK" ]; then  # the humanoid's tasks render
   EXEC_ARGS+=(-p "render_dir:=$DIR/render")
   FB_ARGS+=(-p "render_dir:=$DIR/render")
 fi

@@ -32,8 +32,12 @@ def test_parameter_file_matches_the_declared_parameters(path, node, declared):
 
 
 def test_there_is_a_file_per_task():
-    assert {os.path.basename(p) for p in FILES} >= {'gridworld.yaml', 'nao_lattice13.yaml',
-                                                    'nao_lattice20.yaml'}
+    from pf_sim_bridge.executor_core import TASKS
+    assert {os.path.basename(p) for p in FILES} == {f'{task}.yaml' for task in TASKS}
+    for path in FILES:  # and each file's nodes run that task
+        task = os.path.basename(path)[:-len('.yaml')]
+        assert load_params_file(path, 'learner')['task'] == task
+        assert load_params_file(path, 'executor')['task'] == task
 
 
 @pytest.mark.parametrize('path', FILES, ids=os.path.basename)

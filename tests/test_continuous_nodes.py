@@ -168,3 +168,55 @@ def test_each_continuous_task_has_a_recorded_optimum_above_random_parameters(tas
         world.close()
     with pytest.raises(ValueError, match='one target'):
         make_world(task, 'right_hand_up')
+
+
+#: the paper's continuous worlds as executor tasks: (task, parameterisation, a valid vector)
+PAPER = [('cartpole', 'cartpole_feedback_3', [0.5, 0.5, 0.0]),
+         ('cartpole', 'cartpole_q_30', [0.0] * 30),
+         ('bicycle', 'bicycle_net_4_29_2', [0.0] * 205)]
+
+
+@pytest.mark.parametrize('task,family,params', PAPER)
+def test_the_paper_worlds_run_vectors_of_their_families_and_refuse_others(task, family, params):
+    core = ExecutorCore(ExecutorConfig(task=task))
+    assert core.status().state == 'ready' and core.status().progress is None  # no triplets
+
+    def send(policy_id, **kw):
+        fields = {'policy_id': policy_id, 'task': task, 'kind': 'vector',
+                  'params': list(params), 'parameterisation': family, 'session': 's'}
+        fields.update(kw)
+        return dict(core.on_candidate(Candidate(**fields)))
+
+    out = send(1)
+    demo, score = out['demonstration'], out['score']
+    assert len(demo.features) == core.world.dim and demo.errors == []
+    assert 1 <= demo.length <= core.world.n_steps and 0.0 <= score.true_utility <= 1.0
+    # the demonstration's length is the steps it lasted: no utility is earned after a fall
+    assert score.true_utility <= demo.length / core.world.n_steps + 1e-12
+    other = 'nao_oscillator_22' if task == 'cartpole' else 'cartpole_feedback_3'
+    for policy_id, change, reason in (
+            (2, {'parameterisation': other}, 'wrong_parameterisation'),
+            (3, {'params': list(params) + [0.0]}, 'wrong_dimension'),
+            (4, {'params': [float('nan')] * len(params)}, 'invalid_policy'),
+            (5, {'kind': 'tabular', 'params': [], 'actions': [0]}, 'unsupported_kind')):
+        assert list(send(policy_id, **change)) == ['status']
+        assert core.rejected[f'candidate:{reason}'] == 1, core.last_rejection
+    assert core.n_demonstrations == 1
+    best = BestPolicy(iteration=1, task=task, kind='vector', params=list(params),
+                      parameterisation=family)
+    (_, rec), = core.on_best_policy(best)
+    world = core.world
+    assert rec.normalised == pytest.approx(
+        (rec.true_utility - world.random_policy_value()) / (1.0 - world.random_policy_value()))
+    with pytest.raises(ValueError, match='one target'):
+        ExecutorCore(ExecutorConfig(task=task, target='upright'))
+
+
+def test_a_cartpole_feedback_out_of_its_box_is_refused():
+    core = ExecutorCore(ExecutorConfig(task='cartpole'))
+    out = core.on_candidate(Candidate(policy_id=1, task='cartpole', kind='vector',
+                                      params=[2.0, 0.0, 0.0],
+                                      parameterisation='cartpole_feedback_3', session='s'))
+    assert [k for k, _ in out] == ['status']
+    assert core.rejected == {'candidate:invalid_policy': 1}
+    assert '[-1, 1]' in core.last_rejection

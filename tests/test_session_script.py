@@ -1,7 +1,8 @@
 """The session script, scripts/session.sh (and teach.sh's options, checked alike).
 
 scripts/session.sh: three real processes over the dds backend; success within the budget on the
-13-posture humanoid lattice, failure exit on a spent budget, children always stopped.
+13-posture humanoid lattice, the paper's cartpole and bicycle and the humanoid's reach, failure
+exit on a spent budget, children always stopped, an unknown task refused.
 """
 import json
 import os
@@ -64,6 +65,27 @@ def test_session_humanoid_reach_over_three_processes_improves(tmp_path):
     # the first demonstration is optimal for a prior draw; an answer later the recommendation
     # is better than random parameters (0) and holds the hand up (reach optimum is 1)
     assert max(scores) > 0.5, summary['lines']
+
+
+@pytest.mark.parametrize('task', ['cartpole', 'bicycle'])
+def test_the_paper_continuous_worlds_run_over_three_processes(tmp_path, task):
+    """The task files' defaults: LSPI (cartpole) and CMA-ES (bicycle) in the learner's plugin."""
+    proc, summary = run_session(tmp_path, task, '--budget', '3', '--timeout', '240')
+    assert summary['result'] in ('success', 'budget_spent'), proc.stdout + proc.stderr
+    assert summary['rejected'] == {}
+    scores = [line['normalised'] for line in summary['lines']]
+    assert len(scores) == summary['queries'] >= 1
+    # within three answers a recommendation keeps the pole up or rides upright for most of
+    # the demonstration, where random actions score 0
+    assert max(scores) > 0.5, summary['lines']
+
+
+def test_an_unknown_task_is_refused_with_the_known_ones(tmp_path):
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), 'cartpol'],
+                          cwd=str(tmp_path), capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "unknown task 'cartpol'" in proc.stderr and 'cartpole' in proc.stderr
+    assert 'gridworld' in proc.stderr and not (tmp_path / 'sessions').exists()
 
 
 @pytest.mark.parametrize('script, argv, says', [

@@ -33,11 +33,13 @@ class LSPIOptimiser:
     scales them); terminal (N,) marks s' where the demonstration ends (features 0 after);
     start_basis (M, n_b): b(s0) for start states, whose mean ybar is reported, times
     (1 - gamma) so that it matches the world's normalised discounted features.
+    parameterisation names the policies (their Q-weights) in a Candidate.
     """
 
     def __init__(self, basis: np.ndarray, actions: np.ndarray, next_basis: np.ndarray,
                  terminal: np.ndarray, features: np.ndarray, start_basis: np.ndarray,
-                 n_actions: int, gamma: float, max_iter: int = 20, ridge: float = 1e-6):
+                 n_actions: int, gamma: float, max_iter: int = 20, ridge: float = 1e-6,
+                 parameterisation: str = ''):
         basis, next_basis = np.asarray(basis, float), np.asarray(next_basis, float)
         actions = np.asarray(actions, dtype=int)
         n, n_b = basis.shape
@@ -49,6 +51,7 @@ class LSPIOptimiser:
             raise ValueError(f'gamma must lie in (0, 1), got {gamma}')
         self.n_actions, self.n_basis, self.gamma = int(n_actions), n_b, float(gamma)
         self.max_iter, self.ridge = int(max_iter), float(ridge)
+        self.parameterisation = str(parameterisation)
         self.dim = int(np.shape(features)[1])
         self.next_basis = next_basis
         self.alive = ~np.asarray(terminal, dtype=bool)

@@ -46,6 +46,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
+from pf_ros.mdp import InvalidPolicyError, PolicyShapeError
 from pf_sim_bridge.policy_value import SeededValue
 
 V, G, D_CM, C, H, L, R = 10.0 / 3.6, 9.82, 0.3, 0.66, 0.94, 1.11, 0.34
@@ -63,6 +64,8 @@ _ACTION_SCALE = np.array([T_MAX, D_MAX])
 
 N_IN, N_HIDDEN, N_OUT = 4, 29, 2
 N_PARAMS = N_HIDDEN * N_IN + N_HIDDEN + N_OUT * N_HIDDEN + N_OUT
+#: a Candidate's ``parameterisation`` of the networks' weights (task ``bicycle``)
+PARAMETERISATION = f'bicycle_net_{N_IN}_{N_HIDDEN}_{N_OUT}'
 _TILT_CENTRES, _RATE_CENTRES = np.array([-0.5, 0.0, 0.5]), np.array([-1.0, 0.0, 1.0])
 CENTRES = np.array([(a, b) for a in _TILT_CENTRES for b in _RATE_CENTRES])
 BUMP_WIDTH, FEATURE_SCALE = 0.5, 2.0 / 3.0
@@ -85,16 +88,16 @@ def unpack(params: np.ndarray) -> Tuple[np.ndarray, ...]:
 
 
 def check_policies(params) -> np.ndarray:
-    """Network weights as floats (N, 205), or ValueError naming the problem."""
+    """Network weights as floats (N, 205), or InvalidPolicyError naming the problem."""
     try:
         arr = np.atleast_2d(np.asarray(params, dtype=float))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f'a bicycle policy must be numbers: {exc}') from None
+        raise InvalidPolicyError(f'a bicycle policy must be numbers: {exc}') from None
     if arr.ndim != 2 or arr.shape[1] != N_PARAMS:
-        raise ValueError(f'a bicycle policy is {N_PARAMS} network weights, '
-                         f'got shape {np.shape(params)}')
+        raise PolicyShapeError(f'a bicycle policy is {N_PARAMS} network weights, '
+                               f'got shape {np.shape(params)}')
     if not np.all(np.isfinite(arr)):
-        raise ValueError('a bicycle policy holds NaN or infinite weights')
+        raise InvalidPolicyError('a bicycle policy holds NaN or infinite weights')
     return arr
 
 
@@ -158,11 +161,17 @@ class BicycleRun:
     steps: int
     error: Optional[str] = None
 
+    @property
+    def length(self) -> int:
+        """Return the control steps of the demonstration (it ends at a fall)."""
+        return self.steps
+
 
 class Bicycle(SeededValue):
     """The world: batched simulation, demonstrations, true utilities and the optimum."""
 
     check_policies = staticmethod(check_policies)
+    parameterisations = {PARAMETERISATION: N_PARAMS}
 
     def __init__(self, n_steps: int = 30000, n_eval: int = 4, eval_seed: int = 19980724,
                  features: str = 'quadratic'):
@@ -259,6 +268,7 @@ class BicycleModel:
     """
 
     n_params = N_PARAMS
+    parameterisation = PARAMETERISATION
     x0 = np.zeros(N_PARAMS)
     sigma0 = 0.5
 

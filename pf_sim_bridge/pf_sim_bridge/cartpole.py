@@ -21,7 +21,8 @@ scripted user's [0, 1] scale; the optimum (upper bound) is 1.
 Policies, told apart by their length: Q-weights (30,) act greedily over the LSPI basis
 (1 and the 9 bumps, per action; pf_ros.lspi), parameters (3,) in [-1, 1] are a thresholded
 linear feedback (CMA-ES): push right when 10 x0 alpha + 3 x1 alpha' + x2 > 0.5, left when it
-is < -0.5, else do nothing.
+is < -0.5, else do nothing. Over the node graph (task ``cartpole``) a Candidate names them
+``cartpole_q_30`` and ``cartpole_feedback_3``.
 """
 from dataclasses import dataclass
 from typing import Optional
@@ -30,6 +31,7 @@ import numpy as np
 
 from pf_ros.cmaes import CMAESConfig, CMAESOptimiser
 from pf_ros.lspi import LSPIOptimiser
+from pf_ros.mdp import InvalidPolicyError, PolicyShapeError
 from pf_sim_bridge.policy_value import SeededValue
 
 G, POLE_MASS, CART_MASS, POLE_LENGTH = 9.8, 2.0, 8.0, 0.5
@@ -38,6 +40,9 @@ NOISE, DT, SUBSTEPS = 10.0, 0.1, 2
 CENTRES = np.array([(a, v) for a in (-np.pi / 4, 0.0, np.pi / 4) for v in (-1.0, 0.0, 1.0)])
 N_FEATURES, N_BASIS, N_ACTIONS = 9, 10, 3
 N_Q, N_FEEDBACK = N_ACTIONS * N_BASIS, 3
+#: a Candidate's ``parameterisation`` of each policy family, and its number of parameters
+Q_WEIGHTS, FEEDBACK = 'cartpole_q_30', 'cartpole_feedback_3'
+PARAMETERISATIONS = {Q_WEIGHTS: N_Q, FEEDBACK: N_FEEDBACK}
 
 
 def bumps(states: np.ndarray) -> np.ndarray:
@@ -80,18 +85,18 @@ def fallen(states: np.ndarray) -> np.ndarray:
 
 
 def check_policies(policies) -> np.ndarray:
-    """Policies as a float array (N, 30) or (N, 3) of one kind, or ValueError."""
+    """Policies as a float array (N, 30) or (N, 3) of one kind, or InvalidPolicyError."""
     try:
         arr = np.atleast_2d(np.asarray(policies, dtype=float))
     except (TypeError, ValueError) as exc:
-        raise ValueError(f'a cartpole policy must be numbers: {exc}') from None
+        raise InvalidPolicyError(f'a cartpole policy must be numbers: {exc}') from None
     if arr.ndim != 2 or arr.shape[1] not in (N_Q, N_FEEDBACK):
-        raise ValueError(f'a cartpole policy is {N_Q} Q-weights or {N_FEEDBACK} feedback '
-                         f'parameters, got shape {np.shape(policies)}')
+        raise PolicyShapeError(f'a cartpole policy is {N_Q} Q-weights or {N_FEEDBACK} '
+                               f'feedback parameters, got shape {np.shape(policies)}')
     if not np.all(np.isfinite(arr)):
-        raise ValueError('a cartpole policy holds NaN or infinite values')
+        raise InvalidPolicyError('a cartpole policy holds NaN or infinite values')
     if arr.shape[1] == N_FEEDBACK and np.any(np.abs(arr) > 1.0):
-        raise ValueError('feedback parameters must lie in [-1, 1]')
+        raise InvalidPolicyError('feedback parameters must lie in [-1, 1]')
     return arr
 
 
@@ -113,11 +118,17 @@ class CartPoleRun:
     steps_balanced: int
     error: Optional[str] = None
 
+    @property
+    def length(self) -> int:
+        """Return the control steps of the demonstration (it ends at a fall)."""
+        return self.steps_balanced
+
 
 class CartPole(SeededValue):
     """The world: demonstrations, true utilities, and the learners' two optimisers."""
 
     check_policies = staticmethod(check_policies)
+    parameterisations = PARAMETERISATIONS
 
     n_actions = N_ACTIONS
 
@@ -227,6 +238,7 @@ class CartPoleModel:
     """
 
     n_params = N_FEEDBACK
+    parameterisation = FEEDBACK
     bounds = (-np.ones(N_FEEDBACK), np.ones(N_FEEDBACK))
     x0 = np.zeros(N_FEEDBACK)
     sigma0 = 0.5
@@ -244,7 +256,8 @@ def lspi_optimiser(world: CartPole, rng: np.random.Generator,
     """Return the paper's LSPI over 33,000 random triplets, with LSTD feature expectations."""
     s, a, s2, down = world.random_triplets(n_triplets, rng)
     return LSPIOptimiser(basis(s), a, basis(s2), down, bumps(s) / 3.0,
-                         basis(world.starts(64, rng)), N_ACTIONS, world.gamma)
+                         basis(world.starts(64, rng)), N_ACTIONS, world.gamma,
+                         parameterisation=Q_WEIGHTS)
 
 
 def cmaes_optimiser(world: CartPole, rng: np.random.Generator,

@@ -6,8 +6,9 @@ start-up the core of a discrete world collects random triplets in chunks (``coll
 by the shell's timer, so the node answers status and commands meanwhile; ``Status.state`` is
 ``collecting`` with its ``progress``), then describes the world to the learner
 (``Transitions``: state features, start, discount, horizon and the triplets). A continuous
-world (the humanoid's reach, wave, balance: policies are parameter vectors, ``kind='vector'``)
-sends no description: the learner holds its own model of it (an optimiser plugin). For every
+world (the paper's cartpole and bicycle, the humanoid's reach, wave, balance: policies are
+parameter vectors, ``kind='vector'``, of the families its ``parameterisations`` name) sends no
+description: the learner holds its own model of it (an optimiser plugin). For every
 candidate it publishes the demonstration's features and, for scripted feedback only, the
 hidden true utility (``Score``). For every recommended policy (``BestPolicy``) it publishes its
 normalised true value (exact on a discrete world; on a continuous one the mean of the world's
@@ -66,9 +67,30 @@ def _continuous(task: str) -> Callable[[str], Any]:
     return make
 
 
+def _paper_continuous(name: str, world: Callable[[], Any]) -> Callable[[str], Any]:
+    def make(target: str = '') -> Any:
+        if target:
+            raise ValueError(f'the {name} has one target (its hidden utility); leave target '
+                             'empty')
+        return world()
+    return make
+
+
+def _cartpole() -> Any:
+    from pf_sim_bridge.cartpole import CartPole
+    return CartPole()
+
+
+def _bicycle() -> Any:
+    from pf_sim_bridge.bicycle import Bicycle
+    return Bicycle()
+
+
 #: task name -> world factory(target; '' = the task's default target)
 TASKS: Dict[str, Callable[[str], Any]] = {
     'gridworld': _gridworld,
+    'cartpole': _paper_continuous('cartpole', _cartpole),
+    'bicycle': _paper_continuous('bicycle', _bicycle),
     'nao_lattice13': _lattice(13),
     'nao_lattice20': _lattice(20),
     'nao_reach': _continuous('reach'),
@@ -127,7 +149,7 @@ class ExecutorCore(RejectionCounter):
         self._n_collected = 0
         self._chunks: List[np.ndarray] = []
         #: policies are parameter vectors (a continuous world): no triplets to collect
-        self.continuous = getattr(self.world, 'parameterisation', None) is not None
+        self.continuous = getattr(self.world, 'parameterisations', None) is not None
 
     def status(self) -> Status:
         n = self.config.n_triplets
@@ -220,10 +242,15 @@ class ExecutorCore(RejectionCounter):
                                      f'{msg.kind!r}; {self.config.task} runs {wanted} policies')
         try:
             if self.continuous:
-                if msg.parameterisation != self.world.parameterisation:
+                families = self.world.parameterisations
+                if msg.parameterisation not in families:
                     return None, self.reject(
                         topic, 'wrong_parameterisation', f'{msg.parameterisation!r}; '
-                        f'{self.config.task} runs {self.world.parameterisation!r}')
+                        f'{self.config.task} runs {sorted(families)}')
+                if len(msg.params) != families[msg.parameterisation]:
+                    raise PolicyShapeError(
+                        f'{msg.parameterisation} has {families[msg.parameterisation]} '
+                        f'parameters, got {len(msg.params)}')
                 return self.world.check_policies(msg.params)[0], []
             return table_from_actions(msg.actions, msg.steps, int(self.world.n_states),
                                       int(self.world.n_actions)), []
@@ -300,8 +327,8 @@ class ExecutorCore(RejectionCounter):
         if getattr(run, 'falls', 0):
             errors.append(f'{run.falls} fall(s)')
         y = np.asarray(run.y, dtype=float)
-        if self.continuous:  # control ticks of the motion
-            length = len(run.trajectory.t)
+        if self.continuous:  # control steps of the motion or ride
+            length = int(run.length)
         else:
             length = int(getattr(self.world, 'demo_actions', self.world.horizon or len(y)))
         run_id = f'{self.node_name}-{self._instance}-{self.n_demonstrations}'

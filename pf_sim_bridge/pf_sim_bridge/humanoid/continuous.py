@@ -136,6 +136,11 @@ class ContinuousRun:
         return self.error is None
 
     @property
+    def length(self) -> int:
+        """Return the control ticks of the motion."""
+        return len(self.trajectory.t)
+
+    @property
     def falls(self) -> int:
         """Return 1 when the robot fell during the run (as a lattice run counts them)."""
         return int(self.fell)
@@ -212,7 +217,7 @@ class ContinuousTask(SeededValue):
     n_eval = 3
     eval_seed = 20140621
     check_policies = staticmethod(lambda theta: check_params(theta)[None])
-    parameterisation = PARAMETERISATION
+    parameterisations = {PARAMETERISATION: N_PARAMS}
 
     def __init__(self, task: str = 'reach', duration: float = 4.0, gamma_per_s: float = 0.9,
                  sim: SimConfig = SimConfig(), robot: Optional[Humanoid] = None):
