@@ -34,7 +34,7 @@ executor:
     seed: 0                # world random seed (triplets and demonstrations)
     n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)
     success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success
-    render_dir: ""         # humanoid tasks only (the gridworld has no rendering)
+    render_dir: ""         # "" = off; else each run is written as render_dir/policy_<id>.gif and .txt (a text map)
     learner: learner       # the node whose status confirms a candidate before it runs
 feedback:
   ros__parameters:
@@ -43,4 +43,4 @@ feedback:
     seed: 0                # scripted user random seed
     learner: learner       # the node whose status confirms a query (terminal: acknowledges answers)
     quit_wait_s: 15.0      # terminal mode: how long quitting waits for an answer in flight
-    render_dir: ""         # terminal mode: the executor's render_dir (the GIFs to show)
+    render_dir: ""         # terminal mode: the executor's render_dir (the GIFs and text maps to show)

@@ -7,11 +7,11 @@ import pybullet as p
 import pytest
 
 from pf_ros.mdp import InvalidPolicyError
+from pf_sim_bridge.frames import save_gif, side_by_side
 from pf_sim_bridge.humanoid.continuous import ContinuousTask, example_params, N_FEATURES
 from pf_sim_bridge.humanoid.continuous import N_PARAMS, true_utility
 from pf_sim_bridge.humanoid.lattice import PostureLattice
-from pf_sim_bridge.humanoid.render import FrameRecorder, render_lattice_pair, save_gif
-from pf_sim_bridge.humanoid.render import side_by_side
+from pf_sim_bridge.humanoid.render import FrameRecorder, render_lattice_pair
 
 
 @pytest.fixture(scope='module')

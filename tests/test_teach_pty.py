@@ -1,8 +1,9 @@
 """
 scripts/teach.sh on a pseudo-terminal over real processes (gridworld, dds).
 
-A person's keys answer, undo, Ctrl-C while an answer is in flight, a restart resumes, and
-the session's SQLite archive holds exactly the answers the terminal showed as taken.
+A person sees both runs of each question as text maps, keys answer, undo, Ctrl-C while an
+answer is in flight, a restart resumes, and the session's SQLite archive holds exactly the
+answers the terminal showed as taken.
 """
 import os
 import signal
@@ -56,6 +57,11 @@ def test_teach_keys_undo_ctrl_c_and_resume_keep_exactly_the_answers(dds_domain, 
     try:
         d.expect(r'pf-say --session \S+ new', 60)
         d.expect(r'== query #1 ==', 120)
+        # both runs as text maps under their titles, the legend once (the GIFs beside them)
+        d.expect(r'NEW \(policy \d+\) +BEST so far \(policy \d+\)', 10)
+        d.expect(r'time spent \(early steps count more\)', 10)
+        assert (folder / 'render' / 'policy_0.txt').exists()
+        assert (folder / 'render' / 'policy_0.gif').exists()
         answer(d, 'n', expected)
         d.expect(r'== query #2 ==', 60)
         answer(d, 'b', expected)

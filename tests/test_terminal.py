@@ -9,7 +9,7 @@ import time
 
 from pf_msgs_py import Candidate, Demonstration, Preference, Query, Score, Status
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore
-from pf_ros.terminal import pair_gif_path, TerminalUI
+from pf_ros.terminal import pair_gif_path, side_by_side_text, TerminalUI
 
 
 class FakeLearner:
@@ -199,3 +199,30 @@ def test_a_gif_opens_in_the_viewer_when_there_is_a_display(tmp_path, monkeypatch
             break
         time.sleep(0.05)
     assert (tmp_path / 'opened').read_text().strip() == str(gif)
+
+
+def test_two_text_maps_show_side_by_side_and_their_shared_legend_once():
+    new, best = '[@] .\n .  .\n\nlegend: @ most', '[.] .\n . (@)\n\nlegend: @ most'
+    assert side_by_side_text(new, best, ('NEW (policy 2)', 'BEST (policy 1)')).split('\n') == [
+        'NEW (policy 2)        BEST (policy 1)',
+        '[@] .                 [.] .',
+        ' .  .                  . (@)',
+        '',
+        'legend: @ most']
+    # pictures of different heights and no shared legend: every line kept, in place
+    assert side_by_side_text('a\nb\nc', 'x\n\ny', ('L', 'R')).split('\n') == [
+        'L        R', 'a        x', 'b', 'c        y']
+
+
+def test_a_question_shows_the_text_maps_when_demonstrations_are_rendered():
+    ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')), render_dir='/r')
+    learner = FakeLearner()
+    ui.on_status(learner.status(), 0.0)
+    out = ui.on_query(learner.ask(2, 1), 1.0)
+    pictures = [v for k, v in out if k == 'picture']
+    assert pictures == [('/r/policy_2.txt', '/r/policy_1.txt',
+                         ('NEW (policy 2)', 'BEST so far (policy 1)'))]
+    assert [k for k, _ in out].index('picture') > [k for k, _ in out].index('say')
+    assert ('picture', pictures[0]) in ui.on_key('r', 2.0)  # shown again on replay
+    plain, learner = make()  # nothing rendered: no picture to show
+    assert not [k for k, _ in plain.on_query(learner.ask(2, 1), 1.0) if k == 'picture']

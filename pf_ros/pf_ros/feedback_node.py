@@ -15,14 +15,14 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore, MODES
 from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
-from pf_ros.terminal import TerminalUI
+from pf_ros.terminal import side_by_side_text, TerminalUI
 from pf_ros.terminal_io import has_display, KeyReader, open_file, Screen
 
 #: Declared parameters and their descriptors.
@@ -143,6 +143,8 @@ class FeedbackNode(NodeShell):
                 self.screen.say(value)
             elif key == 'open':
                 self._to_open[value] = time.monotonic() + OPEN_WAIT_S
+            elif key == 'picture':
+                self._picture(*value)
             elif key == 'replay':
                 self._replay(*value)
             elif key == 'quit':
@@ -163,11 +165,20 @@ class FeedbackNode(NodeShell):
                 open_file(path)
         self.screen.status(self.ui.status_line(now))
 
+    def _picture(self, new_path: str, best_path: str, titles: Tuple[str, str]) -> None:
+        """Show two demonstrations' text maps side by side (only where both were written)."""
+        try:
+            texts = [open(p, encoding='utf-8').read() for p in (new_path, best_path)]
+        except OSError:
+            return  # not rendered as text (or on another machine): the GIF is what there is
+        self.screen.say(side_by_side_text(texts[0], texts[1], titles))
+
     def _replay(self, new_id: int, best_id: int) -> None:
         """Replay both demonstrations live in the PyBullet GUI, when there is a display."""
         chosen = [self.candidates.get(i) for i in (new_id, best_id)]
-        if not has_display() or None in chosen:
-            why = 'no display' if not has_display() else 'policies not seen by this node'
+        if not has_display() or None in chosen or not chosen[0].task.startswith('nao_'):
+            why = ('no display' if not has_display() else 'policies not seen by this node'
+                   if None in chosen else f'the {chosen[0].task} has no live view')
             self.screen.say(f'no live replay ({why}); the side-by-side GIF shows both')
             return
         fd, path = tempfile.mkstemp(prefix='pf_replay_', suffix='.json')

@@ -89,7 +89,7 @@ def figures(data: Dict[str, Any], out: str) -> List[Figure]:
         spread = last.get('w_spread') or [0.0] * len(mean)
         plt.figure(figsize=(6, 3))
         plt.bar(range(len(mean)), mean, yerr=spread[:len(mean)], capsize=2, color='tab:purple')
-        plt.xlabel('feature (state)')
+        plt.xlabel('feature (a state, on a discrete world)')
         plt.ylabel('w: mean +- spread')
         figs.append((_fig(plt, out, 'weights.png'), 'Estimated utility weights',
                      f'after {last.get("n_answers", "?")} answers (as the paper\'s Fig. 2(f))'))

@@ -3,7 +3,9 @@ The person's terminal: single keys in, questions, acknowledgements and a status 
 
 A pure class over decoded messages and keys (functional core): it returns what to publish
 as ``(topic key, message)`` pairs and what to show as ``('say', text)``, ``('open', path)``
-(a GIF for a viewer), ``('replay', (new_id, best_id))`` (a live replay) and ``('quit', None)``.
+(a GIF for a viewer), ``('picture', (new_path, best_path, titles))`` (two text maps the
+executor wrote, shown side by side where they exist: the gridworld's), ``('replay', (new_id,
+best_id))`` (a live replay) and ``('quit', None)``.
 The tty, the viewer and the clock are the shell's (``pf_ros.terminal_io``, ``feedback_node``).
 
 An answer is shown as *taken* only when the learner's ``Status`` shows it (its answer count
@@ -37,6 +39,26 @@ ACK_PATIENCE_S = 10.0
 def pair_gif_path(frames_path: str, new_id: int, best_id: int) -> str:
     """Where the executor writes the side-by-side GIF of a query (new left, best right)."""
     return os.path.join(os.path.dirname(frames_path), f'pair_{new_id}_{best_id}.gif')
+
+
+def side_by_side_text(left: str, right: str, titles: Tuple[str, str], gap: int = 8) -> str:
+    """
+    Return two text pictures side by side under their titles (new left, best right).
+
+    A last paragraph (after a blank line) that the two share, a legend, is shown once, below
+    both.
+    """
+    left, right = left.rstrip('\n'), right.rstrip('\n')
+    footer: List[str] = []
+    if '\n\n' in left and left.rsplit('\n\n', 1)[1] == right.rsplit('\n\n', 1)[-1]:
+        left, legend = left.rsplit('\n\n', 1)
+        right = right.rsplit('\n\n', 1)[0]
+        footer = [''] + legend.split('\n')
+    a, b = [titles[0]] + left.split('\n'), [titles[1]] + right.split('\n')
+    n = max(len(a), len(b))
+    a, b = a + [''] * (n - len(a)), b + [''] * (n - len(b))
+    width = max(len(line) for line in a) + gap
+    return '\n'.join([f'{x:<{width}}{y}'.rstrip() for x, y in zip(a, b)] + footer)
 
 
 @dataclass
@@ -99,7 +121,18 @@ class TerminalUI:
             lines.append(f'   side by side (new left, best right): {gif}')
             out.append(('open', gif))
         lines.append('   ' + HELP)
-        return [('say', '\n'.join(lines))] + out
+        return [('say', '\n'.join(lines))] + self.pictures(q) + out
+
+    def pictures(self, q: Query) -> Out:
+        """Return the query's text maps to show side by side, when demonstrations are rendered."""
+        gif = self.pair_gif(q)
+        if not gif:
+            return []
+        folder = os.path.dirname(gif)
+        paths = tuple(os.path.join(folder, f'policy_{i}.txt')
+                      for i in (q.new_policy_id, q.best_policy_id))
+        return [('picture', paths + ((f'NEW (policy {q.new_policy_id})',
+                                      f'BEST so far (policy {q.best_policy_id})'),))]
 
     def pair_gif(self, q: Query) -> str:
         """Return the side-by-side GIF of a query, when the demonstrations were rendered."""
@@ -210,7 +243,7 @@ class TerminalUI:
             if q is None:
                 return [('say', 'nothing to replay: no question is open')]
             text = f'replaying policy {q.new_policy_id} (new) and {q.best_policy_id} (best)'
-            out: Out = [('say', text)]
+            out: Out = [('say', text)] + self.pictures(q)
             gif = self.pair_gif(q)
             return out + ([('open', gif)] if gif else []) + [
                 ('replay', (q.new_policy_id, q.best_policy_id))]

@@ -117,7 +117,7 @@ class ExecutorConfig:
     seed: int = 0
     n_triplets: int = 1000
     success_tolerance: float = 0.05
-    render_dir: str = ''  # humanoid: write each demonstration as <render_dir>/policy_<id>.gif
+    render_dir: str = ''  # write each demonstration as <render_dir>/policy_<id>.gif (and .txt)
 
 
 class ExecutorCore(RejectionCounter):
@@ -322,6 +322,8 @@ class ExecutorCore(RejectionCounter):
             run, frames_path = self._rendered_run(policy, msg.policy_id, errors)
         else:
             run = self._run(policy)
+            if self.config.render_dir and hasattr(self.world, 'render'):
+                frames_path = self._write_view(run, msg.policy_id, errors)
         if getattr(run, 'error', None):  # the humanoid reports what went wrong during the run
             errors.append(str(run.error))
         if getattr(run, 'falls', 0):
@@ -356,7 +358,7 @@ class ExecutorCore(RejectionCounter):
         The run (and its random draws) is the one demonstrate() would make; a failure to write
         the GIF is reported in the demonstration's errors, never fatal.
         """
-        from pf_sim_bridge.humanoid.render import FrameRecorder, save_gif
+        from pf_sim_bridge.humanoid.render import FrameRecorder
         recorder = FrameRecorder()
 
         def both(robot: Any) -> None:
@@ -365,13 +367,39 @@ class ExecutorCore(RejectionCounter):
                 self.recorder(robot)
 
         run = self.world.run(policy, self.demo_rng, recorder=both)
-        path = os.path.join(self.config.render_dir, f'policy_{policy_id}.gif')
+        return run, self._save_view(recorder.frames, '', policy_id, errors)
+
+    def _write_view(self, run: Any, policy_id: int, errors: List[str]) -> str:
+        """Write a world's own view of a run (``render(run) -> (frames, text map)``)."""
+        try:
+            frames, text = self.world.render(run)
+        except ValueError as exc:
+            errors.append(f'rendering failed: {exc}')
+            return ''
+        return self._save_view(frames, text, policy_id, errors)
+
+    def _save_view(self, frames: List[np.ndarray], text: str, policy_id: int,
+                   errors: List[str]) -> str:
+        """
+        Write policy_<id>.gif (and policy_<id>.txt, a text map, when given); return the GIF.
+
+        Each file appears whole (written aside, then renamed), so a reader never sees half of
+        one; a failure is reported in the demonstration's errors, never fatal.
+        """
+        from pf_sim_bridge.frames import save_gif
+        base = os.path.join(self.config.render_dir, f'policy_{policy_id}')
         try:
             os.makedirs(self.config.render_dir, exist_ok=True)
-            return run, save_gif(recorder.frames, path)
+            if text:
+                with open(base + '.tmp.txt', 'w', encoding='utf-8') as fh:
+                    fh.write(text + '\n')
+                os.replace(base + '.tmp.txt', base + '.txt')
+            save_gif(frames, base + '.tmp.gif')
+            os.replace(base + '.tmp.gif', base + '.gif')
+            return base + '.gif'
         except (OSError, ValueError) as exc:
             errors.append(f'rendering failed: {exc}')
-            return run, ''
+            return ''
 
     def on_query(self, msg: Query) -> Out:
         """
@@ -383,7 +411,7 @@ class ExecutorCore(RejectionCounter):
         folder = self.config.render_dir
         if not folder:
             return []
-        from pf_sim_bridge.humanoid.render import compose_pair
+        from pf_sim_bridge.frames import compose_pair
         new, best = (os.path.join(folder, f'policy_{i}.gif')
                      for i in (msg.new_policy_id, msg.best_policy_id))
         out = os.path.join(folder, f'pair_{msg.new_policy_id}_{msg.best_policy_id}.gif')
