@@ -80,6 +80,8 @@ def test_a_key_answers_and_is_taken_only_when_the_learner_says_so():
     assert ui.pending is None
     line = ui.status_line(3.0)
     assert line.startswith('1 answers') and 'state 1 best (w +0.70 +- 0.10)' in line
+    ui.on_candidate(Candidate(policy_id=9, task='nao_reach', kind='vector', params=[0.0]), 3.0)
+    assert 'belief: feature 1 best' in ui.status_line(3.0)  # a motion's features, not states
     assert 'noise M 0.25' in line
 
 

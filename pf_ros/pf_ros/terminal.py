@@ -84,6 +84,7 @@ class TerminalUI:
         self.statuses: Dict[str, Status] = {}
         self.frames: Dict[int, str] = {}  # policy id -> rendered GIF
         self.demonstrating: Optional[Tuple[int, float]] = None  # policy id, since
+        self.vector_policies = False  # a continuous world's: the belief names features
         self.recommendation: Optional[Score] = None
         self.pending: Optional[Pending] = None
         self.quitting = False
@@ -200,6 +201,7 @@ class TerminalUI:
 
     def on_candidate(self, msg: Candidate, now: float) -> Out:
         self.demonstrating = (msg.policy_id, now)
+        self.vector_policies = msg.kind == 'vector'  # features of a motion, not of states
         return []
 
     def on_score(self, msg: Score) -> Out:
@@ -332,7 +334,8 @@ class TerminalUI:
         if st is not None and st.w_mean:
             i = max(range(len(st.w_mean)), key=lambda j: st.w_mean[j])
             spread = st.w_spread[i] if i < len(st.w_spread) else float('nan')
-            belief = f'belief: state {i} best (w {st.w_mean[i]:+.2f} +- {spread:.2f})'
+            what = 'feature' if self.vector_policies else 'state'
+            belief = f'belief: {what} {i} best (w {st.w_mean[i]:+.2f} +- {spread:.2f})'
             if st.noise_estimate is not None:
                 belief += f', noise M {st.noise_estimate:.2f}'
             parts.append(belief)
