@@ -35,7 +35,7 @@ executor:
     seed: 0                # world random seed (each demonstration's start and force noise)
     n_triplets: 1000       # discrete worlds only (a continuous world sends no triplets)
     success_tolerance: 0.05  # within this of the recorded optimum (0..1 scale) = success
-    render_dir: ""         # unused here: the cartpole has no renderer
+    render_dir: ""         # "" = off; else each run is written as render_dir/policy_<id>.gif and .txt (a summary)
     learner: learner       # the node whose status confirms a candidate before it runs
 feedback:
   ros__parameters:

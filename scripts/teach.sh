@@ -2,13 +2,13 @@
 # Teach the robot yourself: the PF graph with you answering in this terminal.
 #   scripts/teach.sh TASK [--dir SESSION_DIR] [--seed K] [--learner-competence M_A]
 #                         [--transport auto|rclpy|dds] [--no-render]
-# TASK: nao_lattice13 | nao_lattice20 | gridworld | nao_reach | nao_wave | nao_balance
-# (parameters from config/TASK.yaml).
+# TASK: nao_lattice13 | nao_lattice20 | gridworld | cartpole | bicycle | nao_reach | nao_wave |
+# nao_balance (parameters from config/TASK.yaml).
 # Starts the executor and the learner in the background (logs in the session folder) and the
 # feedback node in terminal mode in the foreground: single keys n (new better), b (best
 # stays), t (tie), s (skip), u (undo), r (replay), q (quit). Demonstrations are rendered to
-# SESSION_DIR/render; each question names its side-by-side GIF (and on the gridworld shows
-# both runs as text maps too). Give the same
+# SESSION_DIR/render; each question names its side-by-side GIF (and on the gridworld, cartpole
+# and bicycle shows both runs as text too). Give the same
 # --dir again to resume a session. A second terminal answers with
 # `pf-say --session SESSION_DIR new` (or `source SESSION_DIR/pf.env` then `pf-say new`).
 set -euo pipefail
@@ -43,7 +43,7 @@ echo "teach: from another terminal: pf-say --session $DIR new   (or: source $DIR
 ROSARGS=(--ros-args --params-file "$PARAMS" -p "seed:=$SEED")
 EXEC_ARGS=("${ROSARGS[@]}")
 FB_ARGS=("${ROSARGS[@]}" -p mode:=terminal)
-if [ "$RENDER" = 1 ] && [ "$TASK" != cartpole ] && [ "$TASK" != bicycle ]; then  # no views
+if [ "$RENDER" = 1 ]; then
   EXEC_ARGS+=(-p "render_dir:=$DIR/render")
   FB_ARGS+=(-p "render_dir:=$DIR/render")
 fi

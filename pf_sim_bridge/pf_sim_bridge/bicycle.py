@@ -40,8 +40,8 @@ Under ``bumps`` it is nearly, not exactly, linear (the centre bump is close to t
 near upright), and a leaning ride (one off-centre bump) is hard to tell from an upright one
 from noisy answers: README, "Bicycle at M = 1".
 """
-from dataclasses import dataclass
-from typing import Optional, Tuple
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -160,6 +160,8 @@ class BicycleRun:
     utility: float
     steps: int
     error: Optional[str] = None
+    #: the ride's states (tilt, tilt rate, handlebar angle, its rate) after each step
+    states: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def length(self) -> int:
@@ -185,12 +187,13 @@ class Bicycle(SeededValue):
         self._random_value: Optional[float] = None
 
     def simulate(self, params, rng: np.random.Generator, n_steps: Optional[int] = None,
-                 controller=None):
+                 controller=None, trace: Optional[List[np.ndarray]] = None):
         """
         Ride every policy (N, 205) in parallel from upright rest, cut at its fall.
 
         Returns the per-step sums of the features (N, dim) and of 1 - (omega / 12 deg)^2 (N,)
-        and the steps ridden (N,). `controller(idx, states) -> (T, d)` replaces the networks.
+        and the steps ridden (N,). `controller(idx, states) -> (T, d)` replaces the networks;
+        trace, when given, receives the first policy's state (4,) after each step it rides.
         """
         n_steps = self.n_steps if n_steps is None else int(n_steps)
         net = None
@@ -223,13 +226,22 @@ class Bicycle(SeededValue):
                 feat[idx] += self._per_step(s)
                 upright[idx] += 1.0 - (s[:, 0] / OMEGA_FALL) ** 2
                 steps[idx] += 1
+                if trace is not None and idx[0] == 0:
+                    trace.append(s[0].copy())
         return feat, upright, steps
 
     def run(self, policy, rng: np.random.Generator) -> BicycleRun:
         """One demonstration of 30,000 steps (cut at a fall)."""
-        feat, upright, steps = self.simulate(np.asarray(policy, dtype=float)[None], rng)
+        trace: List[np.ndarray] = []
+        feat, upright, steps = self.simulate(np.asarray(policy, dtype=float)[None], rng,
+                                             trace=trace)
         return BicycleRun(feat[0] / self.n_steps, float(upright[0]) / self.n_steps,
-                          int(steps[0]))
+                          int(steps[0]), states=np.array(trace).reshape(-1, 4))
+
+    def render(self, run: BicycleRun) -> Tuple[List[np.ndarray], str]:
+        """Return a person's view of a ride: its animation's frames and a summary (views)."""
+        from pf_sim_bridge import views
+        return views.bicycle(run.states, self.n_steps, DT, OMEGA_FALL)
 
     def demonstrate(self, policy, rng: np.random.Generator) -> np.ndarray:
         """Features of one demonstration."""

@@ -24,8 +24,8 @@ linear feedback (CMA-ES): push right when 10 x0 alpha + 3 x1 alpha' + x2 > 0.5, 
 is < -0.5, else do nothing. Over the node graph (task ``cartpole``) a Candidate names them
 ``cartpole_q_30`` and ``cartpole_feedback_3``.
 """
-from dataclasses import dataclass
-from typing import Optional
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -117,6 +117,7 @@ class CartPoleRun:
     utility: float
     steps_balanced: int
     error: Optional[str] = None
+    states: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # (angle, rate)
 
     @property
     def length(self) -> int:
@@ -143,8 +144,13 @@ class CartPole(SeededValue):
         """Return n start states near the upright equilibrium."""
         return rng.uniform(-self.start_range, self.start_range, size=(n, 2))
 
-    def simulate(self, policies, rng: np.random.Generator, n_steps: Optional[int] = None):
-        """Roll out policies (N, k) in parallel: features (N, 9) and steps balanced (N,)."""
+    def simulate(self, policies, rng: np.random.Generator, n_steps: Optional[int] = None,
+                 trace: Optional[List[np.ndarray]] = None):
+        """
+        Roll out policies (N, k) in parallel: features (N, 9) and steps balanced (N,).
+
+        trace, when given, receives the first policy's state (2,) before each of its steps.
+        """
         pol = check_policies(policies)
         n_steps = self.n_steps if n_steps is None else int(n_steps)
         s = self.starts(len(pol), rng)
@@ -158,6 +164,8 @@ class CartPole(SeededValue):
                 break
             if disc > 1e-12:
                 y[idx] += disc * bumps(s[idx])
+            if trace is not None and alive[0]:
+                trace.append(s[0].copy())
             s[idx] = step(s[idx], act(pol[idx], s[idx]), rng)
             down = fallen(s[idx])
             alive[idx[down]] = False
@@ -167,8 +175,15 @@ class CartPole(SeededValue):
 
     def run(self, policy, rng: np.random.Generator) -> CartPoleRun:
         """One demonstration of a policy; its true utility is the fraction balanced."""
-        y, balanced = self.simulate(np.asarray(policy)[None], rng)
-        return CartPoleRun(y[0], float(balanced[0]) / self.n_steps, int(balanced[0]))
+        trace: List[np.ndarray] = []
+        y, balanced = self.simulate(np.asarray(policy)[None], rng, trace=trace)
+        return CartPoleRun(y[0], float(balanced[0]) / self.n_steps, int(balanced[0]),
+                           states=np.array(trace).reshape(-1, 2))
+
+    def render(self, run: CartPoleRun) -> Tuple[List[np.ndarray], str]:
+        """Return a person's view of a run: its animation's frames and a summary (views)."""
+        from pf_sim_bridge import views
+        return views.cartpole(run.states, self.n_steps, DT)
 
     def demonstrate(self, policy, rng: np.random.Generator) -> np.ndarray:
         """Features of one demonstration."""

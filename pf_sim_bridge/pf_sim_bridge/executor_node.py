@@ -36,9 +36,9 @@ _SPECS = {
     'success_tolerance': ParamSpec(float(_D.success_tolerance), 'a recommendation within this '
                                    'of the optimum (0..1 scale) is a success', low=0.0,
                                    high=1.0),
-    'render_dir': ParamSpec(_D.render_dir, 'humanoid tasks and the gridworld: write each '
-                            'demonstration as render_dir/policy_<id>.gif (the gridworld also '
-                            '.txt, a text map; empty: off); live', read_only=False),
+    'render_dir': ParamSpec(_D.render_dir, 'write each demonstration as '
+                            'render_dir/policy_<id>.gif (worlds without a camera also .txt, '
+                            'a text map or summary; empty: off); live', read_only=False),
 }
 #: every ExecutorConfig field is declared; one missing above gets a bare, read-only spec
 #: (tests/test_runtime_params.py checks that none is missing)

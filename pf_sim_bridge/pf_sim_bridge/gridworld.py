@@ -212,10 +212,8 @@ class GridWorld:
 
     def render(self, demo: Demo) -> Tuple[List[np.ndarray], str]:
         """Return a person's view of a run: its animation's frames and its text map."""
-        from pf_sim_bridge import gridworld_view as view
-        states = view.states_of(demo.triplets)
-        text = view.text_map(self.size, demo.y, self.start, int(states[-1]))
-        return view.frames(self.size, states, self.start, self.gamma), text + '\n\n' + view.LEGEND
+        from pf_sim_bridge import views
+        return views.gridworld(self.size, demo.y, demo.triplets, self.start, self.gamma)
 
     def true_utility(self, y: np.ndarray) -> float:
         """Return the hidden utility <w*, y> a scripted user judges by."""
