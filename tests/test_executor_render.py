@@ -1,4 +1,4 @@
-"""The executor renders humanoid demonstrations to GIFs when render_dir is set."""
+"""The executor renders humanoid demonstrations as GIFs and their postures as text (render_dir)."""
 import json
 import os
 import subprocess
@@ -37,6 +37,10 @@ def test_rendered_demonstration_is_the_same_run_and_writes_a_gif(world, tmp_path
     assert rendered.frames_path == str(tmp_path / 'frames' / 'policy_3.gif')
     with Image.open(rendered.frames_path) as gif:
         assert gif.n_frames > 5
+    # and the postures it took, for a terminal without a viewer
+    text = (tmp_path / 'frames' / 'policy_3.txt').read_text()
+    assert text.startswith('start, ') and 'right_hand_up' in text and text.rstrip().endswith(
+        'fall)')
 
 
 def test_an_unwritable_render_dir_is_an_error_in_the_result_not_a_crash(world, tmp_path):

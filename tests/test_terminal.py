@@ -214,6 +214,9 @@ def test_two_text_maps_show_side_by_side_and_their_shared_legend_once():
     # pictures of different heights and no shared legend: every line kept, in place
     assert side_by_side_text('a\nb\nc', 'x\n\ny', ('L', 'R')).split('\n') == [
         'L        R', 'a        x', 'b', 'c        y']
+    # too wide for the terminal side by side: one above the other, each under its title
+    wide = side_by_side_text('n' * 70, 'b' * 70, ('NEW', 'BEST'), columns=120).split('\n')
+    assert wide == ['NEW', 'n' * 70, 'BEST', 'b' * 70]
 
 
 def test_a_question_shows_the_text_maps_when_demonstrations_are_rendered():

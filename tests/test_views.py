@@ -140,3 +140,11 @@ def test_the_executor_writes_the_paper_worlds_views(tmp_path, task, family, para
     assert (tmp_path / 'policy_4.txt').read_text().startswith(says)
     with Image.open(demo.frames_path) as gif:
         assert gif.n_frames > 1
+
+
+def test_a_lattice_run_reads_as_its_postures_in_order():
+    names = ['start', 'ready', 'right_hand_up1', 'right_hand_up']
+    assert view.postures(names, [0, 1, 2, 3, 3, 3], 0) == \
+        'start, ready, right_hand_up1, right_hand_up x3 (no fall)'
+    assert view.postures(names, [0, 1, 0, 0], 1) == 'start, ready, start x2 (1 fall)'
+    assert view.postures(names, [0], 2).endswith('(2 falls)')

@@ -41,12 +41,13 @@ def pair_gif_path(frames_path: str, new_id: int, best_id: int) -> str:
     return os.path.join(os.path.dirname(frames_path), f'pair_{new_id}_{best_id}.gif')
 
 
-def side_by_side_text(left: str, right: str, titles: Tuple[str, str], gap: int = 8) -> str:
+def side_by_side_text(left: str, right: str, titles: Tuple[str, str], gap: int = 8,
+                      columns: int = 120) -> str:
     """
     Return two text pictures side by side under their titles (new left, best right).
 
     A last paragraph (after a blank line) that the two share, a legend, is shown once, below
-    both.
+    both; pictures too wide to stand side by side in the columns are shown one above the other.
     """
     left, right = left.rstrip('\n'), right.rstrip('\n')
     footer: List[str] = []
@@ -55,6 +56,8 @@ def side_by_side_text(left: str, right: str, titles: Tuple[str, str], gap: int =
         right = right.rsplit('\n\n', 1)[0]
         footer = [''] + legend.split('\n')
     a, b = [titles[0]] + left.split('\n'), [titles[1]] + right.split('\n')
+    if max(map(len, a)) + gap + max(map(len, b)) > columns:
+        return '\n'.join(a + b + footer)
     n = max(len(a), len(b))
     a, b = a + [''] * (n - len(a)), b + [''] * (n - len(b))
     width = max(len(line) for line in a) + gap

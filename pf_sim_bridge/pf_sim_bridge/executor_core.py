@@ -367,7 +367,9 @@ class ExecutorCore(RejectionCounter):
                 self.recorder(robot)
 
         run = self.world.run(policy, self.demo_rng, recorder=both)
-        return run, self._save_view(recorder.frames, '', policy_id, errors)
+        describe = getattr(self.world, 'describe', None)  # the run as text, for a terminal
+        text = describe(run) if describe is not None else ''
+        return run, self._save_view(recorder.frames, text, policy_id, errors)
 
     def _write_view(self, run: Any, policy_id: int, errors: List[str]) -> str:
         """Write a world's own view of a run (``render(run) -> (frames, text map)``)."""

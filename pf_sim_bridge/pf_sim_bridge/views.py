@@ -13,6 +13,8 @@ once under two runs side by side.
 - The cartpole and the bicycle: how long the pole stayed up (the ride lasted) and how far it
   leaned, and an animation of the first seconds (the pole on its cart; the bicycle seen from
   behind, its tilt as it is).
+- The humanoid's posture lattices have a camera (``humanoid.render``); their text is the
+  postures a run took, in order, so that a terminal without a viewer (ssh) shows them too.
 """
 from typing import Any, List, Sequence, Tuple
 
@@ -184,3 +186,18 @@ def bicycle(states: np.ndarray, n_steps: int, dt: float, fall: float,
         draw.text((6, 124), f't {t * dt:4.1f} s', fill=(0, 0, 0))
         frames.append(np.asarray(img))
     return frames or [np.asarray(_canvas()[0])], text + '\n\n' + CONTINUOUS_LEGEND
+
+
+def postures(names: Sequence[str], states: Sequence[int], falls: int = 0) -> str:
+    """Return the postures a lattice run took, in order (x k: held for k steps), and its falls."""
+    parts: List[str] = []
+    states = [int(s) for s in states]
+    i = 0
+    while i < len(states):
+        j = i
+        while j + 1 < len(states) and states[j + 1] == states[i]:
+            j += 1
+        parts.append(names[states[i]] + (f' x{j - i + 1}' if j > i else ''))
+        i = j + 1
+    fell = 'no fall' if not falls else f'{falls} fall' + ('s' if falls > 1 else '')
+    return ', '.join(parts) + f' ({fell})'

@@ -216,6 +216,11 @@ class PostureLattice:
         self.last_run = result
         return result
 
+    def describe(self, run: LatticeRun) -> str:
+        """Return the postures a run took, in order, for a terminal (``views.postures``)."""
+        from pf_sim_bridge.views import postures
+        return postures(self.spec.names, run.states, run.falls)
+
     def demonstrate(self, policy, rng: np.random.Generator) -> np.ndarray:
         """Features of one executed run (see ``run`` for the full result)."""
         return self.run(policy, rng).y
