@@ -220,3 +220,14 @@ def test_a_cartpole_feedback_out_of_its_box_is_refused():
     assert [k for k, _ in out] == ['status']
     assert core.rejected == {'candidate:invalid_policy': 1}
     assert '[-1, 1]' in core.last_rejection
+
+
+def test_a_rendered_motion_is_written_with_where_its_hands_were(executor, tmp_path):
+    executor.config.render_dir = str(tmp_path)
+    try:
+        out = dict(executor.on_candidate(_candidate(policy_id=7)))
+    finally:
+        executor.config.render_dir = ''
+    assert out['demonstration'].frames_path == str(tmp_path / 'policy_7.gif')
+    text = (tmp_path / 'policy_7.txt').read_text()
+    assert text.startswith('right hand: above the head ') and 'no fall' in text

@@ -38,6 +38,19 @@ def test_each_hidden_utility_prefers_its_behaviour(runs, task, winner):
     assert scores[winner] > scores['rest'] + 0.2
 
 
+def test_a_motion_reads_as_where_its_hands_were_and_for_how_long(runs):
+    from pf_sim_bridge.views import motion
+    raise_right = motion(runs['raise_right'].trajectory.arrays(), False).split('\n')
+    held = float(raise_right[0].split('above the head ')[1].split(' s')[0])
+    # the reach utility is the share of the motion with the right hand above the head
+    assert held == pytest.approx(3.0 * true_utility('reach', runs['raise_right'].trajectory),
+                                 abs=0.06)
+    assert raise_right[0].endswith('of 3.0 s') and raise_right[1].startswith('left hand: ')
+    rest = motion(runs['rest'].trajectory.arrays(), False)
+    assert 'right hand: above the head 0.0 s' in rest and rest.endswith('no fall')
+    assert motion(runs['rest'].trajectory.arrays(), True).endswith('it fell')
+
+
 def test_utility_comes_from_the_trajectory_not_the_features(runs):
     traj = runs['raise_right'].trajectory
     before = true_utility('reach', traj)

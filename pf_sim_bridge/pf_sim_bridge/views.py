@@ -13,10 +13,11 @@ once under two runs side by side.
 - The cartpole and the bicycle: how long the pole stayed up (the ride lasted) and how far it
   leaned, and an animation of the first seconds (the pole on its cart; the bicycle seen from
   behind, its tilt as it is).
-- The humanoid's posture lattices have a camera (``humanoid.render``); their text is the
-  postures a run took, in order, so that a terminal without a viewer (ssh) shows them too.
+- The humanoid has a camera (``humanoid.render``); its text is, on the posture lattices, the
+  postures a run took, in order, and for a motion where its hands were and for how long, so
+  that a terminal without a viewer (ssh) shows them too.
 """
-from typing import Any, List, Sequence, Tuple
+from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -201,3 +202,27 @@ def postures(names: Sequence[str], states: Sequence[int], falls: int = 0) -> str
         i = j + 1
     fell = 'no fall' if not falls else f'{falls} fall' + ('s' if falls > 1 else '')
     return ', '.join(parts) + f' ({fell})'
+
+
+#: the top of the humanoid's head above its head link's centre (m), as the reach task counts it
+HEAD_TOP = 0.09
+
+
+def motion(traj: Dict[str, np.ndarray], fell: bool) -> str:
+    """Return where a humanoid motion's hands were and for how long, its lean and any fall."""
+    t = np.asarray(traj['t'], dtype=float)
+    if len(t) == 0:
+        return 'no motion recorded'
+    tick = float(t[0]) if len(t) == 1 else float(np.median(np.diff(t)))
+    head = np.asarray(traj['head'])[:, 2] + HEAD_TOP
+    shoulder = np.asarray(traj['r_shoulder'])[:, 2]
+    lines = []
+    for side in ('right', 'left'):
+        hand = np.asarray(traj[f'{side[0]}_hand'])
+        lines.append(f'{side} hand: above the head {np.sum(hand[:, 2] > head) * tick:.1f} s, '
+                     f'above the shoulder {np.sum(hand[:, 2] > shoulder) * tick:.1f} s '
+                     f'of {len(t) * tick:.1f} s')
+    forward = 0.5 * (np.asarray(traj['r_hand'])[:, 0] + np.asarray(traj['l_hand'])[:, 0])
+    lines.append(f'hands forward at most {forward.max():.2f} m; torso tilt at most '
+                 f'{np.max(traj["tilt_deg"]):.0f} deg; ' + ('it fell' if fell else 'no fall'))
+    return '\n'.join(lines)

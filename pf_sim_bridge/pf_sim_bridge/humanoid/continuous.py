@@ -286,6 +286,11 @@ class ContinuousTask(SeededValue):
         """Features of one executed run."""
         return self.run(theta, rng).y
 
+    def describe(self, run: ContinuousRun) -> str:
+        """Return where the motion's hands were and for how long, for a terminal (views)."""
+        from pf_sim_bridge.views import motion
+        return motion(run.trajectory.arrays(), run.fell)
+
     def utility_of(self, run: ContinuousRun) -> float:
         """Return the hidden true utility of an executed run (for scripted users)."""
         return true_utility(self.task, run.trajectory)
