@@ -55,25 +55,20 @@ def _lattice(n_states: int) -> Callable[[str], Any]:
     return make
 
 
-def _continuous(task: str) -> Callable[[str], Any]:
-    def make(target: str = '') -> Any:
-        from pf_sim_bridge.humanoid.continuous import ContinuousTask
-        if target:
-            raise ValueError(f'nao_{task} has one target (its hidden utility); leave target '
-                             'empty')
-        world = ContinuousTask(task)
-        world.optimal_value()  # a missing recorded optimum stops the executor with its reason
-        return world
-    return make
-
-
-def _paper_continuous(name: str, world: Callable[[], Any]) -> Callable[[str], Any]:
+def _one_target(name: str, world: Callable[[], Any]) -> Callable[[str], Any]:
+    """Return a continuous world's factory: its one target is its hidden utility."""
     def make(target: str = '') -> Any:
         if target:
-            raise ValueError(f'the {name} has one target (its hidden utility); leave target '
-                             'empty')
+            raise ValueError(f'{name} has one target (its hidden utility); leave target empty')
         return world()
     return make
+
+
+def _humanoid(task: str) -> Any:
+    from pf_sim_bridge.humanoid.continuous import ContinuousTask
+    world = ContinuousTask(task)
+    world.optimal_value()  # a missing recorded optimum stops the executor with its reason
+    return world
 
 
 def _cartpole() -> Any:
@@ -89,13 +84,13 @@ def _bicycle() -> Any:
 #: task name -> world factory(target; '' = the task's default target)
 TASKS: Dict[str, Callable[[str], Any]] = {
     'gridworld': _gridworld,
-    'cartpole': _paper_continuous('cartpole', _cartpole),
-    'bicycle': _paper_continuous('bicycle', _bicycle),
+    'cartpole': _one_target('cartpole', _cartpole),
+    'bicycle': _one_target('bicycle', _bicycle),
     'nao_lattice13': _lattice(13),
     'nao_lattice20': _lattice(20),
-    'nao_reach': _continuous('reach'),
-    'nao_wave': _continuous('wave'),
-    'nao_balance': _continuous('balance'),
+    'nao_reach': _one_target('nao_reach', lambda: _humanoid('reach')),
+    'nao_wave': _one_target('nao_wave', lambda: _humanoid('wave')),
+    'nao_balance': _one_target('nao_balance', lambda: _humanoid('balance')),
 }
 
 
