@@ -231,3 +231,19 @@ def test_a_question_shows_the_text_maps_when_demonstrations_are_rendered():
     assert ('picture', pictures[0]) in ui.on_key('r', 2.0)  # shown again on replay
     plain, learner = make()  # nothing rendered: no picture to show
     assert not [k for k, _ in plain.on_query(learner.ask(2, 1), 1.0) if k == 'picture']
+
+
+def test_a_picture_file_is_read_safely_whatever_it_holds(tmp_path):
+    from pf_ros.terminal_io import read_picture
+    good = tmp_path / 'policy_1.txt'
+    good.write_text('[@] .\n .  .\n')
+    assert read_picture(str(good)) == '[@] .\n .  .\n'
+    assert read_picture(str(tmp_path / 'missing.txt')) is None
+    bad = tmp_path / 'bad.txt'
+    bad.write_bytes(b'\xff\xfe\x1b[2Jmap\n')  # not UTF-8, a terminal escape
+    assert read_picture(str(bad)) == '\ufffd\ufffd?[2Jmap\n'
+    big = tmp_path / 'big.txt'
+    big.write_text('x' * 100000)
+    text = read_picture(str(big), limit=100)
+    assert text.startswith('x' * 100) and text.endswith('[cut: the picture is longer]')
+    assert len(text) < 200

@@ -23,7 +23,7 @@ from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
 from pf_ros.runtime.parameters import ParamSpec
 from pf_ros.terminal import side_by_side_text, TerminalUI
-from pf_ros.terminal_io import has_display, KeyReader, open_file, Screen
+from pf_ros.terminal_io import has_display, KeyReader, open_file, read_picture, Screen
 
 #: Declared parameters and their descriptors.
 PARAMS = {
@@ -167,11 +167,9 @@ class FeedbackNode(NodeShell):
 
     def _picture(self, new_path: str, best_path: str, titles: Tuple[str, str]) -> None:
         """Show two demonstrations' text maps side by side (only where both were written)."""
-        try:
-            texts = [open(p, encoding='utf-8').read() for p in (new_path, best_path)]
-        except OSError:
-            return  # not rendered as text (or on another machine): the GIF is what there is
-        self.screen.say(side_by_side_text(texts[0], texts[1], titles))
+        texts = [read_picture(p) for p in (new_path, best_path)]
+        if None not in texts:  # else not rendered as text (or elsewhere): the GIF is all
+            self.screen.say(side_by_side_text(texts[0], texts[1], titles))
 
     def _replay(self, new_id: int, best_id: int) -> None:
         """Replay both demonstrations live in the PyBullet GUI, when there is a display."""

@@ -137,3 +137,19 @@ def open_file(path: str) -> bool:
     except OSError:
         return False
     return True
+
+
+#: the most of a text picture the terminal reads (a map or summary is a few hundred bytes)
+PICTURE_LIMIT = 8192
+
+
+def read_picture(path: str, limit: int = PICTURE_LIMIT) -> Optional[str]:
+    """Return a text picture the executor wrote, or None; never raises, never reads much."""
+    try:
+        with open(path, 'rb') as fh:
+            data = fh.read(limit + 1)
+    except OSError:
+        return None
+    text = data[:limit].decode('utf-8', errors='replace')
+    text = ''.join(ch if ch.isprintable() or ch == '\n' else '?' for ch in text)
+    return text + ('\n[cut: the picture is longer]' if len(data) > limit else '')
