@@ -82,7 +82,8 @@ def test_without_a_render_dir_the_gridworld_writes_nothing(tmp_path):
     assert demo.frames_path == '' and not list(tmp_path.iterdir())
 
 
-@pytest.mark.parametrize('steps,dt,says', [(3000, 0.1, '5 min'), (22, 0.1, '2 s'),
+@pytest.mark.parametrize('steps,dt,says', [(3000, 0.1, '5 min'), (22, 0.1, '2.2 s'),
+                                           (48, 0.01, '0.5 s'), (150, 0.1, '15 s'),
                                            (2524, 0.1, '4 min 12 s')])
 def test_durations_read_as_minutes_and_seconds(steps, dt, says):
     assert view.duration(steps, dt) == says
@@ -109,7 +110,7 @@ def test_a_cartpole_view_says_how_long_the_pole_stayed_up_and_how_far_it_leaned(
     assert len(frames) == 100 and frames[0].shape == (138, 160, 3)  # the first 20 s
     fell, _ = view.cartpole(up[:22], 3000, 0.1)
     assert len(fell) == 22
-    assert 'kept the pole up 2 s of 5 min (22 of 3000 steps), then it fell' in \
+    assert 'kept the pole up 2.2 s of 5 min (22 of 3000 steps), then it fell' in \
         view.cartpole(up[:22], 3000, 0.1)[1]
     left = np.zeros((5, 2))
     left[:, 0] = -0.5  # leaning left: the pole's tip left of its pivot
@@ -123,8 +124,8 @@ def test_a_bicycle_view_says_how_long_the_ride_lasted_and_its_tilt():
     ride[:, 0] = np.linspace(0, np.radians(11.0), 166)
     frames, text = view.bicycle(ride, 30000, 0.01, np.radians(12.0))
     assert text.split('\n')[:2] == [
-        'rode 2 s of 5 min (166 of 30000 steps), then it fell',
-        'tilt (a fall past 12 deg): mean 5.5 deg, at most 11.0 deg']
+        'rode 1.7 s of 5 min (166 of 30000 steps), then it fell',
+        'tilt: mean 5.5 deg, at most 11.0 deg (it falls past 12)']
     assert len(frames) == 100 and frames[-1].shape == frames[0].shape
 
 

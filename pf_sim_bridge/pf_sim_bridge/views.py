@@ -116,7 +116,9 @@ def gridworld(size: int, y: Sequence[float], triplets: np.ndarray, start: int,
 
 
 def duration(steps: int, dt: float) -> str:
-    """Return steps of dt seconds as minutes and seconds."""
+    """Return steps of dt seconds as minutes and seconds (tenths under 10 s)."""
+    if steps * dt < 9.95:
+        return f'{steps * dt:.1f} s'
     minutes, seconds = divmod(int(round(steps * dt)), 60)
     if not minutes:
         return f'{seconds} s'
@@ -171,8 +173,8 @@ def bicycle(states: np.ndarray, n_steps: int, dt: float, fall: float,
     """Return the view of a ride from its states (tilt, rate, handlebar, rate) after each step."""
     states = np.asarray(states, dtype=float).reshape(-1, 4)
     text = '\n'.join([_lasted('rode', len(states), n_steps, dt),
-                      _lean(f'tilt (a fall past {np.degrees(fall):.0f} deg)',
-                            np.degrees(states[:, 0]))])
+                      _lean('tilt', np.degrees(states[:, 0]))
+                      + f' (it falls past {np.degrees(fall):.0f})'])
     frames = []
     for t in _animate(len(states), seconds, dt, 100):
         img, draw = _canvas()
