@@ -11,6 +11,7 @@ Run: ``ros2 run pf_ros feedback --ros-args -p mode:=topic`` or
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -169,7 +170,8 @@ class FeedbackNode(NodeShell):
         """Show two demonstrations' text maps side by side (only where both were written)."""
         texts = [read_picture(p) for p in (new_path, best_path)]
         if None not in texts:  # else not rendered as text (or elsewhere): the GIF is all
-            self.screen.say(side_by_side_text(texts[0], texts[1], titles))
+            columns = shutil.get_terminal_size((120, 24)).columns
+            self.screen.say(side_by_side_text(texts[0], texts[1], titles, columns=columns))
 
     def _replay(self, new_id: int, best_id: int) -> None:
         """Replay both demonstrations live in the PyBullet GUI, when there is a display."""
