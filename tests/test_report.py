@@ -68,6 +68,28 @@ def test_report_page_has_every_figure_and_each_image_decodes(tmp_path, capsys):
             assert img.size[0] > 16
 
 
+def test_a_gridworld_sessions_weights_are_drawn_on_its_grid(tmp_path):
+    store = SessionStore(str(tmp_path))
+    store.set_meta('parameters', {'task': 'gridworld'})
+    mean = np.zeros(25)
+    mean[24] = 0.9  # the far corner, bottom right
+    store.log_event('belief', {'n_answers': 3, 'w_mean': mean.tolist(), 'w_spread': [0.1] * 25})
+    store.close()
+    assert report_main([str(tmp_path)]) == 0
+    with Image.open(tmp_path / 'report' / 'weights.png') as img:
+        width, height = img.size
+        pixels = np.asarray(img.convert('RGB')).astype(int)
+    assert height > 0.75 * width  # a square grid, not the bar chart (6 x 3)
+    # the valued corner (brown) is drawn bottom right of the grid, left of the colour bar
+    rows, cols = np.nonzero(pixels[:, :int(0.72 * width), 0] - pixels[:, :int(0.72 * width), 2]
+                            > 80)
+    assert len(rows) > 500 and rows.mean() > 0.7 * height and cols.mean() > 0.5 * width
+    make_session(tmp_path / 'bars')  # another task: a bar per feature
+    assert report_main([str(tmp_path / 'bars')]) == 0
+    with Image.open(tmp_path / 'bars' / 'report' / 'weights.png') as img:
+        assert img.size[1] < 0.6 * img.size[0]
+
+
 def test_report_of_a_folder_without_a_session_says_so(tmp_path, capsys):
     assert report_main([str(tmp_path / 'nothing')]) == 2
     assert 'no session database' in capsys.readouterr().err

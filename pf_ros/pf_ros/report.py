@@ -33,7 +33,8 @@ def load(folder: str) -> Dict[str, Any]:
         data = {'answers': store.answer_details(), 'demos': store.demonstration_times(),
                 'scores': [e['body'] for e in store.events('score')],
                 'beliefs': [e['body'] for e in store.events('belief')],
-                'session': store.get_meta('session') or '?'}
+                'session': store.get_meta('session') or '?',
+                'task': (store.get_meta('parameters') or {}).get('task', '')}
     finally:
         store.close()
     return data
@@ -87,10 +88,25 @@ def figures(data: Dict[str, Any], out: str) -> List[Figure]:
         last = beliefs[-1]
         mean = last['w_mean']
         spread = last.get('w_spread') or [0.0] * len(mean)
-        plt.figure(figsize=(6, 3))
-        plt.bar(range(len(mean)), mean, yerr=spread[:len(mean)], capsize=2, color='tab:purple')
-        plt.xlabel('feature (a state, on a discrete world)')
-        plt.ylabel('w: mean +- spread')
+        side = int(round(len(mean) ** 0.5))
+        if data.get('task') == 'gridworld' and side * side == len(mean):
+            plt.figure(figsize=(4.8, 4.2))  # the grid itself: a cell per state, start top left
+            top = max(abs(v) for v in mean) or 1.0
+            plt.imshow([mean[r * side:(r + 1) * side] for r in range(side)], cmap='PuOr_r',
+                       vmin=-top, vmax=top)
+            plt.colorbar(label='w: mean')
+            for k, (m, sd) in enumerate(zip(mean, spread)):
+                plt.text(k % side, k // side, f'{m:+.2f}\n+-{sd:.2f}', ha='center',
+                         va='center', fontsize=7,
+                         color='white' if abs(m) > 0.6 * top else 'black')
+            plt.xticks([])
+            plt.yticks([])
+        else:
+            plt.figure(figsize=(6, 3))
+            plt.bar(range(len(mean)), mean, yerr=spread[:len(mean)], capsize=2,
+                    color='tab:purple')
+            plt.xlabel('feature (a state, on a discrete world)')
+            plt.ylabel('w: mean +- spread')
         figs.append((_fig(plt, out, 'weights.png'), 'Estimated utility weights',
                      f'after {last.get("n_answers", "?")} answers (as the paper\'s Fig. 2(f))'))
         noise = [(b['n_answers'], b['noise_estimate']) for b in beliefs
