@@ -51,6 +51,16 @@ def test_an_unwritable_render_dir_is_an_error_in_the_result_not_a_crash(world, t
     assert len(demo.features) == world.n_states and not os.path.exists(blocker / 'frames')
 
 
+def test_a_run_that_cannot_be_described_still_has_its_gif(world, tmp_path, monkeypatch):
+    def broken(run):
+        raise ValueError('no such posture')
+    monkeypatch.setattr(world, 'describe', broken)
+    demo = _demonstrate(world, str(tmp_path))
+    assert demo.frames_path == str(tmp_path / 'policy_3.gif')
+    assert 'describing the run failed: no such posture' in demo.errors
+    assert not (tmp_path / 'policy_3.txt').exists()
+
+
 def test_each_query_gets_a_captioned_side_by_side_gif(world, tmp_path):
     folder = tmp_path / 'render'
     core = ExecutorCore(ExecutorConfig(task='nao_lattice13', seed=4, render_dir=str(folder)),

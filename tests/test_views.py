@@ -149,3 +149,6 @@ def test_a_lattice_run_reads_as_its_postures_in_order():
         'start, ready, right_hand_up1, right_hand_up x3 (no fall)'
     assert view.postures(names, [0, 1, 0, 0], 1) == 'start, ready, start x2 (1 fall)'
     assert view.postures(names, [0], 2).endswith('(2 falls)')
+    assert view.postures(names, [], 0) == 'no posture recorded'
+    with pytest.raises(ValueError, match='outside the lattice'):
+        view.postures(names, [0, 7], 0)

@@ -363,7 +363,11 @@ class ExecutorCore(RejectionCounter):
 
         run = self.world.run(policy, self.demo_rng, recorder=both)
         describe = getattr(self.world, 'describe', None)  # the run as text, for a terminal
-        text = describe(run) if describe is not None else ''
+        try:
+            text = describe(run) if describe is not None else ''
+        except ValueError as exc:
+            errors.append(f'describing the run failed: {exc}')
+            text = ''
         return run, self._save_view(recorder.frames, text, policy_id, errors)
 
     def _write_view(self, run: Any, policy_id: int, errors: List[str]) -> str:

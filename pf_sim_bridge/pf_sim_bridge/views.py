@@ -195,6 +195,10 @@ def postures(names: Sequence[str], states: Sequence[int], falls: int = 0) -> str
     """Return the postures a lattice run took, in order (x k: held for k steps), and its falls."""
     parts: List[str] = []
     states = [int(s) for s in states]
+    if not states:
+        return 'no posture recorded'
+    if min(states) < 0 or max(states) >= len(names):
+        raise ValueError(f'postures {states} outside the lattice of {len(names)}')
     i = 0
     while i < len(states):
         j = i
