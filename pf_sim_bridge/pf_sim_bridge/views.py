@@ -1,9 +1,9 @@
 """
-What a person sees of a run in the worlds without a camera: an animation and a text summary.
+What a person sees of a run: a drawn animation where no camera films it, and a text summary.
 
-Each view returns (frames, text): RGB images for a GIF (``pf_sim_bridge.frames`` writes them)
-and text for the terminal (over ssh too), whose last paragraph, a legend, the terminal shows
-once under two runs side by side.
+The gridworld's, cartpole's and bicycle's views return (frames, text): RGB images for a GIF
+(``pf_sim_bridge.frames`` writes them) and text for the terminal (over ssh too), whose last
+paragraph, a legend, the terminal shows once under two runs side by side.
 
 - The gridworld: both shade each cell by the share of the run's discounted time spent there,
   the features the learner sees (gamma 0.95: the first few dozen steps count most), so a
