@@ -176,9 +176,11 @@ class FeedbackNode(NodeShell):
     def _replay(self, new_id: int, best_id: int) -> None:
         """Replay both demonstrations live in the PyBullet GUI, when there is a display."""
         chosen = [self.candidates.get(i) for i in (new_id, best_id)]
-        if not has_display() or None in chosen or not chosen[0].task.startswith('nao_'):
-            why = ('no display' if not has_display() else 'policies not seen by this node'
-                   if None in chosen else f'the {chosen[0].task} has no live view')
+        why = ('no display' if not has_display() else
+               'policies not seen by this node' if None in chosen else
+               '' if chosen[0].task.startswith('nao_') else
+               f'the {chosen[0].task} has no live view')
+        if why:
             self.screen.say(f'no live replay ({why}); the side-by-side GIF shows both')
             return
         fd, path = tempfile.mkstemp(prefix='pf_replay_', suffix='.json')

@@ -3,8 +3,8 @@ The person's terminal: single keys in, questions, acknowledgements and a status 
 
 A pure class over decoded messages and keys (functional core): it returns what to publish
 as ``(topic key, message)`` pairs and what to show as ``('say', text)``, ``('open', path)``
-(a GIF for a viewer), ``('picture', (new_path, best_path, titles))`` (two text maps the
-executor wrote, shown side by side where they exist: the gridworld's), ``('replay', (new_id,
+(a GIF for a viewer), ``('picture', (new_path, best_path, titles))`` (the two runs' text the
+executor wrote beside their GIFs, shown side by side where both exist), ``('replay', (new_id,
 best_id))`` (a live replay) and ``('quit', None)``.
 The tty, the viewer and the clock are the shell's (``pf_ros.terminal_io``, ``feedback_node``).
 
@@ -125,11 +125,11 @@ class TerminalUI:
             lines.append(f'   side by side (new left, best right): {gif}')
             out.append(('open', gif))
         lines.append('   ' + HELP)
-        return [('say', '\n'.join(lines))] + self.pictures(q) + out
+        return [('say', '\n'.join(lines))] + self.pictures(q, gif) + out
 
-    def pictures(self, q: Query) -> Out:
-        """Return the query's text maps to show side by side, when demonstrations are rendered."""
-        gif = self.pair_gif(q)
+    @staticmethod
+    def pictures(q: Query, gif: str) -> Out:
+        """Return the query's texts to show side by side, beside its pair GIF (if rendered)."""
         if not gif:
             return []
         folder = os.path.dirname(gif)
@@ -248,8 +248,8 @@ class TerminalUI:
             if q is None:
                 return [('say', 'nothing to replay: no question is open')]
             text = f'replaying policy {q.new_policy_id} (new) and {q.best_policy_id} (best)'
-            out: Out = [('say', text)] + self.pictures(q)
             gif = self.pair_gif(q)
+            out: Out = [('say', text)] + self.pictures(q, gif)
             return out + ([('open', gif)] if gif else []) + [
                 ('replay', (q.new_policy_id, q.best_policy_id))]
         if word == 'q':

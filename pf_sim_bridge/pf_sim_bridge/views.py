@@ -17,7 +17,7 @@ paragraph, a legend, the terminal shows once under two runs side by side.
   postures a run took, in order, and for a motion where its hands were and for how long, so
   that a terminal without a viewer (ssh) shows them too.
 """
-from typing import Any, Dict, List, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Sequence, Tuple
 
 import numpy as np
 from PIL import Image, ImageDraw
@@ -26,7 +26,9 @@ from PIL import Image, ImageDraw
 SHADES = ((0.0, '.'), (0.05, ':'), (0.15, '+'), (0.35, '#'), (1.0, '@'))
 GRID_LEGEND = ('time spent (early steps count more): . none  : <5%  + <15%  # <35%  @ more;  '
                '[ ] start  ( ) end')
-CONTINUOUS_LEGEND = 'the animation shows the first 20 s of each'
+#: seconds of a cartpole or bicycle run its animation shows, and their legend
+ANIMATION_S = 20.0
+CONTINUOUS_LEGEND = f'the animation shows the first {ANIMATION_S:.0f} s of each'
 
 
 def states_of(triplets: np.ndarray) -> np.ndarray:
@@ -138,57 +140,61 @@ def _lean(name: str, angles_deg: np.ndarray) -> str:
     return f'{name}: mean {a.mean():.1f} deg, at most {a.max():.1f} deg'
 
 
-def _animate(n: int, seconds: float, dt: float, frames: int) -> np.ndarray:
-    """Return the steps to draw: the first seconds of a run, at most frames of them."""
-    shown = min(n, max(1, int(round(seconds / dt))))
-    return np.unique(np.linspace(0, shown - 1, min(frames, shown)).astype(int))
+def _film(states: np.ndarray, seconds: float, dt: float,
+          draw_state: Callable[[Any, np.ndarray], None]) -> List[np.ndarray]:
+    """
+    Return the first seconds of a run as images (at most 100), drawn by draw_state.
+
+    Each image is a 160 x 120 scene above its time, the ground line drawn; a run with no state
+    gives one blank image.
+    """
+    shown = min(len(states), max(1, int(round(seconds / dt))))
+    frames = []
+    for t in np.unique(np.linspace(0, shown - 1, min(100, shown)).astype(int)):
+        img = Image.new('RGB', (160, 138), (255, 255, 255))
+        draw = ImageDraw.Draw(img)
+        draw.line([(10, 118), (150, 118)], fill=(120, 120, 120), width=2)  # track or road
+        draw_state(draw, states[t])
+        draw.text((6, 124), f't {t * dt:4.1f} s', fill=(0, 0, 0))
+        frames.append(np.asarray(img))
+    return frames or [np.full((138, 160, 3), 255, dtype=np.uint8)]
 
 
-def _canvas(width: int = 160, height: int = 120, top: int = 18) -> Tuple[Image.Image, Any]:
-    img = Image.new('RGB', (width, height + top), (255, 255, 255))
-    return img, ImageDraw.Draw(img)
+def _legend(seconds: float) -> str:
+    return f'the animation shows the first {seconds:.0f} s of each'
 
 
 def cartpole(states: np.ndarray, n_steps: int, dt: float,
-             seconds: float = 20.0) -> Tuple[List[np.ndarray], str]:
+             seconds: float = ANIMATION_S) -> Tuple[List[np.ndarray], str]:
     """Return the view of a cartpole run from its states (angle, rate) before each step."""
     states = np.asarray(states, dtype=float).reshape(-1, 2)
     text = '\n'.join([_lasted('kept the pole up', len(states), n_steps, dt),
                       _lean('pole angle', np.degrees(states[:, 0]))])
-    frames = []
-    for t in _animate(len(states), seconds, dt, 100):
-        img, draw = _canvas()
-        a = float(states[t, 0])
-        draw.line([(10, 118), (150, 118)], fill=(120, 120, 120), width=2)  # the track
+
+    def draw_state(draw: Any, state: np.ndarray) -> None:
         draw.rectangle([60, 100, 100, 114], fill=(90, 90, 160))  # the cart
-        tip = (80 + 60 * np.sin(a), 100 - 60 * np.cos(a))
+        tip = (80 + 60 * np.sin(state[0]), 100 - 60 * np.cos(state[0]))
         draw.line([(80, 100), tip], fill=(200, 40, 40), width=4)  # the pole
-        draw.text((6, 124), f't {t * dt:4.1f} s', fill=(0, 0, 0))
-        frames.append(np.asarray(img))
-    return frames or [np.asarray(_canvas()[0])], text + '\n\n' + CONTINUOUS_LEGEND
+    return _film(states, seconds, dt, draw_state), text + '\n\n' + _legend(seconds)
 
 
 def bicycle(states: np.ndarray, n_steps: int, dt: float, fall: float,
-            seconds: float = 20.0) -> Tuple[List[np.ndarray], str]:
+            seconds: float = ANIMATION_S) -> Tuple[List[np.ndarray], str]:
     """Return the view of a ride from its states (tilt, rate, handlebar, rate) after each step."""
     states = np.asarray(states, dtype=float).reshape(-1, 4)
     text = '\n'.join([_lasted('rode', len(states), n_steps, dt),
                       _lean('tilt', np.degrees(states[:, 0]))
                       + f' (it falls past {np.degrees(fall):.0f})'])
-    frames = []
-    for t in _animate(len(states), seconds, dt, 100):
-        img, draw = _canvas()
-        tilt, bar = float(states[t, 0]), float(states[t, 2])
-        draw.line([(10, 118), (150, 118)], fill=(120, 120, 120), width=2)  # the road
+
+    def draw_state(draw: Any, state: np.ndarray) -> None:
+        tilt, bar = float(state[0]), float(state[2])
         top = (80 + 80 * np.sin(tilt), 118 - 80 * np.cos(tilt))
         draw.line([(80, 118), top], fill=(40, 40, 40), width=5)  # the bicycle from behind
         half = 18 * np.cos(bar)  # the handlebar, foreshortened as it turns
         draw.line([(top[0] - half, top[1] + 6), (top[0] + half, top[1] + 6)],
                   fill=(40, 120, 200), width=3)
         draw.ellipse([top[0] - 7, top[1] - 16, top[0] + 7, top[1] - 2], fill=(200, 40, 40))
-        draw.text((6, 124), f't {t * dt:4.1f} s', fill=(0, 0, 0))
-        frames.append(np.asarray(img))
-    return frames or [np.asarray(_canvas()[0])], text + '\n\n' + CONTINUOUS_LEGEND
+    return _film(states, seconds, dt, draw_state), text + '\n\n' + _legend(seconds)
 
 
 def postures(names: Sequence[str], states: Sequence[int], falls: int = 0) -> str:
