@@ -7,6 +7,7 @@ pf-status's screen and its no-answer exit.
 import os
 import re
 import shutil
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -93,6 +94,24 @@ def test_a_gridworld_sessions_weights_are_drawn_on_its_grid(tmp_path):
 def test_report_of_a_folder_without_a_session_says_so(tmp_path, capsys):
     assert report_main([str(tmp_path / 'nothing')]) == 2
     assert 'no session database' in capsys.readouterr().err
+
+
+def test_the_report_never_writes_the_session_store(tmp_path, capsys):
+    make_session(tmp_path)
+    store = tmp_path / SessionStore.FILE
+    before = store.read_bytes()
+    assert report_main([str(tmp_path)]) == 0
+    assert store.read_bytes() == before
+    other = tmp_path / 'other'
+    other.mkdir()
+    db = sqlite3.connect(str(other / SessionStore.FILE))
+    db.execute('CREATE TABLE photos (name TEXT)')
+    db.commit()
+    db.close()
+    assert report_main([str(other)]) == 2
+    assert 'not a session' in capsys.readouterr().err
+    assert sqlite3.connect(str(other / SessionStore.FILE)).execute(
+        'SELECT name FROM sqlite_master').fetchall() == [('photos',)]
 
 
 def test_headless_chromium_loads_the_report_with_all_its_images(tmp_path):

@@ -350,3 +350,36 @@ def test_an_event_is_stored_whole_or_not_at_all(tmp_path, monkeypatch):
     monkeypatch.undo()
     store.set_pending(3, [[0, 1]], [0.5, 0.5], dict(belief, rng_state={'state': 2}))
     assert store.pending()[0] == 3 and store.belief()['rng_state'] == {'state': 2}
+
+
+def _foreign_database(folder):
+    path = folder / SessionStore.FILE
+    db = sqlite3.connect(str(path))
+    db.execute('CREATE TABLE photos (name TEXT)')
+    db.commit()
+    db.close()
+    return path
+
+
+@pytest.mark.parametrize('read_only', [False, True])
+def test_a_database_that_is_not_a_sessions_is_refused_and_left_as_it_was(tmp_path, read_only):
+    path = _foreign_database(tmp_path)
+    with pytest.raises(ValueError, match='holds tables photos, not a session'):
+        SessionStore(str(tmp_path), read_only=read_only)
+    tables = sqlite3.connect(str(path)).execute('SELECT name FROM sqlite_master').fetchall()
+    assert tables == [('photos',)]
+
+
+def test_a_read_only_store_reads_a_live_session_and_cannot_write(tmp_path):
+    writer = SessionStore(str(tmp_path))
+    writer.add_answer(1, 1, 0, 'new')
+    reader = SessionStore(str(tmp_path), read_only=True)
+    writer.add_answer(2, 2, 1, 'best')  # committed by the writer: seen by the reader at once
+    assert reader.n_answers() == 2
+    with pytest.raises(sqlite3.OperationalError, match='readonly'):
+        reader.set_meta('session', 'mine')
+    reader.close()
+    writer.close()
+    with pytest.raises(ValueError, match='no session database'):
+        SessionStore(str(tmp_path / 'absent'), read_only=True)
+    assert not (tmp_path / 'absent').exists()

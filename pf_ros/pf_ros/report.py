@@ -25,10 +25,7 @@ Figure = Tuple[str, str, str]  # file name, title, caption
 
 def load(folder: str) -> Dict[str, Any]:
     """Everything the report shows, read from the session folder."""
-    path = os.path.join(folder, SessionStore.FILE)
-    if not os.path.isfile(path):
-        raise ValueError(f'no session database at {path}')
-    store = SessionStore(folder)
+    store = SessionStore(folder, read_only=True)
     try:
         data = {'answers': store.answer_details(), 'demos': store.demonstration_times(),
                 'scores': [e['body'] for e in store.events('score')],

@@ -14,6 +14,7 @@ import sqlite3
 import threading
 import time
 from typing import Any, Dict, Iterator, List, Optional, Tuple
+import urllib.parse
 
 import numpy as np
 
@@ -65,6 +66,10 @@ def _read_arrays(blob: bytes) -> List[np.ndarray]:
     return out
 
 
+class _NotASession(Exception):
+    """A database that is not a session's store (ValueError to the caller)."""
+
+
 class SessionStore:
     """A session folder holding ``session.sqlite`` (and whatever else the session renders)."""
 
@@ -72,19 +77,33 @@ class SessionStore:
     #: how long opening waits for another process that is setting up the same store
     OPEN_WAIT_S = 10.0
 
-    def __init__(self, folder: str):
+    def __init__(self, folder: str, read_only: bool = False):
+        """
+        Open (or, unless read_only, create) the store of a session folder.
+
+        read_only: for readers such as ``pf-report``: the database is never written, the
+        folder never made, and a file that is not a session's store is refused. Either way a
+        database that holds other tables but none of a session's is refused (ValueError),
+        never added to.
+        """
         self.folder = folder
-        os.makedirs(folder, exist_ok=True)
         self.path = os.path.join(folder, self.FILE)
-        self._db = sqlite3.connect(self.path, isolation_level=None, check_same_thread=False)
+        if read_only:
+            self._db = self._connect_read_only()
+        else:
+            os.makedirs(folder, exist_ok=True)
+            self._db = sqlite3.connect(self.path, isolation_level=None,
+                                       check_same_thread=False)
         self._lock = threading.Lock()
         deadline = time.monotonic() + self.OPEN_WAIT_S
         while True:
             try:
-                self._db.execute('PRAGMA journal_mode=WAL')
-                self._db.execute('PRAGMA synchronous=FULL')
-                self._db.executescript(SCHEMA)
-                self._migrate()
+                self._check_tables(read_only)
+                if not read_only:
+                    self._db.execute('PRAGMA journal_mode=WAL')
+                    self._db.execute('PRAGMA synchronous=FULL')
+                    self._db.executescript(SCHEMA)
+                    self._migrate()
                 return
             except sqlite3.OperationalError as exc:
                 # another process setting up the same new store (the learner and a session
@@ -92,12 +111,30 @@ class SessionStore:
                 if 'locked' in str(exc) and time.monotonic() < deadline:
                     time.sleep(0.05)
                     continue
-                error = exc
+                error = str(exc)
             except sqlite3.DatabaseError as exc:  # never write over a file we cannot read
-                error = exc
+                error = str(exc)
+            except _NotASession as exc:
+                error = str(exc)
             self._db.close()
             raise ValueError(f'{self.path} is not a usable session database ({error}); '
                              f'move it away or choose another session_dir') from None
+
+    def _connect_read_only(self) -> sqlite3.Connection:
+        """Return a connection that cannot write (ValueError when there is no file)."""
+        if not os.path.isfile(self.path):
+            raise ValueError(f'no session database at {self.path}')
+        uri = 'file:' + urllib.parse.quote(os.path.abspath(self.path)) + '?mode=ro'
+        return sqlite3.connect(uri, uri=True, isolation_level=None, check_same_thread=False)
+
+    def _check_tables(self, read_only: bool) -> None:
+        """Raise _NotASession unless the file is a session's store (or, to write, empty)."""
+        have = {row[0] for row in self._db.execute(
+            "SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if 'meta' in have or not (have or read_only):
+            return
+        raise _NotASession(f'it holds tables {", ".join(sorted(have))}, not a session\'s'
+                           if have else 'it holds no tables')
 
     def _migrate(self) -> None:
         """Add the columns a session written by an earlier version lacks (NULL = unknown)."""
