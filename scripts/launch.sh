@@ -9,6 +9,8 @@
 #                                       terminal (`pf-say --session DIR new`).
 #   pf_start NAME PKG EXE ARGS...       starts a node in the background, log in DIR/NAME.log
 #   pf_run PKG EXE ARGS...              runs a node in the foreground (this terminal)
+#   pf_task_or_help USAGE ARG           exits 0 printing the script's header (ARG -h, --help),
+#                                       2 printing USAGE unless ARG is a task name
 #   pf_need_value OPTION ARGC           exits 2 unless the option has a value after it
 #   pf_check_int OPTION VALUE MIN       exits 2 unless VALUE is a whole number >= MIN
 #   pf_check_number OPTION VALUE        exits 2 unless VALUE is a number
@@ -21,6 +23,14 @@
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 # Options are checked before any node starts, so that a typo costs no session.
+pf_task_or_help() {
+  case "$2" in
+    -h|--help)  # the comment block under the shebang is the script's help
+      sed -n '2,/^[^#]/p' "$0" | sed -e '/^[^#]/d' -e 's/^# \{0,1\}//'; exit 0;;
+    ''|-*) echo "usage: $(basename "$0") $1 (--help for more)" >&2; exit 2;;
+  esac
+}
+
 pf_need_value() {
   [ "$2" -ge 2 ] || { echo "$(basename "$0"): $1 needs a value" >&2; exit 2; }
 }

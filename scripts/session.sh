@@ -16,16 +16,14 @@
 # success tolerance for --confirm K queries in a row, default 1), non-zero on failure (1 budget
 # spent, 3 timeout, 4 a node died), and always stops its children.
 set -euo pipefail
+# shellcheck source=launch.sh
+source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
 TASK="${1:-}"
-[ -n "$TASK" ] && [ "${TASK#-}" = "$TASK" ] || {
-  echo "usage: $0 TASK [--budget N] [--timeout S] [--seed K] [--competence M_E]" \
-    "[--learner-competence M_A] [--confirm K] [--transport T] [--dir DIR] [--json PATH]" >&2
-  exit 2; }
+pf_task_or_help "TASK [--budget N] [--timeout S] [--seed K] [--competence M_E] \
+[--learner-competence M_A] [--confirm K] [--transport T] [--dir DIR] [--json PATH] [--learner-param NAME:=VALUE]" "$TASK"
 shift
 BUDGET=30; TIMEOUT=300; SEED=0; COMPETENCE=""; LEARNER_COMPETENCE=""; CONFIRM=1
 TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; JSON=""; LEARNER_EXTRA=()
-# shellcheck source=launch.sh
-source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
 while [ $# -gt 0 ]; do
   case "$1" in --*) pf_need_value "$1" $#;; esac
   case "$1" in

@@ -7,18 +7,17 @@
 # Starts the executor and the learner in the background (logs in the session folder) and the
 # feedback node in terminal mode in the foreground: single keys n (new better), b (best
 # stays), t (tie), s (skip), u (undo), r (replay), q (quit). Demonstrations are rendered to
-# SESSION_DIR/render; each question names its side-by-side GIF (and on the gridworld, cartpole
-# and bicycle shows both runs as text too). Give the same
-# --dir again to resume a session. A second terminal answers with
+# SESSION_DIR/render; each question names its side-by-side GIF and shows both runs as text
+# (a map, a summary or the postures taken). Give the same --dir again to resume a session.
+# A second terminal answers with
 # `pf-say --session SESSION_DIR new` (or `source SESSION_DIR/pf.env` then `pf-say new`).
 set -euo pipefail
-TASK="${1:-}"
-[ -n "$TASK" ] && [ "${TASK#-}" = "$TASK" ] || {
-  echo "usage: $0 TASK [--dir DIR] [--seed K] [--learner-competence M_A] [--transport T]" \
-    "[--no-render]" >&2; exit 2; }
-shift
 # shellcheck source=launch.sh
 source "$(dirname "${BASH_SOURCE[0]}")/launch.sh"
+TASK="${1:-}"
+pf_task_or_help "TASK [--dir DIR] [--seed K] [--learner-competence M_A] [--transport T] \
+[--no-render]" "$TASK"
+shift
 SEED=0; LEARNER_COMPETENCE=""; TRANSPORT="${PF_TRANSPORT:-auto}"; DIR=""; RENDER=1
 while [ $# -gt 0 ]; do
   case "$1" in --seed|--learner-competence|--transport|--dir) pf_need_value "$1" $#;; esac

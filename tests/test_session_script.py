@@ -88,6 +88,22 @@ def test_an_unknown_task_is_refused_with_the_known_ones(tmp_path):
     assert 'gridworld' in proc.stderr and not (tmp_path / 'sessions').exists()
 
 
+@pytest.mark.parametrize('script', ['session.sh', 'teach.sh'])
+def test_help_prints_the_scripts_header_and_no_task_prints_the_usage(tmp_path, script):
+    path = os.path.join(ROOT, 'scripts', script)
+    shown = subprocess.run(['bash', path, '--help'], cwd=str(tmp_path), capture_output=True,
+                           text=True, timeout=30)
+    assert shown.returncode == 0 and shown.stdout.startswith(
+        open(path).read().splitlines()[1].lstrip('# '))
+    assert 'TASK: ' in shown.stdout and '#' not in shown.stdout.split('\n')[0]
+    for argv in ([], ['--seed', '3']):
+        done = subprocess.run(['bash', path] + argv, cwd=str(tmp_path), capture_output=True,
+                              text=True, timeout=30)
+        assert done.returncode == 2 and done.stderr.startswith(f'usage: {script} TASK [')
+        assert '--help for more' in done.stderr and done.stdout == ''
+    assert not (tmp_path / 'sessions').exists()
+
+
 @pytest.mark.parametrize('script, argv, says', [
     ('session.sh', ['--budget', 'x'], "--budget must be a whole number >= 1, got 'x'"),
     ('session.sh', ['--confirm', '0'], "--confirm must be a whole number >= 1, got '0'"),
