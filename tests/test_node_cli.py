@@ -113,3 +113,30 @@ def test_only_undeclared_names_are_refused_and_each_is_counted():
     assert rt.declare_parameter('a', 0) == 1
     assert rt.refuse_undeclared(['a', 'b_typo', 'use_sim_time']) == ['b_typo']
     assert refused == ['b_typo'] and rt.parameters() == {'a': 1}
+
+
+@pytest.mark.parametrize('module', [L, F, E])
+def test_help_lists_every_parameter_and_starts_no_node(module, capsys, monkeypatch):
+    import importlib
+    mod = importlib.import_module(module)
+    monkeypatch.setattr('pf_ros.graph.make_runtime', None)  # calling it would fail the test
+    assert mod.main(['--help']) == 0
+    out = capsys.readouterr().out
+    name = module.split('.')[-1].replace('_node', '')
+    assert out.startswith(f'usage: pf-{name} [--transport auto|rclpy|dds|local] [--ros-args')
+    assert mod.__doc__.strip().splitlines()[0] in out
+    listed = [line.split(':')[0].strip() for line in out.splitlines()
+              if line.startswith('  ') and not line.startswith('   ')]
+    assert listed == list(mod.PARAMS)
+    flat = ' '.join(out.split())
+    for spec in mod.PARAMS.values():  # each description, as wrapped for the terminal
+        assert ' '.join(spec.description.split()) in flat
+
+
+@pytest.mark.parametrize('argv', [['--bogus'], ['positional'], ['--transport', 'dds', 'x']])
+def test_an_argument_nothing_takes_is_refused_before_a_node_starts(argv, capsys, monkeypatch):
+    from pf_ros import learner_node
+    monkeypatch.setattr('pf_ros.graph.make_runtime', None)
+    assert learner_node.main(argv) == 2
+    err = capsys.readouterr().err
+    assert f'learner: unknown argument {argv[-1]!r} (pf-learner --help' in err

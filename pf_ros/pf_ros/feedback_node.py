@@ -255,7 +255,7 @@ class FeedbackNode(NodeShell):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    return run_node('feedback', FeedbackNode, args)
+    return run_node('feedback', FeedbackNode, args, PARAMS)
 
 
 if __name__ == '__main__':

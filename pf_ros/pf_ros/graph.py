@@ -9,6 +9,7 @@ joiner (or a restarted node) gets the latest sample; ``pf/feedback`` and ``pf/co
 volatile so that ``ros2 topic pub`` (default QoS) matches and old commands never replay.
 """
 import sys
+import textwrap
 from typing import Any, Callable, Dict, List, Optional, Tuple, Type
 
 from pf_msgs_py import decode, encode, MessageError, Status
@@ -17,6 +18,7 @@ from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime import DEFAULT_QOS, install_signal_handlers, latched, LATCHED_QOS
 from pf_ros.runtime import make_runtime, QosProfile, Runtime, shutdown_or_leave
 from pf_ros.runtime.parameters import ParamSpec
+from pf_ros.runtime.params import parse_args, TRANSPORTS
 from pf_ros.runtime.port import STRING
 
 #: key -> (topic name, QoS)
@@ -164,16 +166,51 @@ class NodeShell:
         return 0
 
 
+def node_help(name: str, node_cls: Callable[[Runtime], NodeShell],
+              params: Dict[str, ParamSpec]) -> str:
+    """Return a node's --help: its command line, what it does, and every parameter."""
+    doc = (sys.modules[node_cls.__module__].__doc__ or '').strip()
+    lines = [f'usage: pf-{name} [--transport {"|".join(TRANSPORTS)}] [--ros-args '
+             '[--params-file FILE] [-p NAME:=VALUE] [-r FROM:=TO] ...]', '', doc, '',
+             'parameters (-p NAME:=VALUE, or a --params-file as in config/):']
+    for pname, spec in params.items():
+        bits = [f'default {spec.default!r}']
+        if spec.low is not None or spec.high is not None:
+            low = '' if spec.low is None else f'{spec.low:g}'
+            high = '' if spec.high is None else f'{spec.high:g}'
+            bits.append(f'range [{low}, {high}]')
+        if spec.additional_constraints():
+            bits.append(spec.additional_constraints())
+        if not spec.read_only:
+            bits.append('may be set while running')
+        lines.append(f'  {pname}: ' + '; '.join(bits))
+        if spec.description:
+            lines.append(textwrap.fill(spec.description, width=99, initial_indent=' ' * 6,
+                                       subsequent_indent=' ' * 6))
+    return '\n'.join(lines)
+
+
 def run_node(name: str, node_cls: Callable[[Runtime], NodeShell],
-             args: Optional[List[str]] = None) -> int:
+             args: Optional[List[str]] = None,
+             params: Optional[Dict[str, ParamSpec]] = None) -> int:
     """
     Run a node (the main() of every node): runtime from the command line, spin, shut down.
 
-    A bad command line, parameter or parameter file ends the node with its reason on stderr
-    and exit status 2, not a traceback.
+    ``-h``/``--help`` prints :func:`node_help` (params: the node's parameters) and starts
+    nothing. A bad command line (an argument neither ROS nor ``--transport`` takes), parameter
+    or parameter file ends the node with its reason on stderr and exit status 2, not a
+    traceback.
     """
+    argv = sys.argv[1:] if args is None else args
     try:
-        rt, ros = make_runtime(name, sys.argv[1:] if args is None else args)
+        rest = parse_args(argv).rest
+        if rest and rest[0] in ('-h', '--help'):
+            print(node_help(name, node_cls, params or {}))
+            return 0
+        if rest:
+            raise ValueError(f'unknown argument {rest[0]!r} (pf-{name} --help lists what it '
+                             'takes)')
+        rt, ros = make_runtime(name, argv)
     except (ValueError, OSError) as exc:
         print(f'{name}: {exc}', file=sys.stderr)
         return 2

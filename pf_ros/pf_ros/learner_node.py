@@ -183,7 +183,7 @@ def _libc() -> Optional[Any]:
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    return run_node('learner', LearnerNode, args)
+    return run_node('learner', LearnerNode, args, PARAMS)
 
 
 if __name__ == '__main__':

@@ -146,7 +146,7 @@ class ExecutorNode(NodeShell):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    return run_node('executor', ExecutorNode, args)
+    return run_node('executor', ExecutorNode, args, PARAMS)
 
 
 if __name__ == '__main__':
