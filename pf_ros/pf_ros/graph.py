@@ -166,6 +166,11 @@ class NodeShell:
         return 0
 
 
+def _number(x: float) -> str:
+    """Return a range end as a person writes it (2147483647, not 2.14748e+09)."""
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e10 else f'{x:g}'
+
+
 def node_help(name: str, node_cls: Callable[[Runtime], NodeShell],
               params: Dict[str, ParamSpec]) -> str:
     """Return a node's --help: its command line, what it does, and every parameter."""
@@ -176,8 +181,8 @@ def node_help(name: str, node_cls: Callable[[Runtime], NodeShell],
     for pname, spec in params.items():
         bits = [f'default {spec.default!r}']
         if spec.low is not None or spec.high is not None:
-            low = '' if spec.low is None else f'{spec.low:g}'
-            high = '' if spec.high is None else f'{spec.high:g}'
+            low = '' if spec.low is None else _number(spec.low)
+            high = '' if spec.high is None else _number(spec.high)
             bits.append(f'range [{low}, {high}]')
         if spec.additional_constraints():
             bits.append(spec.additional_constraints())
