@@ -112,6 +112,14 @@ def test_the_report_never_writes_the_session_store(tmp_path, capsys):
     assert 'not a session' in capsys.readouterr().err
     assert sqlite3.connect(str(other / SessionStore.FILE)).execute(
         'SELECT name FROM sqlite_master').fetchall() == [('photos',)]
+    cut = tmp_path / 'cut'  # a store with its meta table and nothing else
+    cut.mkdir()
+    db = sqlite3.connect(str(cut / SessionStore.FILE))
+    db.execute('CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)')
+    db.commit()
+    db.close()
+    assert report_main([str(cut)]) == 2
+    assert 'cannot be read as a session (no such table' in capsys.readouterr().err
 
 
 def test_headless_chromium_loads_the_report_with_all_its_images(tmp_path):

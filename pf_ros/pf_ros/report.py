@@ -15,6 +15,7 @@ import argparse
 import html
 import os
 import shutil
+import sqlite3
 import sys
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -32,6 +33,8 @@ def load(folder: str) -> Dict[str, Any]:
                 'beliefs': [e['body'] for e in store.events('belief')],
                 'session': store.get_meta('session') or '?',
                 'task': (store.get_meta('parameters') or {}).get('task', '')}
+    except sqlite3.DatabaseError as exc:  # a store cut short: a table it never got
+        raise ValueError(f'{store.path} cannot be read as a session ({exc})') from None
     finally:
         store.close()
     return data
