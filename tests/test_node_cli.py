@@ -1,4 +1,5 @@
 """A node given a bad command line stops with its reason and status 2, not a traceback."""
+import os
 import select
 import subprocess
 import sys
@@ -87,18 +88,27 @@ def test_a_parameter_the_node_does_not_have_is_refused_with_the_reason(backend, 
             '-p', 'use_sim_time:=false']  # a typo, and a parameter every ROS 2 node has
     code = f'import sys; from pf_ros.learner_node import main; sys.exit(main({argv!r}))'
     proc = subprocess.Popen([sys.executable, '-P', '-c', code], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, cwd=str(tmp_path))
-    seen, deadline = [], time.monotonic() + 60
+                            stderr=subprocess.STDOUT, cwd=str(tmp_path))
+    out, fd = b'', proc.stdout.fileno()
+
+    def read(wait_s):  # raw reads: a buffered readline may hold lines select cannot see
+        nonlocal out
+        if select.select([fd], [], [], wait_s)[0]:
+            out += os.read(fd, 65536)
+            return True
+        return False
+
+    deadline = time.monotonic() + 60
     try:
-        while time.monotonic() < deadline and not any('refused' in s for s in seen):
-            if select.select([proc.stdout], [], [], 1.0)[0]:
-                seen.append(proc.stdout.readline())
+        while time.monotonic() < deadline and b'refused' not in out:
+            read(1.0)
         time.sleep(0.5)  # and nothing refused after it (use_sim_time)
-        while select.select([proc.stdout], [], [], 0.5)[0] and proc.poll() is None:
-            seen.append(proc.stdout.readline())
+        while read(0.5) and proc.poll() is None:
+            pass
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+    seen = out.decode(errors='replace').splitlines(keepends=True)
     refused = [s for s in seen if 'refused to set parameter' in s]
     assert len(refused) == 1, ''.join(seen)
     assert 'parameter competance: learner has no such parameter (a typo?)' in refused[0]
