@@ -4,10 +4,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pf_ros.loop import (DemoRecord, DimensionMismatch, DuplicateAnswer, InvalidAnswer,
-                         InvalidFeatures, PAPER_CONFIG, PFConfig, PFInputError, PFLoop,
-                         StaleQuery, UnknownPolicy, UnknownQuery)
+from pf_ros.loop import (AnswerRecord, Archive, DemoRecord, DimensionMismatch, DuplicateAnswer,
+                         InvalidAnswer, InvalidFeatures, PAPER_CONFIG, PFConfig, PFInputError,
+                         PFLoop, StaleQuery, UnknownPolicy, UnknownQuery)
 from pf_ros.posterior import Posterior
+from pf_ros.query import HELD_SHARE, select_query, unheld_goals
 from pf_sim_bridge.experiment import queries_to_success, run_scripted_session, tabular_optimiser
 from pf_sim_bridge.gridworld import GridWorld
 
@@ -287,3 +288,49 @@ def test_a_given_belief_replaces_the_configured_prior_and_must_fit_the_world():
     np.testing.assert_array_equal(loop.posterior.samples, family)
     with pytest.raises(DimensionMismatch):
         PFLoop(optimiser, SMALL, rng, posterior=Posterior.over(np.eye(4), rng))
+
+
+def test_archive_counts_how_long_the_best_so_far_has_stood():
+    archive = Archive()
+    assert archive.stood(0) == 0
+    given = [(1, 0, 'best'), (2, 0, 'new'), (3, 2, 'best'), (4, 2, 'tie'), (5, 2, 'skip')]
+    for qid, (new, best, answer) in enumerate(given, start=1):
+        archive.answers.append(AnswerRecord(qid, new, best, answer))
+    assert archive.stood(2) == 3  # every answer since policy 2 won kept it
+    assert archive.stood(5) == 0  # the last answer was not about policy 5
+
+
+def test_unheld_goals_go_to_each_place_no_demonstration_has_held():
+    world = GridWorld()
+    opt = tabular_optimiser(world, np.random.default_rng(0))
+    held = np.zeros(world.n_states)
+    held[[0, 1, 5, 24]] = [0.6, 0.25, 0.19, 0.3]  # 5 was only crossed
+    policies, ybar = unheld_goals(opt, held)
+    unheld = [s for s in range(world.n_states) if s not in (0, 1, 24)]
+    assert len(policies) == len(ybar) == len(unheld)
+    assert list(np.argmax(ybar, axis=1)) == unheld  # each goes there and stays
+    assert unheld_goals(opt, np.ones(world.n_states))[0] == []
+
+
+def test_plateau_goals_join_the_candidates_only_once_the_best_has_stood(monkeypatch):
+    import pf_ros.loop as loop_module
+    seen = []
+
+    def spy(*args, **kwargs):
+        seen.append(args[9] if len(args) > 9 else kwargs.get('extra'))
+        return select_query(*args, **kwargs)
+
+    monkeypatch.setattr(loop_module, 'select_query', spy)
+    world, rng, loop = _loop(config=replace(SMALL, plateau_goals=2))
+    c = loop.propose()
+    loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+    c = loop.propose()
+    for _ in range(4):
+        q = loop.on_demonstration(c.policy_id, world.demonstrate(c.policy, rng))
+        c = loop.on_answer(q.query_id, 'best')
+    assert [extra is None for extra in seen] == [True, True, False, False, False]
+    held = loop.archive.held()
+    goals, ybar = seen[-1]
+    assert len(goals) == int(np.sum(held < HELD_SHARE)) > 0
+    with pytest.raises(ValueError, match='plateau_goals'):
+        PFConfig(plateau_goals=-1)

@@ -65,6 +65,11 @@ _SPECS = {
                                 'can spend less than half the horizon in is scaled by 0.5 / that '
                                 'share, so a state reached only late is as likely the goal as '
                                 'one near the start; tabular worlds with time-share features'),
+    'plateau_goals': ParamSpec(_D['plateau_goals'], 'ids and kg selection, time-share '
+                               'features: once the best so far has stood for this many '
+                               'answers, the goals ("go to s and stay") of the states no '
+                               'demonstration has held for a fifth of its time join the '
+                               'candidates (0: off)', low=0, high=1_000_000),
     'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
                            'the highest EUS_NL (eus_nl, the paper), information-directed (ids), '
                            'the knowledge gradient (kg), or auto: ids where the optimiser is '

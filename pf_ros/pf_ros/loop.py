@@ -22,7 +22,8 @@ from pf_msgs_py.schemas import Query, WINNERS
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
 from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
                           reach_weighted_bases, resolve_prior)
-from pf_ros.query import AUTO_SELECTION, check_selection, LinearOptimiser, select_query
+from pf_ros.query import (AUTO_SELECTION, check_selection, LinearOptimiser, select_query,
+                          unheld_goals)
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
 ANSWERS = WINNERS
@@ -218,12 +219,16 @@ class PFConfig:
     goals: float = 0.0
     selection: str = AUTO_SELECTION
     reach_weighted: bool = True
+    plateau_goals: int = 0
 
     def __post_init__(self):
         check_scales(self.smoothness)
         check_selection(self.selection)
         if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 0:
             raise ValueError(f'draws must be an integer >= 0, got {self.draws!r}')
+        if isinstance(self.plateau_goals, bool) or not isinstance(self.plateau_goals, int) \
+                or self.plateau_goals < 0:
+            raise ValueError(f'plateau_goals must be an integer >= 0, got {self.plateau_goals!r}')
         if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
             raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
@@ -244,6 +249,19 @@ class Archive:
     def features(self, policy_id: int) -> np.ndarray:
         """Observed features of a demonstrated policy."""
         return self.demos[policy_id].features
+
+    def stood(self, best_policy_id: Optional[int]) -> int:
+        """Return how many of the latest answers kept best_policy_id the best so far."""
+        n = 0
+        for a in reversed(self.answers):
+            if a.best_policy_id != best_policy_id or a.answer == 'new':
+                break
+            n += 1
+        return n
+
+    def held(self) -> np.ndarray:
+        """Return the largest observed share of each feature over the demonstrations."""
+        return np.max([d.features for d in self.demos.values()], axis=0)
 
 
 class PFLoop:
@@ -323,10 +341,14 @@ class PFLoop:
             policy, ybar = policies[0], ybar[0]
         else:
             exclude = [self._expected(self.archive.demos[self.best_policy_id])]
+            extra = None
+            if (self.config.plateau_goals and getattr(self.optimiser, 'time_shares', False)
+                    and self.archive.stood(self.best_policy_id) >= self.config.plateau_goals):
+                extra = unheld_goals(self.optimiser, self.archive.held())
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude,
                                   self.config.pool, self.config.selection,
-                                  self.config.draws)
+                                  self.config.draws, extra)
             policy, ybar = choice.policy, choice.ybar
         proposal = Proposal(self._next_policy_id, policy, np.asarray(ybar, dtype=float))
         self._log('proposal', proposal)

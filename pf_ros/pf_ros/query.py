@@ -10,7 +10,9 @@ Among the same points, `ids` selection (information-directed sampling, Russo and
 takes the one with the least shortfall of EUS_NL per unit of what its answer would tell; `kg`
 the one whose answers would most raise the value of the recommendation (the knowledge gradient,
 KG*); `auto` (the learner's default) takes `ids` where the optimiser is exact and `eus_nl`
-elsewhere.
+elsewhere. Once the best so far has stood for a while, the loop may add the goals of the places
+no demonstration has held (unheld_goals), which the sequences, climbing from the posterior,
+never propose.
 """
 from dataclasses import dataclass, field
 from typing import Any, List, Optional, Protocol, Sequence, Tuple
@@ -230,7 +232,8 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
 def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOptimiser,
                  restarts: int = 10, max_steps: int = 10,
                  exclude: Sequence[np.ndarray] = (), pool: int = 0,
-                 selection: str = 'eus_nl', draws: int = 0) -> QueryChoice:
+                 selection: str = 'eus_nl', draws: int = 0,
+                 extra: Optional[Tuple[list, np.ndarray]] = None) -> QueryChoice:
     """
     Select the demonstration maximising EUS_NL vs the best so far, over `restarts` sequences.
 
@@ -246,7 +249,9 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     points, those that beat y* under at least DRAW_MIN_WIN of the posterior (questions the
     sequences, which climb EUS_NL, pass by). Points whose expected features equal
     one in `exclude` (e.g. the best so far's policy: comparing a policy with itself wastes the
-    person's answer) are passed over unless nothing else was found.
+    person's answer) are passed over unless nothing else was found. `extra` (policies, ybar):
+    more candidates from the caller (PFLoop's unheld goals), ranked with the others, except by
+    'eus_nl'.
     """
     selection = resolve_selection(selection, optimiser)
     if pool > restarts:
@@ -259,9 +264,13 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     else:
         w0 = posterior.draw(restarts)
     policies, ybar, value, traces = query_sequences(posterior, y_best, optimiser, w0, max_steps)
+    more: List[Tuple[list, np.ndarray]] = []
     if draws > 0 and selection != 'eus_nl':
-        more, y_more = drawn_candidates(posterior, y_best, optimiser, draws)
-        policies = list(policies) + more
+        more.append(drawn_candidates(posterior, y_best, optimiser, draws))
+    if extra is not None and len(extra[0]) and selection != 'eus_nl':
+        more.append((list(extra[0]), np.asarray(extra[1], dtype=float)))
+    for added, y_more in more:
+        policies = list(policies) + list(added)
         ybar = np.vstack([ybar, y_more])
         value = np.concatenate([value, eus_nl(posterior, y_more, y_best)])
     excluded = _excluded(ybar, exclude)
@@ -291,6 +300,26 @@ def drawn_candidates(posterior: Posterior, y_best: np.ndarray, optimiser: Linear
     u_new, u_best = _utilities(posterior, ybar, y_best)
     keep = posterior.weights @ (u_new > u_best) >= min_win
     return [p for p, kept in zip(policies, keep) if kept], ybar[keep]
+
+
+#: unheld_goals: a place counts as shown once a demonstration has spent this share of its
+#: (discounted) time there.
+HELD_SHARE = 0.2
+
+
+def unheld_goals(optimiser: LinearOptimiser, held: np.ndarray) -> Tuple[list, np.ndarray]:
+    """
+    Return the goals ("go to feature k and stay") no demonstration has held, with their ybar.
+
+    held (D,): the largest share of time any demonstration spent on each feature (time-share
+    features). The goals are the optimal policies of the unit utilities of the features held
+    less than HELD_SHARE: the places the person has not yet seen the robot go to.
+    """
+    unheld = np.flatnonzero(np.asarray(held, dtype=float) < HELD_SHARE)
+    if not len(unheld):
+        return [], np.zeros((0, len(held)))
+    policies, ybar = optimiser.optimise(np.eye(len(held))[unheld])
+    return list(policies), np.asarray(ybar, dtype=float)
 
 
 def _excluded(ybar: np.ndarray, exclude: Sequence[np.ndarray]) -> np.ndarray:
