@@ -20,7 +20,7 @@ learner:
     centred: true          # time-share features: w has no part along the all-ones direction (no answer sees it)
     goals: 0.0            # share of the prior on goals (a region of up to 4 states valued alike, or a state with graded neighbours); 0: none
     reach_weighted: true   # time-share features: scale up the prior weight of states the robot can spend less than half the horizon in (far goals as likely as near)
-    plateau_goals: 0       # ids/kg selection: once the best so far has stood for this many answers, the goals of the places no demonstration has held for a fifth of its time join the candidates (0: off)
+    plateau_goals: 0       # ids/kg selection: once the best so far has stood for this many answers, the goals of the places no demonstration has held for a fifth of its time (less where a run cannot hold them long) join the candidates (0: off)
     selection: auto        # the query among the PF sequences' points: eus_nl (highest EUS_NL, the paper), ids (information-directed), kg (knowledge gradient) or auto (ids where the optimiser is exact: tabular worlds)
     seed: 0                # learner random seed
     session_dir: ""        # folder of the durable session (SQLite); "" keeps it in memory

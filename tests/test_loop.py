@@ -310,6 +310,11 @@ def test_unheld_goals_go_to_each_place_no_demonstration_has_held():
     assert len(policies) == len(ybar) == len(unheld)
     assert list(np.argmax(ybar, axis=1)) == unheld  # each goes there and stays
     assert unheld_goals(opt, np.ones(world.n_states))[0] == []
+    reach = np.ones(world.n_states)
+    reach[[2, 3]] = [0.1, 0.05]  # places a short run can hold only briefly
+    held[[2, 3]] = [0.05, 0.01]
+    goals = np.argmax(unheld_goals(opt, held, reach)[1], axis=1)
+    assert 2 not in goals and 3 in goals  # 2 was held for half of what a run can give it
 
 
 def test_plateau_goals_join_the_candidates_only_once_the_best_has_stood(monkeypatch):

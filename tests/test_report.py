@@ -96,28 +96,28 @@ def test_report_of_a_folder_without_a_session_says_so(tmp_path, capsys):
     assert 'no session database' in capsys.readouterr().err
 
 
+def _database(folder, statement):
+    folder.mkdir()
+    db = sqlite3.connect(str(folder / SessionStore.FILE))
+    db.execute(statement)
+    db.commit()
+    db.close()
+    return folder
+
+
 def test_the_report_never_writes_the_session_store(tmp_path, capsys):
     make_session(tmp_path)
     store = tmp_path / SessionStore.FILE
     before = store.read_bytes()
     assert report_main([str(tmp_path)]) == 0
     assert store.read_bytes() == before
-    other = tmp_path / 'other'
-    other.mkdir()
-    db = sqlite3.connect(str(other / SessionStore.FILE))
-    db.execute('CREATE TABLE photos (name TEXT)')
-    db.commit()
-    db.close()
+    other = _database(tmp_path / 'other', 'CREATE TABLE photos (name TEXT)')
     assert report_main([str(other)]) == 2
     assert 'not a session' in capsys.readouterr().err
     assert sqlite3.connect(str(other / SessionStore.FILE)).execute(
         'SELECT name FROM sqlite_master').fetchall() == [('photos',)]
-    cut = tmp_path / 'cut'  # a store with its meta table and nothing else
-    cut.mkdir()
-    db = sqlite3.connect(str(cut / SessionStore.FILE))
-    db.execute('CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)')
-    db.commit()
-    db.close()
+    cut = _database(tmp_path / 'cut',  # a store with its meta table and nothing else
+                    'CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)')
     assert report_main([str(cut)]) == 2
     assert 'cannot be read as a session (no such table' in capsys.readouterr().err
 

@@ -68,8 +68,9 @@ _SPECS = {
     'plateau_goals': ParamSpec(_D['plateau_goals'], 'ids and kg selection, time-share '
                                'features: once the best so far has stood for this many '
                                'answers, the goals ("go to s and stay") of the states no '
-                               'demonstration has held for a fifth of its time join the '
-                               'candidates (0: off)', low=0, high=1_000_000),
+                               'demonstration has held for a fifth of its time (less where a '
+                               'run cannot hold it for half its length) join the candidates '
+                               '(0: off)', low=0, high=1_000_000),
     'selection': ParamSpec(_D['selection'], "how a query is chosen among PF's candidates: "
                            'the highest EUS_NL (eus_nl, the paper), information-directed (ids), '
                            'the knowledge gradient (kg), or auto: ids where the optimiser is '

@@ -344,7 +344,9 @@ class PFLoop:
             extra = None
             if (self.config.plateau_goals and getattr(self.optimiser, 'time_shares', False)
                     and self.archive.stood(self.best_policy_id) >= self.config.plateau_goals):
-                extra = unheld_goals(self.optimiser, self.archive.held())
+                shares = getattr(self.optimiser, 'horizon_shares', None)
+                extra = unheld_goals(self.optimiser, self.archive.held(),
+                                     None if shares is None else shares())
             choice = select_query(self.posterior, self.best_features, self.optimiser,
                                   self.config.restarts, self.config.max_steps, exclude,
                                   self.config.pool, self.config.selection,

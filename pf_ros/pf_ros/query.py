@@ -22,6 +22,7 @@ from scipy.special import comb, entr
 
 from pf_ros.noise import answer_likelihood
 from pf_ros.posterior import Posterior
+from pf_ros.prior import REACH_FULL
 
 
 class LinearOptimiser(Protocol):
@@ -307,15 +308,23 @@ def drawn_candidates(posterior: Posterior, y_best: np.ndarray, optimiser: Linear
 HELD_SHARE = 0.2
 
 
-def unheld_goals(optimiser: LinearOptimiser, held: np.ndarray) -> Tuple[list, np.ndarray]:
+def unheld_goals(optimiser: LinearOptimiser, held: np.ndarray,
+                 reach: Optional[np.ndarray] = None) -> Tuple[list, np.ndarray]:
     """
     Return the goals ("go to feature k and stay") no demonstration has held, with their ybar.
 
     held (D,): the largest share of time any demonstration spent on each feature (time-share
     features). The goals are the optimal policies of the unit utilities of the features held
-    less than HELD_SHARE: the places the person has not yet seen the robot go to.
+    less than HELD_SHARE: the places the person has not yet seen the robot go to. reach (D,),
+    the largest share of a run the robot can spend on each (TabularOptimiser.horizon_shares):
+    a place it can hold for less than REACH_FULL of a run counts as shown at a share smaller
+    in proportion (a posture at the end of a branch, in a short run, is shown once reached).
     """
-    unheld = np.flatnonzero(np.asarray(held, dtype=float) < HELD_SHARE)
+    held = np.asarray(held, dtype=float)
+    threshold = np.full(len(held), HELD_SHARE)
+    if reach is not None:
+        threshold *= np.clip(np.asarray(reach, dtype=float) / REACH_FULL, 1e-6, 1.0)
+    unheld = np.flatnonzero(held < threshold)
     if not len(unheld):
         return [], np.zeros((0, len(held)))
     policies, ybar = optimiser.optimise(np.eye(len(held))[unheld])
