@@ -224,11 +224,10 @@ class PFConfig:
     def __post_init__(self):
         check_scales(self.smoothness)
         check_selection(self.selection)
-        if isinstance(self.draws, bool) or not isinstance(self.draws, int) or self.draws < 0:
-            raise ValueError(f'draws must be an integer >= 0, got {self.draws!r}')
-        if isinstance(self.plateau_goals, bool) or not isinstance(self.plateau_goals, int) \
-                or self.plateau_goals < 0:
-            raise ValueError(f'plateau_goals must be an integer >= 0, got {self.plateau_goals!r}')
+        for name in ('draws', 'plateau_goals'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f'{name} must be an integer >= 0, got {value!r}')
         if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
             raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
