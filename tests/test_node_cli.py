@@ -113,6 +113,7 @@ def test_a_parameter_the_node_does_not_have_is_refused_with_the_reason(backend, 
     assert len(refused) == 1, ''.join(seen)
     assert 'parameter competance: learner has no such parameter (a typo?)' in refused[0]
     assert ' competence,' in refused[0]  # the parameters it has, to find the right one
+    assert sum('no such parameter' in s for s in seen) == 1, ''.join(seen)  # logged once
 
 
 def test_only_undeclared_names_are_refused_and_each_is_counted():

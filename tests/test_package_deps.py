@@ -99,12 +99,16 @@ def pending_files():
 
 
 def test_pep257_as_ament_pep257_checks_it():
-    """ament_pep257's checks (pydocstyle, ament convention) on each package's own files."""
-    import subprocess
-    pytest.importorskip('pydocstyle')
+    """
+    ament_pep257's checks (pydocstyle, ament convention) on each package's own files.
+
+    As ament_pep257 calls it: pydocstyle's ``check()`` with no property decorators, so a
+    property's docstring must be in the imperative mood too (the command line exempts them).
+    """
+    pydocstyle = pytest.importorskip('pydocstyle')
     pending = pending_files()
-    files = [str(f.relative_to(ROOT)) for pkg in PACKAGES for f in (ROOT / pkg).rglob('*.py')
+    files = [str(f) for pkg in PACKAGES for f in (ROOT / pkg).rglob('*.py')
              if 'egg-info' not in str(f) and str(f.relative_to(ROOT)) not in pending]
-    proc = subprocess.run([sys.executable, '-m', 'pydocstyle', '--ignore=' + AMENT_PEP257_IGNORE]
-                          + files, cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    errors = [f'{e.filename}:{e.line} {e.definition}: {e.message}' if hasattr(e, 'code')
+              else str(e) for e in pydocstyle.check(files, ignore=AMENT_PEP257_IGNORE.split(','))]
+    assert not errors, '\n'.join(errors)

@@ -113,10 +113,14 @@ class NodeShell:
                 if estimate is not None:
                     self._pubs['utility'].publish(estimate)
 
-    def count_refused_parameters(self, reject: Callable[[str, str, str], Optional[Out]]) -> None:
-        """Count each refused parameter set as ``parameter:refused`` (the core's ``reject``)."""
-        self.rt.add_on_refused_parameter(
-            lambda name, reason: self.publish_all(reject('parameter', 'refused', reason)))
+    def count_refused_parameters(self, reject: Callable[..., Optional[Out]]) -> None:
+        """
+        Count each refused parameter set as ``parameter:refused`` (the core's ``reject``).
+
+        The runtime has logged it, with the parameter's name, so it is counted, not logged again.
+        """
+        self.rt.add_on_refused_parameter(lambda name, reason: self.publish_all(
+            reject('parameter', 'refused', reason, log=False)))
 
     def _publish_diagnostics(self) -> None:
         if self.last_status is not None:

@@ -480,7 +480,7 @@ class PFLoop:
 
     @property
     def n_answers(self) -> int:
-        """Number of answered queries."""
+        """Return the number of answered queries."""
         return len(self.archive.answers)
 
     def check_features(self, features: Sequence[float]) -> np.ndarray:

@@ -373,12 +373,12 @@ class TabularOptimiser:
 
     @property
     def n_states(self) -> int:
-        """Number of states of the model."""
+        """Return the number of states of the model."""
         return self.transitions.shape[1]
 
     @property
     def n_actions(self) -> int:
-        """Number of actions of the model."""
+        """Return the number of actions of the model."""
         return self.transitions.shape[0]
 
     def check_transitions(self, triplets: np.ndarray) -> np.ndarray:

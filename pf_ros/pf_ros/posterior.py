@@ -172,7 +172,7 @@ class Posterior:
     # -- the belief ------------------------------------------------------------------------
     @property
     def n_samples(self) -> int:
-        """Number of weighted samples."""
+        """Return the number of weighted samples."""
         return len(self.samples)
 
     @property
@@ -193,12 +193,12 @@ class Posterior:
 
     @property
     def _moving(self) -> np.ndarray:
-        """Indices of the samples MCMC moves (all but the atoms)."""
+        """Return the indices of the samples MCMC moves (all but the atoms)."""
         return np.flatnonzero(~self.fixed)
 
     @property
     def component_names(self) -> Tuple[str, ...]:
-        """The prior's components: its latent laws, then 'atoms' when it has any."""
+        """Return the prior's components: its latent laws, then 'atoms' when it has any."""
         return self.components + (('atoms',) if self.fixed.any() else ())
 
     def ess(self) -> float:

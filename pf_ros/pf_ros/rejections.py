@@ -27,12 +27,17 @@ class RejectionCounter:
         if not hasattr(self, 'refusal_log'):
             self.refusal_log = deque(maxlen=100)
 
-    def reject(self, topic: str, reason: str, detail: str = '') -> List[Tuple[str, Any]]:
-        """Count one refused input and return the status to publish."""
+    def reject(self, topic: str, reason: str, detail: str = '',
+               log: bool = True) -> List[Tuple[str, Any]]:
+        """
+        Count one refused input and return the status to publish.
+
+        log False: counted only, for a refusal its source has logged already (a parameter).
+        """
         key = f'{topic}:{reason}'
         n = self.rejected[key] = self.rejected.get(key, 0) + 1
         self.last_rejection = f'{key}: {detail}' if detail else key
-        if n <= LOG_FIRST or n % LOG_EVERY == 0:
+        if log and (n <= LOG_FIRST or n % LOG_EVERY == 0):
             more = f' ({n} so far; logging every {LOG_EVERY}th)' if n > LOG_FIRST else ''
             self.refusal_log.append(f'refused {self.last_rejection[:300]}{more}')
         return [('status', self.status())]

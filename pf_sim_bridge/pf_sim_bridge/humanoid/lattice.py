@@ -65,12 +65,12 @@ class LatticeRun:
 
     @property
     def triplets(self) -> np.ndarray:
-        """The (s, a, s') moves the run made (a fall's move leads to the start)."""
+        """Return the (s, a, s') moves the run made (a fall's move leads to the start)."""
         return run_triplets(self.states, self.actions)
 
     @property
     def ok(self) -> bool:
-        """True when the simulation did not blow up."""
+        """Return True when the simulation did not blow up."""
         return self.error is None
 
 

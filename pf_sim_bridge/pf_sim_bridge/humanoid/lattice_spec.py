@@ -69,7 +69,7 @@ class LatticeSpec:
 
     @property
     def n_states(self) -> int:
-        """Number of postures."""
+        """Return the number of postures."""
         return len(self.names)
 
 
