@@ -28,6 +28,32 @@ def test_setup_cfg_installs_scripts_where_ros2_run_looks(name):
     assert cfg['install']['install_scripts'] == f'$base/lib/{name}'
 
 
+@pytest.mark.parametrize('folder', PACKAGES + ('',))
+def test_pytest_collects_what_colcon_test_and_a_bare_pytest_should(folder):
+    """
+    ``colcon test`` runs pytest in each package folder with no paths.
+
+    Each package then collects its own lint tests only (their file names repeat across the
+    packages), pf_sim_bridge also the suite, once; a bare pytest at the root the suite only.
+    """
+    import subprocess
+    import sys
+    flags = [] if folder else ['-P']  # the README's: the package folders must not shadow
+    proc = subprocess.run([sys.executable, *flags, '-m', 'pytest', '--co', '-q', '-p',
+                           'no:cacheprovider'], cwd=ROOT / folder, capture_output=True,
+                          text=True, timeout=120)
+    ids = [line for line in proc.stdout.splitlines() if '::' in line]
+    assert proc.returncode in (0, 5), proc.stdout[-2000:] + proc.stderr[-2000:]  # 5: none
+    suite_files = {f.name for f in (ROOT / 'tests').glob('test_*.py')}
+    files = {i.split('::')[0].rsplit('/', 1)[-1] for i in ids}
+    assert files <= suite_files | {'test_copyright.py', 'test_flake8.py', 'test_pep257.py'}
+    suite = [i for i in ids if i.split('::')[0].rsplit('/', 1)[-1] in suite_files]
+    if folder in ('pf_sim_bridge', ''):
+        assert len(suite) == len(set(suite)) > 100
+    else:
+        assert not suite
+
+
 def test_console_scripts_resolve_to_callables():
     wanted = {'learner', 'feedback', 'executor', 'pf-learner', 'pf-feedback', 'pf-executor',
               'pf-say'}
