@@ -2,7 +2,10 @@
 # inverted pendulum; policies found by the paper's LSPI on the learner's own samples) (ROS 2 YAML format).
 # ros2 run pf_ros learner --ros-args --params-file config/cartpole.yaml
 # pf-learner --ros-args --params-file config/cartpole.yaml -p seed:=3   (no ROS: dds backend)
-learner:
+# Keys as rcl reads them: /**/learner is the node named learner in any namespace (ros2 launch
+# ... namespace:=/s1, -r __ns:=/s1); a node run under another name (-r __node:=executor2) takes
+# only a key of its own name, so give it its task with -p task:=... or a section of its own.
+/**/learner:
   ros__parameters:
     task: cartpole        # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
@@ -29,7 +32,7 @@ learner:
     demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
     optimiser: cartpole_lspi  # plugin with the learner's own model: LSPI over random triplets (the paper's); cartpole_cmaes: CMA-ES over a 3-parameter feedback
     optimiser_options: "{n_triplets: 33000}"  # cartpole_lspi: random triplets of the learner's simulator (cartpole_cmaes takes none)
-executor:
+/**/executor:
   ros__parameters:
     task: cartpole        # gridworld | cartpole | bicycle | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
     target: ""             # continuous tasks have one target, their hidden utility: leave empty
@@ -38,7 +41,7 @@ executor:
     success_tolerance: 0.05  # within this of the recorded optimum (0..1 scale) = success
     render_dir: ""         # "" = off; else each run is written as render_dir/policy_<id>.gif and .txt (a summary)
     learner: learner       # the node whose status confirms a candidate before it runs
-feedback:
+/**/feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user

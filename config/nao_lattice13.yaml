@@ -1,7 +1,10 @@
 # Parameters of the PF node suite for the 13-posture humanoid lattice (the paper's Nao experiment) (ROS 2 YAML format).
 # ros2 run pf_ros learner --ros-args --params-file config/nao_lattice13.yaml
 # pf-learner --ros-args --params-file config/nao_lattice13.yaml -p seed:=3   (no ROS: dds backend)
-learner:
+# Keys as rcl reads them: /**/learner is the node named learner in any namespace (ros2 launch
+# ... namespace:=/s1, -r __ns:=/s1); a node run under another name (-r __node:=executor2) takes
+# only a key of its own name, so give it its task with -p task:=... or a section of its own.
+/**/learner:
   ros__parameters:
     task: nao_lattice13    # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
@@ -28,7 +31,7 @@ learner:
     demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
     optimiser: ""          # continuous worlds: the optimiser plugin; "" = policy iteration on the triplets
     optimiser_options: ""  # the plugin's options (YAML mapping)
-executor:
+/**/executor:
   ros__parameters:
     task: nao_lattice13    # gridworld | nao_lattice13 | nao_lattice20
     target: right_hand_up  # right_hand_up | both_arms_up | crouch | any posture ("" = right_hand_up)
@@ -37,7 +40,7 @@ executor:
     success_tolerance: 0.05  # recommendation within this of the optimum (0..1 scale) = success
     render_dir: ""         # "" = off; else each demonstration is written as render_dir/policy_<id>.gif
     learner: learner       # the node whose status confirms a candidate before it runs
-feedback:
+/**/feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user

@@ -2,7 +2,10 @@
 # (oscillator motions, parameter vectors found by CMA-ES on the learner's own nominal robot) (ROS 2 YAML format).
 # ros2 run pf_ros learner --ros-args --params-file config/nao_wave.yaml
 # pf-learner --ros-args --params-file config/nao_wave.yaml -p seed:=3   (no ROS: dds backend)
-learner:
+# Keys as rcl reads them: /**/learner is the node named learner in any namespace (ros2 launch
+# ... namespace:=/s1, -r __ns:=/s1); a node run under another name (-r __node:=executor2) takes
+# only a key of its own name, so give it its task with -p task:=... or a section of its own.
+/**/learner:
   ros__parameters:
     task: nao_wave        # must match the executor's task
     competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
@@ -29,7 +32,7 @@ learner:
     demonstration_timeout_s: 60.0  # re-send a candidate (to the next executor) after this; 0: never
     optimiser: nao_wave_cmaes  # plugin with the learner's own model: the nominal robot (100 Hz)
     optimiser_options: "{budget: 24, processes: 2}"  # rollouts per optimise call; worker processes
-executor:
+/**/executor:
   ros__parameters:
     task: nao_wave        # gridworld | cartpole | bicycle | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
     target: ""             # continuous tasks have one target, their hidden utility: leave empty
@@ -38,7 +41,7 @@ executor:
     success_tolerance: 0.05  # within this of the recorded optimum (0..1 scale) = success
     render_dir: ""         # "" = off; else each demonstration is written as render_dir/policy_<id>.gif
     learner: learner       # the node whose status confirms a candidate before it runs
-feedback:
+/**/feedback:
   ros__parameters:
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user

@@ -59,6 +59,65 @@ def test_params_file_wildcards_exact_and_namespace(tmp_path):
     assert resolve_parameters(ros, 'learner')['competence'] == 1.0  # -p wins over the file
 
 
+#: node keys of every form rcl accepts, and what rclpy (Jazzy) applies for each namespace: seen
+#: with ROS 2 Jazzy's rclpy, and checked again against it where it imports (the test below)
+KEYS_YAML = """
+learner: {ros__parameters: {root_only: 1, order: 1}}
+/s2/learner: {ros__parameters: {absolute: 2}}
+s3/learner: {ros__parameters: {relative: 3}}
+/**: {ros__parameters: {everyone: 4, order: 4}}
+/**/learner: {ros__parameters: {any_namespace: 5}}
+/*/learner: {ros__parameters: {one_deep: 6}}
+/s1/*: {ros__parameters: {all_of_s1: 7}}
+"""
+RCLPY_APPLIES = {
+    '/': {'root_only': 1, 'order': 4, 'everyone': 4, 'any_namespace': 5},
+    '/s1': {'everyone': 4, 'order': 4, 'any_namespace': 5, 'one_deep': 6, 'all_of_s1': 7},
+    '/s2': {'absolute': 2, 'everyone': 4, 'order': 4, 'any_namespace': 5, 'one_deep': 6},
+    '/s3': {'relative': 3, 'everyone': 4, 'order': 4, 'any_namespace': 5, 'one_deep': 6},
+    '/a/b': {'everyone': 4, 'order': 4, 'any_namespace': 5},
+}
+
+
+@pytest.mark.parametrize('namespace', list(RCLPY_APPLIES))
+def test_params_file_keys_match_as_rcl_matches_them(tmp_path, namespace):
+    """A key is rooted (``learner`` is ``/learner``), ``*`` one name, ``/**`` any; file order."""
+    f = tmp_path / 'keys.yaml'
+    f.write_text(KEYS_YAML)
+    assert load_params_file(str(f), 'learner', namespace) == RCLPY_APPLIES[namespace]
+
+
+def test_params_file_keys_agree_with_rclpy_where_it_imports(tmp_path):
+    from pf_ros.runtime import rclpy_available
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    import rclpy
+    from rclpy.node import Node
+    f = tmp_path / 'keys.yaml'
+    f.write_text(KEYS_YAML)
+    for namespace in RCLPY_APPLIES:
+        ctx = rclpy.Context()
+        rclpy.init(args=['x', '--ros-args', '--params-file', str(f), '-r', f'__ns:={namespace}'],
+                   context=ctx)
+        try:
+            node = Node('learner', context=ctx,
+                        automatically_declare_parameters_from_overrides=True)
+            seen = {k: p.value for k, p in node.get_parameters_by_prefix('').items()
+                    if k not in ('use_sim_time', 'start_type_description_service')}
+            node.destroy_node()
+        finally:
+            rclpy.shutdown(context=ctx)
+        assert seen == load_params_file(str(f), 'learner', namespace), namespace
+
+
+@pytest.mark.parametrize('key', ['/**/executor*', 'exec*tor', 'a//b', '/1st', 'a-b', '3'])
+def test_params_file_keys_rcl_refuses_are_refused(tmp_path, key):
+    f = tmp_path / 'bad.yaml'
+    f.write_text(f'{key!r}: {{ros__parameters: {{a: 1}}}}\n'.replace("'", '"'))
+    with pytest.raises(ValueError, match='not a node name rcl accepts'):
+        load_params_file(str(f), 'executor')
+
+
 def test_bad_params_file(tmp_path):
     f = tmp_path / 'bad.yaml'
     f.write_text('learner: {task: x}\n')

@@ -6,12 +6,14 @@ Understood: ``--ros-args`` followed by ``-p name:=value`` / ``--param name:=valu
 ``__node:=NAME``, ``__ns:=/NS``; see ``names.py``), ``--log-level ...`` (ignored), closed by
 ``--``; outside ``--ros-args``: ``--transport auto|rclpy|dds|local`` (also the env
 var ``PF_TRANSPORT``). Values after ``:=`` are YAML, as in ROS (``3`` is an int, ``true`` a
-bool, ``[1, 2]`` a list). Parameter files are ``node: {ros__parameters: {...}}`` with
-``/**`` wildcards and fully qualified ``/ns/node`` keys; nested maps flatten to ``a.b``.
+bool, ``[1, 2]`` a list). Parameter files are ``node: {ros__parameters: {...}}``; a key is
+a node name as rcl reads it: relative to the root (``learner`` is ``/learner`` only), ``*`` one
+name, ``/**`` any namespace (``/**/learner``: every learner), anything else refused; the keys
+that match apply in file order, the later winning, as in rclpy. Nested maps flatten to ``a.b``.
 """
 from dataclasses import dataclass, field
-import fnmatch
 import os
+import re
 from typing import Any, Dict, List, Optional, Sequence
 
 import yaml
@@ -46,18 +48,21 @@ def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any]) -> None:
             out[name] = value
 
 
+#: a parameter file's node key, as rcl accepts it: names of letters, digits and underscores (not
+#: starting with a digit), ``*`` or ``**``, separated by single slashes
+_NODE_KEY = re.compile(r'/?(\*\*?|[A-Za-z_]\w*)(/(\*\*?|[A-Za-z_]\w*))*', re.ASCII)
+
+
 def _key_matches(key: str, node_name: str, namespace: str) -> bool:
+    """Whether a parameter file's node key names this node, as rclpy matches it."""
     fq = (namespace.rstrip('/') + '/' + node_name) if namespace != '/' else '/' + node_name
-    if key in (node_name, fq, '/**', '**'):
-        return True
-    if '*' in key:
-        pattern = key if key.startswith('/') else '/' + key
-        return fnmatch.fnmatchcase(fq, pattern.replace('/**', '*'))
-    return False
+    name = key if key.startswith('/') else '/' + key
+    pattern = re.escape(name).replace(r'/\*', r'(/\w+)').replace(r'\*', '*')
+    return re.fullmatch(pattern, fq, re.ASCII) is not None
 
 
 def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[str, Any]:
-    """Parameters for ``node_name`` from a ROS 2 YAML file (wildcards first, then exact)."""
+    """Parameters for ``node_name`` from a ROS 2 YAML file (the matching keys in file order)."""
     with open(path, encoding='utf-8') as fh:
         try:
             data = yaml.safe_load(fh) or {}
@@ -65,17 +70,16 @@ def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[st
             raise ValueError(f'{path}: not valid YAML: {exc}') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: a parameter file is a mapping of node names')
-    generic: Dict[str, Any] = {}
-    exact: Dict[str, Any] = {}
+    out: Dict[str, Any] = {}
     for key, body in data.items():
+        if not isinstance(key, str) or not _NODE_KEY.fullmatch(key):
+            raise ValueError(f'{path}: {key!r} is not a node name rcl accepts (names of '
+                             "letters, digits and '_', '*' or '/**', between single slashes)")
         if not isinstance(body, dict) or 'ros__parameters' not in body:
             raise ValueError(f'{path}: {key!r} has no ros__parameters')
-        if not _key_matches(str(key), node_name, namespace):
-            continue
-        target = generic if '*' in str(key) else exact
-        _flatten('', body['ros__parameters'] or {}, target)
-    generic.update(exact)
-    return generic
+        if _key_matches(key, node_name, namespace):
+            _flatten('', body['ros__parameters'] or {}, out)
+    return out
 
 
 def parse_value(text: str) -> Any:
