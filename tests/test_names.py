@@ -66,17 +66,73 @@ def test_node_prefix_and_kind():
 
 
 def test_node_and_namespace_rules():
-    rs = rules('executor:__node:=exe', '__ns:=robot2', '__name:=other')
+    rs = rules('executor:__node:=exe', '__ns:=/robot2', '__name:=other')
     assert names.node_name(rs, 'executor') == 'exe'
     assert names.node_name(rs, 'learner') == 'other'
     assert names.node_namespace(rs, 'learner', '/') == '/robot2'
 
 
-@pytest.mark.parametrize('rule', ['foo', 'foo:=', ':=bar', '*:=bar', 'a/**:=b', '__log:=x',
-                                  'foo:=1bad', 'bad-node:foo:=bar', '__ns:=/a//b'])
+#: rules a Jazzy rcl refuses (its command-line parser, or the node it would create), seen there
+RCL_REFUSES = ['foo', 'foo:=', ':=bar', '*:=bar', 'a/**:=b', '__log:=x', 'foo:=1bad',
+               'bad-node:foo:=bar', '__ns:=/a//b', '{node}/a:=b', 'pf/status:={ns}/moved',
+               'pf/status:=/a/{node}', '__ns:=rel', '__ns:=/a/', '~:=/me', 'learner:~:=/me',
+               'pf/status:=~', 'rosservice://~/save:=~', 'rostopic://learner:pf/status:=/t',
+               '*:__node:=q', '__node:=9x']
+
+
+@pytest.mark.parametrize('rule', RCL_REFUSES)
 def test_what_rcl_refuses_is_refused(rule):
     with pytest.raises(ValueError):
         names.parse_remap(rule)
+
+
+#: rule sets whose names rcl and this module must resolve alike
+RULE_SETS = [[], ['__ns:=/s1'], ['__node:=lrn'], ['learner:__node:=lrn', '__ns:=/a/b'],
+             ['other:__node:=zzz'], ['pf/status:=/global/status'], ['/pf/status:=st'],
+             ['rostopic://pf/query:=q2', 'rosservice://~/save:=/save_all'],
+             ['learner:pf/query:=q3'], ['lrn:pf/query:=q4', '__node:=lrn'],
+             ['__node:=lrn', 'lrn:pf/query:=q5'], ['pf/query:=q6', 'pf/query:=q7'],
+             ['~/save:=~/store', '__ns:=/x'], ['__ns:=/x', '/x/pf/score:=/y/score'],
+             ['__name:=n2'], ['__ns:=/'], ['learner:rostopic://pf/status:=/t'],
+             ['pf/status:=~/x'], ['~/x:=y'], ['learner:__ns:=/q'], ['/pf/status:=~/mine']]
+
+
+def test_names_resolve_as_rclpy_resolves_them():
+    """Runs only where ROS 2 Jazzy's rclpy imports: every rule set, topic and service name."""
+    from pf_ros.runtime import rclpy_available
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    import rclpy
+    from rclpy.node import Node
+    for rule in RCL_REFUSES:
+        ctx = rclpy.Context()
+        try:
+            rclpy.init(args=['x', '--ros-args', '-r', rule], context=ctx)
+        except Exception:  # noqa: B902 (rcl's parse error: what this test expects)
+            continue
+        try:
+            with pytest.raises(Exception):  # noqa: B017 (then the node cannot be made)
+                Node('learner', context=ctx).destroy_node()
+        finally:
+            rclpy.shutdown(context=ctx)
+    for rule_set in RULE_SETS:
+        ctx = rclpy.Context()
+        rclpy.init(args=['x', '--ros-args'] + [a for r in rule_set for a in ('-r', r)],
+                   context=ctx)
+        try:
+            node = Node('learner', context=ctx)
+            rs = rules(*rule_set)
+            name = names.node_name(rs, 'learner')
+            ns = names.node_namespace(rs, 'learner', '/')
+            assert (name, ns) == (node.get_name(), node.get_namespace()), rule_set
+            for topic in ('pf/status', 'pf/query', 'pf/score', '/diagnostics', '~/save', '~/x',
+                          'learner/a', 'lrn/a', '~'):
+                assert names.resolve(topic, rs, name, ns) == node.resolve_topic_name(topic)
+                assert names.resolve(topic, rs, name, ns, service=True) == \
+                    node.resolve_service_name(topic), (rule_set, topic)
+            node.destroy_node()
+        finally:
+            rclpy.shutdown(context=ctx)
 
 
 def test_command_line_remaps_reach_the_local_backend():

@@ -29,7 +29,7 @@ learner:
 def test_parse_ros_args():
     ros = parse_args(['--transport', 'local', 'pos', '--ros-args', '-p', 'seed:=3',
                       '-p', 'name:=abc', '--param', 'flag:=true', '-p', 'xs:=[1, 2.5]',
-                      '--params-file', 'f.yaml', '-r', '__node:=lrn', '-r', '__ns:=robot',
+                      '--params-file', 'f.yaml', '-r', '__node:=lrn', '-r', '__ns:=/robot',
                       '--log-level', 'debug', '--', 'tail'])
     assert ros.transport == 'local'
     assert ros.params == {'seed': 3, 'name': 'abc', 'flag': True, 'xs': [1, 2.5]}

@@ -13,8 +13,9 @@ and rcl's ``rcl_expand_topic_name`` / ``rcl_remap_*``:
   first that matches wins; a rule with a node-name prefix applies to that node only;
 - ``__node:=`` (alias ``__name:=``) and ``__ns:=`` rename the node and move its namespace.
 
-What rcl does not implement (wildcards ``*`` / ``**`` in a rule) is refused with a
-``ValueError`` naming the rule, never ignored.
+What rcl does not implement (wildcards ``*`` / ``**`` in a rule) or refuses (a substitution
+in a rule, a relative or trailing-slash ``__ns``, ``~`` alone, a node prefix after the scheme)
+is refused with a ``ValueError`` naming the rule, never ignored (checked against a Jazzy rclpy).
 """
 from dataclasses import dataclass
 import re
@@ -23,6 +24,8 @@ from typing import Optional, Sequence
 _TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
 _NODE_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
 _SUBSTITUTION = re.compile(r'\{([^}]*)\}')
+#: a remap rule's node prefix (``learner:``), not a URL scheme's ``rostopic://``
+_NODE_PREFIX = re.compile(r'([^:/]+):(?!//)')
 
 
 @dataclass(frozen=True)
@@ -106,21 +109,32 @@ def parse_remap(rule: str) -> RemapRule:
         raise ValueError(f'remap rule {rule!r}: expected from:=to')
     node: Optional[str] = None
     kind = 'both'
-    for prefix, k in (('rostopic://', 'topic'), ('rosservice://', 'service')):
-        if prefix in lhs:
-            head, _, tail = lhs.partition(prefix)
-            lhs, kind = head + tail, k
+    prefix = _NODE_PREFIX.match(lhs)
+    if prefix:
+        node, lhs = validate_node_name(prefix.group(1)), lhs[prefix.end():]
+    for scheme, k in (('rostopic://', 'topic'), ('rosservice://', 'service')):
+        if lhs.startswith(scheme):
+            lhs, kind = lhs[len(scheme):], k
             break
     if ':' in lhs:
-        node, _, lhs = lhs.partition(':')
-        validate_node_name(node)
+        raise ValueError(f'remap rule {rule!r}: expected [node:][rostopic://|rosservice://]'
+                         'from:=to (a node prefix goes first)')
     if '*' in lhs or '*' in rhs:
         raise ValueError(f'remap rule {rule!r}: wildcards are not supported (rcl does not '
                          'implement them either); give the full name')
+    if '{' in lhs + rhs or '}' in lhs + rhs:
+        raise ValueError(f'remap rule {rule!r}: substitutions ({{node}}, {{ns}}) are for names '
+                         'in code; rcl refuses them in a remap rule')
     if lhs in ('__node', '__name'):
         return RemapRule(node, 'node', '', validate_node_name(rhs))
     if lhs == '__ns':
+        if not rhs.startswith('/') or (rhs != '/' and rhs.endswith('/')):
+            raise ValueError(f'remap rule {rule!r}: __ns takes an absolute namespace such as '
+                             '/robot (no trailing /), as rcl requires')
         return RemapRule(node, 'namespace', '', validate_namespace(rhs))
+    if '~' in (lhs, rhs):
+        raise ValueError(f'remap rule {rule!r}: ~ alone is the node itself, not a topic or '
+                         'service name (~/name is one)')
     if lhs.startswith('__'):
         raise ValueError(f'remap rule {rule!r}: unknown special name {lhs!r} '
                          '(known: __node, __name, __ns)')
