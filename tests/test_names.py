@@ -9,6 +9,7 @@ prefixes, ``__node`` / ``__ns``, and ``rostopic://`` / ``rosservice://``.
 """
 import subprocess
 import sys
+import warnings
 
 import pytest
 
@@ -111,8 +112,9 @@ def test_names_resolve_as_rclpy_resolves_them():
         except Exception:  # noqa: B902 (rcl's parse error: what this test expects)
             continue
         try:
-            with pytest.raises(Exception):  # noqa: B017 (then the node cannot be made)
-                Node('learner', context=ctx).destroy_node()
+            with pytest.raises(Exception), warnings.catch_warnings():  # noqa: B017
+                warnings.simplefilter('ignore', RuntimeWarning)  # rclpy's, on the failed node
+                Node('learner', context=ctx).destroy_node()  # then the node cannot be made
         finally:
             rclpy.shutdown(context=ctx)
     for rule_set in RULE_SETS:

@@ -39,9 +39,11 @@ def test_pytest_collects_what_colcon_test_and_a_bare_pytest_should(folder):
     import subprocess
     import sys
     flags = [] if folder else ['-P']  # the README's: the package folders must not shadow
+    ini = configparser.ConfigParser()
+    ini.read(ROOT / 'pytest.ini')  # its plugin blocks: this python lacks what ROS's need
     proc = subprocess.run([sys.executable, *flags, '-m', 'pytest', '--co', '-q', '-p',
-                           'no:cacheprovider'], cwd=ROOT / folder, capture_output=True,
-                          text=True, timeout=120)
+                           'no:cacheprovider', *ini['pytest']['addopts'].split()],
+                          cwd=ROOT / folder, capture_output=True, text=True, timeout=120)
     ids = [line for line in proc.stdout.splitlines() if '::' in line]
     assert proc.returncode in (0, 5), proc.stdout[-2000:] + proc.stderr[-2000:]  # 5: none
     suite_files = {f.name for f in (ROOT / 'tests').glob('test_*.py')}
