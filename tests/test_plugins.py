@@ -37,7 +37,7 @@ def test_importing_the_learner_loads_no_world_until_a_plugin_is_asked_for():
             'o = pf_ros.plugins.load_optimiser("cartpole_cmaes", np.random.default_rng(0)); '
             'print(o.dim, "pf_sim_bridge.cartpole" in sys.modules)')
     out = subprocess.run([sys.executable, '-P', '-c', code], capture_output=True, text=True,
-                         timeout=120, cwd=pathlib.Path(pf_ros.__file__).parents[2] / 'tests')
+                         timeout=120, cwd=pathlib.Path(__file__).parent)  # not an install's
     assert out.returncode == 0, out.stderr
     assert out.stdout.split()[-2:] == ['9', 'True']
 
