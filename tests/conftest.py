@@ -1,4 +1,5 @@
 """Fixtures shared by the test modules."""
+import contextlib
 import importlib.util
 import os
 
@@ -44,3 +45,27 @@ def dds_domain(monkeypatch):
     monkeypatch.setenv('CYCLONEDDS_URI', LOOPBACK)
     yield str(domain)
     release(domain)
+
+
+@pytest.fixture
+def rclpy_context():
+    """
+    Give a factory of rclpy contexts on a ROS command line (``with f('-r', 'x:=y') as ctx``).
+
+    Skips the test where ROS 2 Jazzy's rclpy does not import; rcl's refusal of the command
+    line raises on entering, as ``rclpy.init`` does.
+    """
+    from pf_ros.runtime import rclpy_available
+    if not rclpy_available():
+        pytest.skip('rclpy (ROS 2) is not installed here')
+    import rclpy
+
+    @contextlib.contextmanager
+    def context(*ros_args: str):
+        ctx = rclpy.Context()
+        rclpy.init(args=['pf_test', '--ros-args', *ros_args], context=ctx)
+        try:
+            yield ctx
+        finally:
+            rclpy.shutdown(context=ctx)
+    return context

@@ -7,6 +7,7 @@ foo:=~/bar the names in the rule are expanded to /ns/foo:=/ns/trudy/bar"; "only 
 remap rule that matches is used: foo:=bar bar:=baz remaps foo to bar and not baz"), node-name
 prefixes, ``__node`` / ``__ns``, and ``rostopic://`` / ``rosservice://``.
 """
+import contextlib
 import subprocess
 import sys
 import warnings
@@ -98,30 +99,20 @@ RULE_SETS = [[], ['__ns:=/s1'], ['__node:=lrn'], ['learner:__node:=lrn', '__ns:=
              ['pf/status:=~/x'], ['~/x:=y'], ['learner:__ns:=/q'], ['/pf/status:=~/mine']]
 
 
-def test_names_resolve_as_rclpy_resolves_them():
+def test_names_resolve_as_rclpy_resolves_them(rclpy_context):
     """Runs only where ROS 2 Jazzy's rclpy imports: every rule set, topic and service name."""
-    from pf_ros.runtime import rclpy_available
-    if not rclpy_available():
-        pytest.skip('rclpy (ROS 2) is not installed here')
-    import rclpy
     from rclpy.node import Node
     for rule in RCL_REFUSES:
-        ctx = rclpy.Context()
-        try:
-            rclpy.init(args=['x', '--ros-args', '-r', rule], context=ctx)
-        except Exception:  # noqa: B902 (rcl's parse error: what this test expects)
-            continue
-        try:
+        with contextlib.ExitStack() as stack:
+            try:
+                ctx = stack.enter_context(rclpy_context('-r', rule))
+            except Exception:  # noqa: B902 (rcl's parse error: what this test expects)
+                continue
             with pytest.raises(Exception), warnings.catch_warnings():  # noqa: B017
                 warnings.simplefilter('ignore', RuntimeWarning)  # rclpy's, on the failed node
                 Node('learner', context=ctx).destroy_node()  # then the node cannot be made
-        finally:
-            rclpy.shutdown(context=ctx)
     for rule_set in RULE_SETS:
-        ctx = rclpy.Context()
-        rclpy.init(args=['x', '--ros-args'] + [a for r in rule_set for a in ('-r', r)],
-                   context=ctx)
-        try:
+        with rclpy_context(*[a for r in rule_set for a in ('-r', r)]) as ctx:
             node = Node('learner', context=ctx)
             rs = rules(*rule_set)
             name = names.node_name(rs, 'learner')
@@ -133,8 +124,6 @@ def test_names_resolve_as_rclpy_resolves_them():
                 assert names.resolve(topic, rs, name, ns, service=True) == \
                     node.resolve_service_name(topic), (rule_set, topic)
             node.destroy_node()
-        finally:
-            rclpy.shutdown(context=ctx)
 
 
 def test_command_line_remaps_reach_the_local_backend():

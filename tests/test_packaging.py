@@ -44,12 +44,13 @@ def test_pytest_collects_what_colcon_test_and_a_bare_pytest_should(folder):
     proc = subprocess.run([sys.executable, *flags, '-m', 'pytest', '--co', '-q', '-p',
                            'no:cacheprovider', *ini['pytest']['addopts'].split()],
                           cwd=ROOT / folder, capture_output=True, text=True, timeout=120)
-    ids = [line for line in proc.stdout.splitlines() if '::' in line]
     assert proc.returncode in (0, 5), proc.stdout[-2000:] + proc.stderr[-2000:]  # 5: none
+    ids = [(line, line.split('::')[0].rsplit('/', 1)[-1])
+           for line in proc.stdout.splitlines() if '::' in line]  # (test id, its file's name)
     suite_files = {f.name for f in (ROOT / 'tests').glob('test_*.py')}
-    files = {i.split('::')[0].rsplit('/', 1)[-1] for i in ids}
-    assert files <= suite_files | {'test_copyright.py', 'test_flake8.py', 'test_pep257.py'}
-    suite = [i for i in ids if i.split('::')[0].rsplit('/', 1)[-1] in suite_files]
+    lint_files = {'test_copyright.py', 'test_flake8.py', 'test_pep257.py'}
+    assert {file for _, file in ids} <= suite_files | lint_files
+    suite = [i for i, file in ids if file in suite_files]
     if folder in ('pf_sim_bridge', ''):
         assert len(suite) == len(set(suite)) > 100
     else:

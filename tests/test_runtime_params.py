@@ -87,26 +87,17 @@ def test_params_file_keys_match_as_rcl_matches_them(tmp_path, namespace):
     assert load_params_file(str(f), 'learner', namespace) == RCLPY_APPLIES[namespace]
 
 
-def test_params_file_keys_agree_with_rclpy_where_it_imports(tmp_path):
-    from pf_ros.runtime import rclpy_available
-    if not rclpy_available():
-        pytest.skip('rclpy (ROS 2) is not installed here')
-    import rclpy
+def test_params_file_keys_agree_with_rclpy_where_it_imports(tmp_path, rclpy_context):
     from rclpy.node import Node
     f = tmp_path / 'keys.yaml'
     f.write_text(KEYS_YAML)
     for namespace in RCLPY_APPLIES:
-        ctx = rclpy.Context()
-        rclpy.init(args=['x', '--ros-args', '--params-file', str(f), '-r', f'__ns:={namespace}'],
-                   context=ctx)
-        try:
+        with rclpy_context('--params-file', str(f), '-r', f'__ns:={namespace}') as ctx:
             node = Node('learner', context=ctx,
                         automatically_declare_parameters_from_overrides=True)
             seen = {k: p.value for k, p in node.get_parameters_by_prefix('').items()
                     if k not in ('use_sim_time', 'start_type_description_service')}
             node.destroy_node()
-        finally:
-            rclpy.shutdown(context=ctx)
         assert seen == load_params_file(str(f), 'learner', namespace), namespace
 
 

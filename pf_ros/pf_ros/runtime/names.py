@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import re
 from typing import Optional, Sequence
 
-_TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
-_NODE_NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
+#: one token of a ROS name (a node name, a namespace's or a topic's part), as rcl accepts it
+TOKEN = re.compile(r'[A-Za-z_][A-Za-z0-9_]*')
 _SUBSTITUTION = re.compile(r'\{([^}]*)\}')
 #: a remap rule's node prefix (``learner:``), not a URL scheme's ``rostopic://``
 _NODE_PREFIX = re.compile(r'([^:/]+):(?!//)')
@@ -40,7 +40,7 @@ class RemapRule:
 
 def validate_node_name(name: str) -> str:
     """Return a valid node name: a token of letters, digits and underscores, no leading digit."""
-    if not _NODE_NAME.fullmatch(name or ''):
+    if not TOKEN.fullmatch(name or ''):
         raise ValueError(f'invalid node name {name!r}: letters, digits and underscores, '
                          'not starting with a digit')
     return name
@@ -53,7 +53,7 @@ def validate_namespace(namespace: str) -> str:
         if ns.endswith('/'):
             ns = ns.rstrip('/')
         for token in ns[1:].split('/'):
-            if not _TOKEN.fullmatch(token):
+            if not TOKEN.fullmatch(token):
                 raise ValueError(f'invalid namespace {namespace!r}: token {token!r}')
     return ns
 
@@ -64,7 +64,7 @@ def _check_tokens(fq: str, original: str) -> str:
     if fq.endswith('/') or '//' in fq:
         raise ValueError(f'invalid name {original!r}: empty token')
     for token in fq[1:].split('/'):
-        if not _TOKEN.fullmatch(token):
+        if not TOKEN.fullmatch(token):
             raise ValueError(f'invalid name {original!r}: token {token!r} (letters, digits and '
                              'underscores, not starting with a digit)')
     return fq

@@ -18,7 +18,7 @@ from typing import Any, Dict, List, Optional, Sequence
 
 import yaml
 
-from pf_ros.runtime.names import parse_remap, RemapRule
+from pf_ros.runtime.names import parse_remap, RemapRule, TOKEN
 
 TRANSPORTS = ('auto', 'rclpy', 'dds', 'local')
 #: ROS arguments with a value that only rcl's logging or security use: kept, not applied here
@@ -50,7 +50,7 @@ def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any]) -> None:
 
 #: a parameter file's node key, as rcl accepts it: names of letters, digits and underscores (not
 #: starting with a digit), ``*`` or ``**``, separated by single slashes
-_NODE_KEY = re.compile(r'/?(\*\*?|[A-Za-z_]\w*)(/(\*\*?|[A-Za-z_]\w*))*', re.ASCII)
+_NODE_KEY = re.compile(rf'/?(\*\*?|{TOKEN.pattern})(/(\*\*?|{TOKEN.pattern}))*')
 
 
 def _key_matches(key: str, node_name: str, namespace: str) -> bool:
