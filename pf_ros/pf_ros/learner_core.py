@@ -280,11 +280,10 @@ class LearnerCore(RejectionCounter):
             if now - since < SCORE_WAIT_S:
                 continue
             self._score_wanted[pid] = now
-            actions, steps = table_to_actions(self.loop.archive.demos[pid].policy)
             out.append(('candidate', Candidate(
-                policy_id=pid, task=self.config.task, kind='tabular', actions=actions,
-                steps=steps, iteration=self.loop.n_answers, session=self.session,
-                score_only=True)))
+                policy_id=pid, task=self.config.task, iteration=self.loop.n_answers,
+                session=self.session, score_only=True,
+                **self._policy_fields(self.loop.archive.demos[pid].policy))))
             self.dispatch_note = (f'no score of policy {pid} after {SCORE_WAIT_S:g} s (lost '
                                   'with the nodes that had it): a score of a new run is asked')
         return out
