@@ -7,7 +7,7 @@
 /**/learner:
   ros__parameters:
     task: nao_lattice13    # must match the executor's task
-    competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
+    competence: 0.25       # M_A, the user competence the learner assumes; 0.0: learn it
     prior: auto            # latent law of w: auto (skewed for time shares, else heavy_tailed) | skewed | heavy_tailed | sphere | mixture
     smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
     n_samples: 2000        # weighted posterior samples of w
@@ -33,7 +33,7 @@
     optimiser_options: ""  # the plugin's options (YAML mapping)
 /**/executor:
   ros__parameters:
-    task: nao_lattice13    # gridworld | nao_lattice13 | nao_lattice20
+    task: nao_lattice13    # gridworld | cartpole | bicycle | nao_lattice13 | nao_lattice20 | nao_reach | nao_wave | nao_balance
     target: right_hand_up  # right_hand_up | both_arms_up | crouch | any posture ("" = right_hand_up)
     seed: 0                # world random seed (triplets and demonstrations)
     n_triplets: 1000       # random (s, a, s') triplets sent to the learner (paper: 1,000)

@@ -8,7 +8,7 @@
 /**/learner:
   ros__parameters:
     task: nao_wave        # must match the executor's task
-    competence: 0.25       # M_A, the user competence the learner assumes; <= 0: learn it
+    competence: 0.25       # M_A, the user competence the learner assumes; 0.0: learn it
     prior: auto            # latent law of w: auto (skewed for time shares, else heavy_tailed) | skewed | heavy_tailed | sphere | mixture
     smoothness: [0.0, 4.0, 16.0]  # diffusion scales over the state graph, learned; [0.0] = off
     n_samples: 2000        # weighted posterior samples of w
@@ -46,6 +46,6 @@
     mode: scripted         # scripted (reads /pf/score) | topic (/pf/feedback text) | terminal
     competence: 0.25       # M_E of the scripted user
     seed: 0                # scripted user random seed
-    learner: learner       # terminal mode: the node whose status acknowledges an answer
+    learner: learner       # the node whose status confirms a query (terminal: acknowledges answers)
     quit_wait_s: 15.0      # terminal mode: how long quitting waits for an answer in flight
     render_dir: ""         # terminal mode: the executor's render_dir (the GIFs to show)

@@ -12,7 +12,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
     ],
     install_requires=[
-        'setuptools', 'numpy', 'scipy', 'pybullet', 'pillow', 'cma', 'pf_msgs_py', 'pf_ros',
+        'setuptools', 'numpy', 'scipy', 'pybullet', 'pillow', 'pyyaml', 'pf_msgs_py', 'pf_ros',
     ],
     # the benchmark scripts' plots and progress; colcon test runs pytest
     extras_require={'bench': ['matplotlib', 'tqdm'], 'test': ['pytest']},

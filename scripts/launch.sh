@@ -15,6 +15,9 @@
 #   pf_check_int OPTION VALUE MIN       exits 2 unless VALUE is a whole number >= MIN
 #   pf_check_number OPTION VALUE        exits 2 unless VALUE is a number
 #   pf_check_positive OPTION VALUE      exits 2 unless VALUE is a number > 0
+#   pf_check_competence OPTION VALUE    exits 2 unless VALUE is a number >= 0
+#   pf_double VALUE                     VALUE as a ROS double literal (1 -> 1.0: -p x:=1 is
+#                                       an integer, which a double parameter refuses)
 #   pf_log_end NAME                     the last non-empty line of DIR/NAME.log
 #   pf_watch                            tells this terminal, once, when a node pf_start started
 #                                       is gone, with its log's last line (a person should
@@ -49,6 +52,17 @@ pf_check_positive() {
   pf_check_number "$1" "$2"
   awk -v x="$2" 'BEGIN { exit !(x > 0) }' || {
     echo "$(basename "$0"): $1 must be positive, got '$2'" >&2; exit 2; }
+}
+
+pf_check_competence() {
+  pf_check_number "$1" "$2"
+  awk -v x="$2" 'BEGIN { exit !(x >= 0) }' || {
+    echo "$(basename "$0"): $1 must be >= 0 (0: the learner learns it online), got '$2'" >&2
+    exit 2; }
+}
+
+pf_double() {
+  if [[ "$1" =~ ^-?[0-9]+$ ]]; then echo "$1.0"; else echo "$1"; fi
 }
 
 pf_launch_init() {

@@ -9,7 +9,7 @@
 # for more), e.g. --learner-param 'optimiser_options:="{budget: 24}"' for a quick session
 # (a YAML string: quoted inside, as ros2 run would need it).
 # --competence sets M_E, the competence of the *scripted user* (how noisy its answers are);
-# --learner-competence sets M_A, the competence the *learner assumes* (<= 0: learned online);
+# --learner-competence sets M_A, the competence the *learner assumes* (0: learned online);
 # both default to the task file's values.
 # Starts executor, learner and a scripted feedback node in the background (scripts/launch.sh),
 # prints one line per query and a summary, exits 0 on success (the recommendation within the
@@ -44,17 +44,17 @@ pf_check_int --budget "$BUDGET" 1
 pf_check_int --seed "$SEED" 0
 pf_check_int --confirm "$CONFIRM" 1
 pf_check_positive --timeout "$TIMEOUT"
-[ -z "$COMPETENCE" ] || pf_check_number --competence "$COMPETENCE"
-[ -z "$LEARNER_COMPETENCE" ] || pf_check_number --learner-competence "$LEARNER_COMPETENCE"
+[ -z "$COMPETENCE" ] || pf_check_positive --competence "$COMPETENCE"
+[ -z "$LEARNER_COMPETENCE" ] || pf_check_competence --learner-competence "$LEARNER_COMPETENCE"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"
 echo "session: task $TASK, budget $BUDGET queries, timeout ${TIMEOUT}s, $MODE" \
   "(transport $TRANSPORT, ROS_DOMAIN_ID $ROS_DOMAIN_ID), folder $DIR"
 
 ROSARGS=(--ros-args --params-file "$PARAMS" -p "seed:=$SEED")
 FB_ARGS=("${ROSARGS[@]}" -p mode:=scripted)
-[ -n "$COMPETENCE" ] && FB_ARGS+=(-p "competence:=$COMPETENCE")
+[ -n "$COMPETENCE" ] && FB_ARGS+=(-p "competence:=$(pf_double "$COMPETENCE")")
 LEARNER_ARGS=("${ROSARGS[@]}" -p "session_dir:=$DIR")
-[ -n "$LEARNER_COMPETENCE" ] && LEARNER_ARGS+=(-p "competence:=$LEARNER_COMPETENCE")
+[ -n "$LEARNER_COMPETENCE" ] && LEARNER_ARGS+=(-p "competence:=$(pf_double "$LEARNER_COMPETENCE")")
 [ ${#LEARNER_EXTRA[@]} -gt 0 ] && LEARNER_ARGS+=("${LEARNER_EXTRA[@]}")
 pf_start executor pf_sim_bridge executor "${ROSARGS[@]}"
 pf_start learner pf_ros learner "${LEARNER_ARGS[@]}"

@@ -31,7 +31,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 pf_check_int --seed "$SEED" 0
-[ -z "$LEARNER_COMPETENCE" ] || pf_check_number --learner-competence "$LEARNER_COMPETENCE"
+[ -z "$LEARNER_COMPETENCE" ] || pf_check_competence --learner-competence "$LEARNER_COMPETENCE"
 pf_launch_init "$TASK" "$TRANSPORT" "$DIR"
 RESUME=""
 [ -f "$DIR/session.sqlite" ] && RESUME=" (resuming)"
@@ -47,7 +47,7 @@ if [ "$RENDER" = 1 ]; then
   FB_ARGS+=(-p "render_dir:=$DIR/render")
 fi
 LEARNER_ARGS=("${ROSARGS[@]}" -p "session_dir:=$DIR")
-[ -n "$LEARNER_COMPETENCE" ] && LEARNER_ARGS+=(-p "competence:=$LEARNER_COMPETENCE")
+[ -n "$LEARNER_COMPETENCE" ] && LEARNER_ARGS+=(-p "competence:=$(pf_double "$LEARNER_COMPETENCE")")
 pf_start executor pf_sim_bridge executor "${EXEC_ARGS[@]}"
 pf_start learner pf_ros learner "${LEARNER_ARGS[@]}"
 # keeps scores and beliefs in the session's store for pf-report

@@ -29,6 +29,8 @@ OPTIONAL = {'pf_sim_bridge': {'matplotlib': 'benchmark plots only (pip extra [be
                               'tqdm': 'benchmark progress bars only (pip extra [bench])'},
             'pf_ros': {'matplotlib': 'pf-report figures only (pip extra [report])'}}
 TEST_DEPENDS = {'ament_copyright', 'ament_flake8', 'ament_pep257', 'python3-pytest'}
+#: Python module -> its PyPI distribution, where the names differ
+PYPI = {'yaml': 'pyyaml', 'PIL': 'pillow', 'pybullet_data': 'pybullet'}
 
 
 def imported(pkg):
@@ -65,6 +67,29 @@ def test_ament_lint_tests_license_and_colcon_test_dependency(pkg):
     assert (ROOT / pkg / 'LICENSE').read_text() == (ROOT / 'LICENSE').read_text()
     assert 'Apache License' in (ROOT / 'LICENSE').read_text()
     assert "'test': ['pytest']" in (ROOT / pkg / 'setup.py').read_text()  # colcon test runs
+
+
+def setup_requirements(pkg):
+    """install_requires and extras_require of a package's setup.py, read without running it."""
+    tree = ast.parse((ROOT / pkg / 'setup.py').read_text(encoding='utf-8'))
+    call = next(n for n in ast.walk(tree) if isinstance(n, ast.Call)
+                and getattr(n.func, 'id', '') == 'setup')
+    kw = {k.arg: ast.literal_eval(k.value) for k in call.keywords
+          if k.arg in ('install_requires', 'extras_require')}
+    return set(kw.get('install_requires', [])), kw.get('extras_require', {})
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_pip_requirements_are_exactly_the_imports(pkg):
+    """What the code imports is a requirement or an extra (ROS packages come from ROS)."""
+    required, extras = setup_requirements(pkg)
+    optional = {r.split('=')[0] for name, reqs in extras.items() if name != 'test'
+                for r in reqs}
+    ros = {d.name for d in parse_package(str(ROOT / pkg)).exec_depends} - set(ROSDEP.values())
+    wanted = {PYPI.get(m, m) for m in imported(pkg) - (ros - set(PACKAGES))} | {'setuptools'}
+    assert required | optional == wanted, {'missing': sorted(wanted - required - optional),
+                                           'not imported': sorted(required - wanted)}
+    assert not required & optional, 'a requirement and an extra both'
 
 
 def test_lint_tests_skip_cleanly_without_ament():

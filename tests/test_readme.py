@@ -91,3 +91,15 @@ def test_the_gridworld_session_example_runs_as_printed(dds_domain, tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert 'summary: success' in proc.stdout
+
+
+def test_the_readme_gives_every_schemas_current_version():
+    from pf_msgs_py.schemas import VERSIONS
+    text = ' '.join(open(os.path.join(ROOT, 'README.md'), encoding='utf-8').read().split())
+    said = re.search(r'Current versions: (.*?)\.(?: |$)', text).group(1)
+    said = re.sub(r'\([^)]*\)', '', said)  # what each version added
+    stated = {}
+    for names, version in re.findall(r'((?:[A-Z]\w*(?:, | and )?)+) (\d+)', said):
+        for name in re.split(r', | and ', names.strip(', ')):
+            stated[f'pf_msgs/{name}'] = int(version)
+    assert stated == VERSIONS

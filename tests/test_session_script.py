@@ -80,6 +80,19 @@ def test_the_paper_continuous_worlds_run_over_three_processes(tmp_path, task):
     assert max(scores) > 0.5, summary['lines']
 
 
+def test_whole_number_competences_reach_the_nodes_as_doubles(tmp_path):
+    """--learner-competence 0 learns M_A online; --competence 1 is the scripted user's M_E."""
+    proc, summary = run_session(tmp_path, 'gridworld', '--budget', '2', '--timeout', '120',
+                                '--competence', '1', '--learner-competence', '0')
+    logs = {n: (tmp_path / 'gridworld' / f'{n}.log').read_text()
+            for n in ('learner', 'feedback')}
+    assert summary['queries'] == 2 and summary['rejected'] == {}, proc.stdout + proc.stderr
+    assert 'M_A=None' in logs['learner'] and 'refused' not in logs['learner']
+    assert 'refused' not in logs['feedback']
+    # learned: the estimate moves with the answers, where an assumed M_A would stay at 0.25
+    assert all(line['noise_estimate'] != 0.25 for line in summary['lines'])
+
+
 def test_an_unknown_task_is_refused_with_the_known_ones(tmp_path):
     proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'session.sh'), 'cartpol'],
                           cwd=str(tmp_path), capture_output=True, text=True, timeout=60)
@@ -110,6 +123,8 @@ def test_help_prints_the_scripts_header_and_no_task_prints_the_usage(tmp_path, s
     ('session.sh', ['--seed', '1.5'], "--seed must be a whole number >= 0, got '1.5'"),
     ('session.sh', ['--timeout', '-5'], "--timeout must be positive, got '-5'"),
     ('session.sh', ['--competence', 'abc'], "--competence must be a number, got 'abc'"),
+    ('session.sh', ['--competence', '0'], "--competence must be positive, got '0'"),
+    ('session.sh', ['--learner-competence', '-1'], '--learner-competence must be >= 0'),
     ('session.sh', ['--json'], '--json needs a value'),
     ('teach.sh', ['--seed', 'x'], "--seed must be a whole number >= 0, got 'x'"),
     ('teach.sh', ['--learner-competence', 'abc'], '--learner-competence must be a number'),

@@ -36,7 +36,8 @@ def generate_launch_description():
     """Declare the arguments and the three nodes."""
     return LaunchDescription([
         DeclareLaunchArgument('task', default_value='gridworld',
-                              description='gridworld | nao_lattice13 | nao_lattice20'),
+                              description='a task file of config/ (gridworld, cartpole, bicycle, '
+                              'nao_lattice13, nao_lattice20, nao_reach, nao_wave, nao_balance)'),
         DeclareLaunchArgument('namespace', default_value='',
                               description='namespace of the three nodes (e.g. /robot2)'),
         DeclareLaunchArgument('mode', default_value='scripted',

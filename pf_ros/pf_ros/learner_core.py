@@ -105,8 +105,9 @@ class LearnerConfig(PFConfig):
         """
         Return what a session is bound to.
 
-        That is every parameter but where it lives and the assumed competence, which may
-        change at any time (a live parameter).
+        That is every parameter but where it lives (session_dir, override_session), the
+        assumed competence (a live parameter, which may change at any time) and how long a
+        demonstration may take (demonstration_timeout_s, a matter of the executors at hand).
         """
         return {k: v for k, v in self.parameters().items()
                 if k not in ('session_dir', 'override_session', 'competence',
@@ -325,10 +326,10 @@ class LearnerCore(RejectionCounter):
         """
         Assume user competence ``m`` (> 0) from the next answer on (a live parameter).
 
-        Learning M_A online is chosen at start-up (competence <= 0); ValueError otherwise.
+        Learning M_A online is chosen at start-up (competence 0.0); ValueError otherwise.
         """
         if not m > 0:
-            raise ValueError('competence: learning M_A online (<= 0) is chosen at start-up only')
+            raise ValueError('competence: learning M_A online (0.0) is chosen at start-up only')
         if self.config.competence is None:
             raise ValueError('competence: this session learns M_A online; restart to fix it')
         if self.loop is not None:

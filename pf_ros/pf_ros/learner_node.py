@@ -46,7 +46,7 @@ _SPECS = {
                           high=10_000),
     'max_steps': ParamSpec(_D['max_steps'], 'steps per query sequence', low=1, high=10_000),
     'pool': ParamSpec(_D['pool'], 'utilities drawn from the posterior whose optimal policies '
-                      'seed the query search (0: off)', low=0, high=1_000_000),
+                      'seed the query search (off unless above restarts)', low=0, high=1_000_000),
     'draws': ParamSpec(_D['draws'], 'ids and kg selection: the optimal policies of this '
                        'many more posterior draws join the candidates, those that beat the best '
                        'so far under at least a fifth of the posterior (0: off)', low=0,

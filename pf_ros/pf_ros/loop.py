@@ -330,7 +330,7 @@ class PFLoop:
 
     # -- events --------------------------------------------------------------------------
     def propose(self) -> Proposal:
-        """Return the next candidate: the pending one if any, else a new one chosen by EUS_NL."""
+        """Return the next candidate: the pending one if any, else a new one (select_query)."""
         if self.pending is not None:
             return self.pending
         if self.open_query is not None:

@@ -243,7 +243,7 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     gradient (knowledge_gradient), ties (no answer would change the recommendation) broken by
     the information ratio; 'auto' resolves by the optimiser (resolve_selection).
 
-    With pool > 0, `pool` utilities are drawn from the posterior and their optimal policies
+    With pool > restarts, `pool` utilities are drawn from the posterior and their optimal policies
     scored by EUS_NL in one batch; the sequences start from the `restarts` best of them
     (a wider, cheap search for their starting points). With draws > 0 and a selection other
     than 'eus_nl', the optimal policies of `draws` more posterior draws join the sequences'

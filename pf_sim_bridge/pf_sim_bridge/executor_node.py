@@ -1,8 +1,9 @@
 """
 The ``executor`` node: demonstrates candidate policies in the task's world.
 
-Subscribes pf/candidate, pf/best_policy, pf/command and pf/query (when rendering: the
-side-by-side GIF of each question); publishes pf/transitions,
+Subscribes pf/candidate, pf/best_policy, pf/command, pf/status (the learner's, which
+confirms a candidate before it runs) and pf/query (when rendering: the side-by-side GIF of
+each question); publishes pf/transitions,
 pf/demonstration, pf/score, pf/status, /diagnostics and, on the humanoid, robot_description
 (the URDF, latched) and joint_states during demonstrations; Trigger service ~/replay_best.
 Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/gridworld.yaml`` or
