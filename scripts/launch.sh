@@ -74,6 +74,11 @@ pf_launch_init() {
     echo "$(basename "$0"): unknown task '$task' (no $PARAMS); tasks: ${known% }" >&2
     exit 2
   fi
+  case "$TRANSPORT" in
+    auto|rclpy|dds) ;;
+    *) echo "$(basename "$0"): --transport must be auto, rclpy or dds, got '$TRANSPORT'" >&2
+       exit 2;;
+  esac
   if command -v ros2 >/dev/null 2>&1 && ros2 pkg prefix pf_ros >/dev/null 2>&1 \
       && [ "$TRANSPORT" != "dds" ]; then
     MODE=ros2; PY=python3
@@ -83,6 +88,11 @@ pf_launch_init() {
     source "$ROOT/scripts/setup.sh"
     PY="$PF_PYTHON"
     [ "$TRANSPORT" = "auto" ] && TRANSPORT=dds
+    if [ "$TRANSPORT" = rclpy ] && ! "$PY" -c 'import rclpy' 2>/dev/null; then
+      echo "$(basename "$0"): --transport rclpy: rclpy does not import here; source ROS 2" \
+        "Jazzy's setup.bash first, or use --transport dds" >&2
+      exit 2
+    fi
   fi
   export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$ROOT/config/cyclonedds_loopback.xml}"
   export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"

@@ -151,3 +151,22 @@ def test_an_argument_nothing_takes_is_refused_before_a_node_starts(argv, capsys,
     assert learner_node.main(argv) == 2
     err = capsys.readouterr().err
     assert f'learner: unknown argument {argv[-1]!r} (pf-learner --help' in err
+
+
+def test_pf_say_takes_only_refusals_of_answers_for_its_own():
+    """A re-sent query the feedback node finds stale meanwhile is not the answer's refusal."""
+    from pf_msgs_py import Status
+    from pf_ros import say
+
+    def status(last='query:stale_query: #1: the learner is past it', **rejected):
+        return Status(node='feedback', state='ready', last_rejection=last,
+                      rejected={k.replace('__', ':'): n for k, n in rejected.items()})
+
+    before = say._ours(status(feedback__not_last_answer=1))
+    assert say._ours(status(feedback__not_last_answer=1, query__stale_query=1)) == before
+    ours = status(feedback__not_last_answer=1, feedback__duplicate_answer=1,
+                  query__stale_query=2)
+    assert say._ours(ours) != before
+    assert say._new_refusal(before, ours) == 'feedback:duplicate_answer'
+    ours.last_rejection = 'feedback:duplicate_answer: query 1 was answered'
+    assert say._new_refusal(before, ours) == 'feedback:duplicate_answer: query 1 was answered'

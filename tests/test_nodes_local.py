@@ -144,6 +144,27 @@ def test_learner_core_wrong_dimension_and_before_world():
     assert core.loop.pending.policy_id == cand.policy_id  # still waiting for it
 
 
+@pytest.mark.parametrize('change, says', [
+    ({'start': 99}, 'start must be a state'),
+    ({'gamma': 1.0, 'horizon': 0}, 'gamma 1 needs a finite horizon'),
+    ({'gamma': 5.0}, 'gamma must be in (0, 1]'),
+    ({'horizon': 1}, 'horizon must be >= 2'),
+    ({'horizon': 10 ** 9}, 'a model beyond'),
+    ({'n_states': 10 ** 6, 'state_features': []}, 'a model beyond'),
+    ({'n_actions': 10 ** 7}, 'a model beyond'),
+    ({'state_features': [[] for _ in range(25)]}, 'must have shape (25, d >= 1)'),
+    ({'state_features': [[1e308] * 25] * 25}, 'finite and within'),
+])
+def test_a_world_that_cannot_be_one_is_refused_and_the_learner_waits(change, says):
+    from dataclasses import replace
+    core = LearnerCore(LearnerConfig(**FAST))
+    world = ExecutorCore(ExecutorConfig()).describe()
+    out = core.on_transitions(replace(world, **change))
+    assert [k for k, _ in out] == ['status'] and core.state == 'waiting_world'
+    assert core.rejected == {'transitions:bad_value': 1} and says in core.last_rejection
+    assert [k for k, _ in core.on_transitions(world)] == ['candidate', 'status']
+
+
 def test_feedback_core_scripted_waits_for_both_scores():
     fb = FeedbackCore(FeedbackConfig(mode='scripted', competence=0.05, seed=1))
     out = fb.on_query(Query(query_id=1, new_policy_id=1, best_policy_id=0), 10.0)

@@ -101,6 +101,12 @@ def test_loop_builds_bases_from_the_optimisers_graph_only_when_asked():
                   ).posterior.bases is None
 
 
+@pytest.mark.parametrize('scales', [(0.0, float('inf')), (1e300,), (-1.0,), (float('nan'),)])
+def test_smoothness_scales_beyond_the_kernels_range_are_refused(scales):
+    with pytest.raises(ValueError, match=r'smoothness scales must be numbers in \[0, 10000\]'):
+        PFConfig(smoothness=scales)
+
+
 def test_auto_prior_is_skewed_for_time_shares_and_heavy_tailed_elsewhere():
     """The default prior follows the world's features: shares of time, or anything else."""
     assert PFConfig().prior == AUTO

@@ -116,6 +116,20 @@ def test_bad_params_file(tmp_path):
         load_params_file(str(f), 'learner')
 
 
+@pytest.mark.parametrize('text, says', [
+    ('learner: {ros__parameters: [1, 2]}\n', 'ros__parameters must be a mapping'),
+    ('learner: {ros__parameters: ' + '{a: ' * 40 + '1' + '}' * 40 + '}\n', 'nests deeper'),
+    ('[' * 20000 + ']' * 20000 + '\n', 'not a parameter file'),
+    (b'learner:\n  ros__parameters: {task: "\xff\xfe"}\n', 'not valid YAML'),
+])
+def test_damaged_params_files_are_refused_with_the_files_name(tmp_path, text, says):
+    f = tmp_path / 'damaged.yaml'
+    f.write_bytes(text if isinstance(text, bytes) else text.encode())
+    with pytest.raises(ValueError, match=says) as refused:
+        load_params_file(str(f), 'learner')
+    assert str(f) in str(refused.value)
+
+
 def test_shipped_config_files_cover_declared_parameters():
     from pf_ros.feedback_node import DEFAULTS as FEEDBACK
     from pf_ros.learner_node import DEFAULTS as LEARNER
@@ -169,6 +183,28 @@ def test_live_parameter_set_rules():
     assert rt.get_parameter('live') == 0.5
     assert rt.set_parameter('live', 0.75) == (True, '') and rt.get_parameter('live') == 0.75
     assert seen == [0.75]
+    rt.shutdown()
+
+
+def test_a_set_refused_part_way_is_set_back_whole():
+    rt, _ = make_runtime('n', ['--transport', 'local'])
+    for name in ('a', 'b'):
+        rt.declare_parameter(name, 0.5, ParamSpec(0.5, read_only=False, low=0.0, high=1.0))
+    core = {}
+    rt.add_on_set_parameter(lambda n, v: 'b may not be 0' if (n, v) == ('b', 0.0)
+                            else core.__setitem__(n, v))
+    ok, why = rt.set_parameters_atomically([('a', 0.25), ('b', 0.0)])
+    assert (ok, why) == (False, 'b may not be 0')
+    assert rt.get_parameter('a') == 0.5 and core == {'a': 0.5}  # the node was set back too
+    assert rt.set_parameters_atomically([('a', 0.25), ('b', 0.75)]) == (True, '')
+    assert core == {'a': 0.25, 'b': 0.75} and rt.get_parameter('b') == 0.75
+    rt.shutdown()
+
+
+def test_double_arrays_hold_finite_numbers_only():
+    rt, _ = make_runtime('n', ['--transport', 'local', '--ros-args', '-p', 'xs:=[0.0, .inf]'])
+    with pytest.raises(ValueError, match='not finite'):
+        rt.declare_parameter('xs', [0.0], ParamSpec([0.0]))
     rt.shutdown()
 
 

@@ -129,6 +129,8 @@ def test_help_prints_the_scripts_header_and_no_task_prints_the_usage(tmp_path, s
     ('teach.sh', ['--seed', 'x'], "--seed must be a whole number >= 0, got 'x'"),
     ('teach.sh', ['--learner-competence', 'abc'], '--learner-competence must be a number'),
     ('teach.sh', ['--seed'], '--seed needs a value'),
+    ('session.sh', ['--transport', 'local'], "must be auto, rclpy or dds, got 'local'"),
+    ('teach.sh', ['--transport', 'foo'], "--transport must be auto, rclpy or dds, got 'foo'"),
 ])
 def test_bad_options_are_refused_before_a_node_starts(tmp_path, script, argv, says):
     folder = tmp_path / 'never'
@@ -137,3 +139,13 @@ def test_bad_options_are_refused_before_a_node_starts(tmp_path, script, argv, sa
                           timeout=30)
     assert done.returncode == 2 and says in done.stderr
     assert not folder.exists()
+
+
+def test_demo_help_prints_its_header_and_starts_nothing(tmp_path):
+    path = os.path.join(ROOT, 'scripts', 'demo.sh')
+    for flag in ('-h', '--help'):
+        shown = subprocess.run(['bash', path, flag], cwd=str(tmp_path), capture_output=True,
+                               text=True, timeout=30)
+        assert shown.returncode == 0 and shown.stdout.startswith('Set up .venv')
+        assert 'Usage: scripts/demo.sh' in shown.stdout and '#' not in shown.stdout
+    assert not (tmp_path / 'sessions').exists()

@@ -4,6 +4,7 @@ WAL SQLite, answers on disk before acknowledgement, a restarted learner resumes 
 open query or pending candidate).
 """
 import multiprocessing
+import os
 import sqlite3
 
 import numpy as np
@@ -159,6 +160,24 @@ def test_undo_is_stored_and_a_restart_asks_the_query_again(tmp_path):
                                                       q1.best_policy_id, 'best')]
 
 
+def test_a_withdrawn_candidates_id_is_never_given_again_after_a_restart(tmp_path):
+    """An executor may hold a run of the withdrawn candidate under its id: never reuse it."""
+    ex = ExecutorCore(ExecutorConfig(seed=3))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                       SessionStore(str(tmp_path)))
+    q1 = dict(_step(core, ex, _step(core, ex, core.on_transitions(world))))['query']
+    withdrawn = dict(core.on_preference(Preference(query_id=q1.query_id, winner='new')))
+    withdrawn = withdrawn['candidate']
+    dict(core.on_preference(Preference(query_id=q1.query_id, winner='undo')))
+    core.store.close()
+    fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
+                        SessionStore(str(tmp_path)))
+    assert dict(fresh.on_transitions(world))['query'].query_id == q1.query_id
+    after = dict(fresh.on_preference(Preference(query_id=q1.query_id, winner='best')))
+    assert after['candidate'].policy_id > withdrawn.policy_id
+
+
 def test_a_session_resumes_only_with_its_own_parameters(tmp_path):
     ex = ExecutorCore(ExecutorConfig(seed=4))
     core = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
@@ -198,6 +217,8 @@ def test_a_restart_goes_on_exactly_as_the_uninterrupted_learner(tmp_path):
     store.set_belief(*args, **kwargs)
     with store._db:                      # as if the learner died before storing `nxt`
         store._db.execute("DELETE FROM meta WHERE key = 'pending'")
+        store._db.execute("UPDATE meta SET value = ? WHERE key = 'next_policy_id'",
+                          (str(nxt.policy_id),))  # written with the pending candidate
         store._db.execute('DELETE FROM demonstrations WHERE policy_id = ?', (nxt.policy_id,))
     fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
                         SessionStore(str(tmp_path)))
@@ -233,6 +254,8 @@ def test_a_restart_between_two_writes_goes_on_exactly(tmp_path, killed):
         store.set_belief(**before)
         with store._db:
             store._db.execute("DELETE FROM meta WHERE key = 'pending'")
+            store._db.execute("UPDATE meta SET value = ? WHERE key = 'next_policy_id'",
+                              (str(nxt.policy_id),))
     assert store.n_answers() == 3 and store.belief()['n_answers'] == 3 - (
         killed == 'after_the_answer')
     fresh = LearnerCore(LearnerConfig(session_dir=str(tmp_path), **FAST),
@@ -383,3 +406,97 @@ def test_a_read_only_store_reads_a_live_session_and_cannot_write(tmp_path):
     with pytest.raises(ValueError, match='no session database'):
         SessionStore(str(tmp_path / 'absent'), read_only=True)
     assert not (tmp_path / 'absent').exists()
+
+
+@pytest.fixture(scope='module')
+def answered(tmp_path_factory):
+    """Return a stored session of three answers, its last query open; and its world."""
+    folder = tmp_path_factory.mktemp('answered')
+    ex = ExecutorCore(ExecutorConfig(seed=6))
+    world = ex.describe()
+    core = LearnerCore(LearnerConfig(session_dir=str(folder), **FAST), SessionStore(str(folder)))
+    out = _step(core, ex, _step(core, ex, core.on_transitions(world)))
+    for winner in ('new', 'best', 'new'):
+        out = _step(core, ex, core.on_preference(
+            Preference(query_id=dict(out)['query'].query_id, winner=winner)))
+    core.store.close()
+    return folder, world
+
+
+def _damaged(answered, tmp_path, *sql):
+    import shutil
+    folder = tmp_path / 'damaged'
+    shutil.copytree(answered[0], folder)
+    db = sqlite3.connect(str(folder / SessionStore.FILE))
+    for statement in sql:
+        db.execute(statement)
+    db.commit()
+    db.close()
+    return str(folder)
+
+
+@pytest.mark.parametrize('sql, says', [
+    ("UPDATE demonstrations SET info = 'oops' WHERE policy_id = 1", 'cannot be read'),
+    ('UPDATE demonstrations SET arrays = substr(arrays, 1, 40) WHERE policy_id = 1',
+     'cannot be read'),
+    ("UPDATE meta SET value = '[1, 2]' WHERE key = 'parameters'", 'not readable'),
+    ("UPDATE meta SET value = '{' WHERE key = 'session'", "its 'session' cannot be read"),
+])
+def test_a_session_whose_answers_cannot_be_read_back_does_not_start(
+        answered, tmp_path, sql, says):
+    folder = _damaged(answered, tmp_path, sql)
+    before = open(f'{folder}/{SessionStore.FILE}', 'rb').read()
+    store = SessionStore(folder)
+    with pytest.raises(ValueError, match=says) as refused:
+        LearnerCore(LearnerConfig(session_dir=folder, **FAST), store)
+    store.close()
+    assert folder in str(refused.value) and 'move' in str(refused.value)
+    assert open(f'{folder}/{SessionStore.FILE}', 'rb').read() == before  # left as it is
+
+
+@pytest.mark.parametrize('sql, part', [
+    ("INSERT OR REPLACE INTO scores VALUES (0, '{\"policy_id\": 0, \"bogus\": 1}')", 'scores'),
+    ("UPDATE belief SET posterior = X'0102'", 'belief'),
+    ("INSERT OR REPLACE INTO meta VALUES ('pending', '{\"policy_id\": \"x\"}')", 'pending'),
+    ("INSERT OR REPLACE INTO meta VALUES ('reopened', '{\"query_id\": 2}')", 'reopened'),
+])
+def test_what_only_saves_work_is_dropped_when_unreadable_and_the_answers_resume(
+        answered, tmp_path, sql, part):
+    folder = _damaged(answered, tmp_path, sql)
+    core = LearnerCore(LearnerConfig(session_dir=folder, **FAST), SessionStore(folder))
+    out = dict(core.on_transitions(answered[1]))
+    assert core.rejected == {f'session:unreadable_{part}': 1}
+    assert core.resumed and out['status'].n_answers == 3
+    assert 'candidate' in out or 'query' in out
+
+
+@pytest.mark.parametrize('sql', [
+    "UPDATE demonstrations SET features = '[0.5]' WHERE policy_id = 1",
+    "UPDATE answers SET answer = 'maybe' WHERE query_id = 2",
+    'UPDATE answers SET new_policy_id = 77 WHERE query_id = 2',
+])
+def test_a_session_that_does_not_fit_its_world_waits_and_is_never_written(answered, tmp_path,
+                                                                          sql):
+    folder = _damaged(answered, tmp_path, sql)
+    store = SessionStore(folder)
+    pending, n_answers = store.pending(), store.n_answers()
+    core = LearnerCore(LearnerConfig(session_dir=folder, **FAST), store)
+    for _ in range(2):  # the executor sends its world again: refused again, nothing written
+        out = core.on_transitions(answered[1])
+        assert [k for k, _ in out] == ['status'] and core.state == 'waiting_world'
+    assert core.rejected == {'transitions:session_does_not_fit': 2}
+    assert 'cannot resume in this world' in core.last_rejection
+    assert (store.pending(), store.n_answers()) == (pending, n_answers)
+
+
+def test_one_learner_node_per_session_folder(tmp_path):
+    from pf_ros.learner_node import LearnerNode
+    from pf_ros.runtime.local import LocalBus, LocalRuntime
+    bus = LocalBus()
+    params = dict(FAST, session_dir=str(tmp_path / 's'))
+    first = LearnerNode(LocalRuntime('learner', bus, parameters=params))
+    with pytest.raises(ValueError, match='in use by another learner') as refused:
+        LearnerNode(LocalRuntime('learner2', bus, parameters=params))
+    assert f'pid {os.getpid()}' in str(refused.value)
+    first.close()
+    LearnerNode(LocalRuntime('learner3', bus, parameters=params)).close()  # free again

@@ -85,6 +85,17 @@ def test_a_key_answers_and_is_taken_only_when_the_learner_says_so():
     assert 'noise M 0.25' in line
 
 
+def test_an_answer_from_another_terminal_shows_as_pf_says():
+    ui, learner = make()
+    ui.on_query(learner.ask(2, 1), 1.0)
+    out = ui.on_text('best', 2.0, topic='feedback')
+    assert prefs(out)[0].winner == 'best'
+    assert 'sent from pf-say (pf/feedback): query #1: BEST stays' in says(out)
+    ui.on_status(learner.take(prefs(out)[0]), 2.5)
+    out = ui.on_text('undo', 3.0, topic='feedback')
+    assert 'sent from pf-say (pf/feedback): undo your answer to query #1' in says(out)
+
+
 def test_a_refused_answer_is_asked_again():
     ui, learner = make()
     ui.on_query(learner.ask(2, 1), 1.0)

@@ -44,7 +44,7 @@ from pf_ros.plugins import load_optimiser, PluginError
 from pf_ros.rejections import RejectionCounter
 from pf_ros.runtime.params import load_params_file
 from pf_ros.runtime.port import coerce
-from pf_ros.session_store import SessionStore
+from pf_ros.session_store import SessionStore, UNREADABLE
 
 Out = List[Tuple[str, Any]]
 #: seconds between two sendings of a query that waits for its answer
@@ -157,8 +157,14 @@ class LearnerCore(RejectionCounter):
         self.resumed = False
         self._event_info: Dict[str, Any] = {}
         self._forget_session()
+        #: the stored session read back (PFLoop.restore's arguments), until the world comes
+        self._stored: Optional[Dict[str, Any]] = None
+        if store is not None and not store.is_empty():
+            self._stored = self._read_session()
         if store is not None:
-            self.scores = {pid: Score(**body) for pid, body in store.scores().items()}
+            self.scores = self._readable('scores', lambda: {
+                pid: Score(**body) for pid, body in store.scores().items()}, {},
+                'a restarted feedback node gets scores of new runs instead')
 
     def _forget_session(self) -> None:
         """Start the per-session bookkeeping afresh (at start-up and on a reset)."""
@@ -178,6 +184,10 @@ class LearnerCore(RejectionCounter):
         """
         current = self.config.session_parameters()
         stored = store.get_meta('parameters')
+        if stored is not None and not isinstance(stored, dict):
+            raise ValueError(f'session {store.folder}: its stored parameters are not readable '
+                             f'({stored!r:.80}); it was left as it is: move it away or choose '
+                             'another session_dir')
         if stored is not None and not store.is_empty():
             changed = sorted(k for k in set(stored) | set(current)
                              if stored.get(k) != current.get(k))
@@ -354,14 +364,30 @@ class LearnerCore(RejectionCounter):
         except (PluginError, ValueError, TypeError) as exc:
             return self.reject('parameter', 'bad_optimiser',
                                f'optimiser {self.config.optimiser!r}: {exc}')
-        return self._start(optimiser)
+        return self._start(optimiser, 'parameter')
 
-    def _start(self, optimiser: Any) -> Out:
-        """Start the loop on an optimiser; resume a stored session; the first candidate."""
-        self.loop = PFLoop(optimiser, self.config.pf_config(),
-                           np.random.default_rng(self.config.seed), journal=self._journal)
-        if self.store is not None and not self.store.is_empty():
-            self._restore()
+    def _start(self, optimiser: Any, topic: str = 'transitions') -> Out:
+        """
+        Start the loop on an optimiser; resume a stored session; the first candidate.
+
+        A stored session that does not fit this world (another dimension, an answer naming a
+        policy it lacks) is refused (``session_does_not_fit``), and so is a world the loop
+        cannot be built on: the learner goes on waiting, the store untouched.
+        """
+        try:
+            loop = PFLoop(optimiser, self.config.pf_config(),
+                          np.random.default_rng(self.config.seed), journal=self._journal)
+        except ValueError as exc:
+            return self.reject(topic, 'bad_value', str(exc))
+        if self._stored is not None:
+            try:
+                loop.restore(**self._stored['restore'])
+            except (PFInputError, ValueError) as exc:
+                return self.reject(topic, 'session_does_not_fit', (
+                    f'{exc}: the session in {self.store.folder} cannot resume in this world; '
+                    'it was left as it is (is this its world?)'))
+            self._runs, self._stored, self.resumed = self._stored['runs'], None, True
+        self.loop = loop
         out = self._progress(with_best=self.resumed)
         early, self._early = self._early, []
         for handler, held in early:  # what came before the world
@@ -433,16 +459,17 @@ class LearnerCore(RejectionCounter):
             return self._progress()   # the model is built; send it the current work
         if not msg.triplets:
             return self.reject('transitions', 'bad_value', 'no triplets')
-        feats = (np.asarray(msg.state_features, dtype=float) if msg.state_features
-                 else np.eye(msg.n_states))
         try:
             optimiser = TabularOptimiser.from_triplets(
-                np.asarray(msg.triplets, dtype=int), msg.n_states, msg.n_actions, feats,
-                msg.start, msg.gamma, msg.horizon if msg.horizon > 0 else None)
+                np.asarray(msg.triplets, dtype=int), msg.n_states, msg.n_actions,
+                msg.state_features or None, msg.start, msg.gamma,
+                msg.horizon if msg.horizon > 0 else None)
         except ValueError as exc:
             return self.reject('transitions', 'bad_value', str(exc))
-        self.world = msg
-        return self._start(optimiser)
+        out = self._start(optimiser)
+        if self.loop is not None:
+            self.world = msg
+        return out
 
     def _journal(self, kind: str, record: Any) -> None:
         """
@@ -471,29 +498,69 @@ class LearnerCore(RejectionCounter):
             self.store.set_belief(record.n_answers, record.best_policy_id, record.posterior,
                                   record.rng_state)
 
-    def _restore(self) -> None:
+    def _read_session(self) -> Dict[str, Any]:
+        """
+        Read the stored session back: PFLoop.restore's arguments and the runs archived.
+
+        The person's answers and the demonstrations they judged must read back whole:
+        ValueError otherwise (the learner does not start; the file is left as it is). What
+        only saves work (the stored belief, a pending candidate, a re-opened query) is
+        dropped when unreadable, refused and counted: the belief is refitted from the answers,
+        a new candidate proposed under a fresh id, the last query asked again.
+        """
+        store = self.store
         kind = float if self.config.optimiser else int  # parameter vectors, or tables
-        demos = [DemoRecord(r['policy_id'], np.asarray(r['policy'], dtype=kind),
-                            np.asarray(r['features'], dtype=float),
-                            np.asarray(r['expected'] if r['expected'] is not None
-                                       else r['features'], dtype=float),
-                            np.asarray(r['transitions'], dtype=int).reshape(-1, 3))
-                 for r in self.store.demonstration_records()]
-        answers = [AnswerRecord(q, n, b, a) for q, n, b, a in self.store.answers()]
-        pending = self.store.pending()
-        proposal = None
-        if pending is not None:
-            expected = self.store.pending_expected()
-            proposal = Proposal(pending[0], np.asarray(pending[1], dtype=kind),
-                                None if expected is None else np.asarray(expected, dtype=float))
-        self._runs = {pid: info.get('run', '') for pid, _, info in
-                      self.store.demonstration_times()}
-        reopened = self.store.get_meta('reopened')
-        stored = self.store.belief()
-        belief = None if stored is None else Belief(**stored)
-        self.loop.restore(demos, answers, proposal,
-                          None if reopened is None else Query(**reopened), belief)
-        self.resumed = True
+        try:
+            demos = [DemoRecord(int(r['policy_id']), np.asarray(r['policy'], dtype=kind),
+                                np.asarray(r['features'], dtype=float),
+                                np.asarray(r['expected'] if r['expected'] is not None
+                                           else r['features'], dtype=float),
+                                np.asarray(r['transitions'], dtype=int).reshape(-1, 3))
+                     for r in store.demonstration_records()]
+            answers = [AnswerRecord(int(q), int(n), int(b), str(a))
+                       for q, n, b, a in store.answers()]
+            runs = {int(pid): str(info.get('run', ''))
+                    for pid, _, info in store.demonstration_times()}
+        except UNREADABLE as exc:
+            raise ValueError(f'session {store.folder}: its demonstrations or answers cannot be '
+                             f'read ({type(exc).__name__}: {exc}); it was left as it is: move '
+                             'it away or choose another session_dir') from None
+
+        def pending() -> Optional[Proposal]:
+            stored = store.pending()
+            if stored is None:
+                return None
+            expected = store.pending_expected()
+            return Proposal(int(stored[0]), np.asarray(stored[1], dtype=kind),
+                            None if expected is None else np.asarray(expected, dtype=float))
+
+        def reopened() -> Optional[Query]:
+            q = store.get_meta('reopened')
+            return None if q is None else Query(**{k: int(v) for k, v in q.items()})
+
+        def belief() -> Optional[Belief]:
+            stored = store.belief()
+            return None if stored is None else Belief(**stored)
+
+        restore = {
+            'demos': demos, 'answers': answers,
+            'pending': self._readable('pending', pending, None, 'a new candidate is proposed'),
+            'reopened': self._readable('reopened', reopened, None,
+                                       'the query undone last is not asked again first'),
+            'belief': self._readable('belief', belief, None, 'refitted from the answers'),
+            'next_policy_id': self._readable('next_policy_id', store.next_policy_id, 0,
+                                             'ids go on after the demonstrations'),
+        }
+        return {'restore': restore, 'runs': runs}
+
+    def _readable(self, what: str, read: Callable[[], Any], default: Any, instead: str) -> Any:
+        """Return read(), or default when the store's `what` cannot be read (refused, counted)."""
+        try:
+            return read()
+        except UNREADABLE as exc:
+            self.reject('session', f'unreadable_{what}', f'{self.store.folder}: '
+                        f'{type(exc).__name__}: {exc}; {instead}')
+            return default
 
     def on_demonstration(self, msg: Demonstration) -> Out:
         if msg.task != self.config.task:
@@ -554,6 +621,7 @@ class LearnerCore(RejectionCounter):
                 self.store.set_meta('session', self.session)
             self.clear_rejections()
             self._forget_session()
+            self._stored = None
             old, world, self.loop = self.loop, self.world, None
             if self.config.optimiser:  # the plugin's model (and its rollouts) carries over
                 out = self.begin() if old is None else self._start(old.optimiser)

@@ -32,7 +32,7 @@ _SPECS = {
     'prior': ParamSpec(_D['prior'], 'latent law of w', choices=PRIOR_NAMES),
     'smoothness': ParamSpec(_D['smoothness'], 'diffusion-kernel scales over the state graph, '
                             'learned from the answers',
-                            constraints='each >= 0; [0.0] turns smoothing off'),
+                            constraints='each in [0, 1e4]; [0.0] turns smoothing off'),
     'n_samples': ParamSpec(_D['n_samples'], 'weighted posterior samples of w', low=10,
                            high=10_000_000),
     'mcmc_steps': ParamSpec(_D['mcmc_steps'], 'Metropolis moves per rejuvenation', low=0,
@@ -107,7 +107,14 @@ class LearnerNode(NodeShell):
         p = declare(rt, PARAMS)
         config = LearnerConfig(**p)
         store = SessionStore(p['session_dir']) if p['session_dir'] else None
-        self.core = LearnerCore(config, store, node_name=rt.node_name)
+        try:
+            if store is not None:
+                store.claim()  # one learner per session folder
+            self.core = LearnerCore(config, store, node_name=rt.node_name)
+        except ValueError:
+            if store is not None:
+                store.close()
+            raise
         self.advertise('candidate', 'query', 'status', 'best_policy', 'utility', 'score')
         self.subscribe('transitions', Transitions, self.core.on_transitions, self.core.reject)
         self.subscribe('demonstration', Demonstration, self.core.on_demonstration,
@@ -120,7 +127,7 @@ class LearnerNode(NodeShell):
         rt.add_on_set_parameter(self._on_parameter)
         self.count_refused_parameters(self.core.reject)
         rt.create_timer(1.0, self._tick)
-        self.publish('status', self.core.status())
+        self.publish_all([('status', self.core.status())])  # and logs a damaged store's parts
         rt.logger.info(f'learner ready: task={config.task} M_A={config.competence} '
                        f'session_dir={p["session_dir"] or "(memory)"} backend={rt.backend}')
         if config.optimiser:

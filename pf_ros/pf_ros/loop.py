@@ -569,7 +569,7 @@ class PFLoop:
 
     def restore(self, demos: Sequence[DemoRecord], answers: Sequence[AnswerRecord],
                 pending: Optional[Proposal] = None, reopened: Optional[Query] = None,
-                belief: Optional[Belief] = None) -> None:
+                belief: Optional[Belief] = None, next_policy_id: int = 0) -> None:
         """
         Rebuild the learner from a stored archive (a restarted session resumes here).
 
@@ -579,6 +579,8 @@ class PFLoop:
         and a pending proposal (sent, not yet demonstrated) stays pending, so it is re-sent.
         `belief`: the last stored belief; when it is of these answers the learner goes on
         exactly as it would have (same samples, same random state), else it refits.
+        `next_policy_id`: the least id not yet proposed (a withdrawn candidate's id is never
+        given again: a run of it may still be out there under that id).
         """
         records = {}
         for d in sorted(demos, key=lambda r: r.policy_id):
@@ -618,3 +620,4 @@ class PFLoop:
         elif pending is not None and pending.policy_id >= self._next_policy_id:
             self.pending = pending
             self._next_policy_id = pending.policy_id + 1
+        self._next_policy_id = max(self._next_policy_id, int(next_policy_id))

@@ -74,6 +74,47 @@ def action_at(table: np.ndarray, step: int, state: int) -> int:
     return int(table[min(step, len(table) - 1), state])
 
 
+#: the largest model held (actions x states x states, or x horizon steps): 64 Mi floats, 512 MiB
+MAX_MODEL_ENTRIES = 2 ** 26
+#: the largest feature value taken (time shares are at most 1; beyond this, scale them)
+MAX_FEATURE = 1e6
+
+
+def check_world(n_states: int, n_actions: int, features: Optional[np.ndarray], start: int,
+                gamma: float, horizon: Optional[int]) -> np.ndarray:
+    """
+    Return a discrete world's features (n_states, d) as floats, or ValueError saying why not.
+
+    features None: one per state (the identity).
+    Checked before anything is built on them, so a bad world description costs no memory:
+    sizes within MAX_MODEL_ENTRIES, the start a state, 0 < gamma <= 1 (1 only with a finite
+    horizon), a horizon of at least one move, finite features within MAX_FEATURE.
+    """
+    if not (isinstance(n_states, (int, np.integer)) and n_states >= 1
+            and isinstance(n_actions, (int, np.integer)) and n_actions >= 1):
+        raise ValueError(f'n_states and n_actions must be whole numbers >= 1, got '
+                         f'{n_states!r} and {n_actions!r}')
+    steps = max(int(n_states), int(horizon or 0))
+    if n_actions * n_states * steps > MAX_MODEL_ENTRIES:
+        raise ValueError(f'{n_states} states x {n_actions} actions (horizon {horizon or 0}) '
+                         f'is a model beyond {MAX_MODEL_ENTRIES} entries')
+    if not (isinstance(start, (int, np.integer)) and 0 <= start < n_states):
+        raise ValueError(f'start must be a state in [0, {n_states}), got {start!r}')
+    if not 0.0 < gamma <= 1.0:
+        raise ValueError(f'gamma must be in (0, 1], got {gamma!r}')
+    if horizon is not None and horizon < 2:
+        raise ValueError(f'horizon must be >= 2 (a start and one move) or none, got {horizon}')
+    if horizon is None and gamma >= 1.0:
+        raise ValueError('gamma 1 needs a finite horizon (the values would be infinite)')
+    feats = np.eye(n_states) if features is None else np.asarray(features, dtype=float)
+    if feats.ndim != 2 or feats.shape[0] != n_states or feats.shape[1] < 1:
+        raise ValueError(f'state features must have shape ({n_states}, d >= 1), got '
+                         f'{feats.shape}')
+    if not np.all(np.abs(feats) <= MAX_FEATURE):
+        raise ValueError(f'state features must be finite and within +-{MAX_FEATURE:g}')
+    return feats
+
+
 def count_transitions(triplets: np.ndarray, n_states: int, n_actions: int) -> np.ndarray:
     """Return counts C[a, s, s'] of (s, a, s') triplets; ValueError for anything not a triplet."""
     triplets = np.asarray(triplets)
@@ -348,9 +389,14 @@ class TabularOptimiser:
 
     @classmethod
     def from_triplets(cls, triplets: np.ndarray, n_states: int, n_actions: int,
-                      features: np.ndarray, start: Union[int, np.ndarray], gamma: float,
+                      features: Optional[np.ndarray], start: int, gamma: float,
                       horizon: Optional[int] = None) -> 'TabularOptimiser':
-        """Build an optimiser on the maximum-likelihood model of (s, a, s') triplets."""
+        """
+        Build an optimiser on the maximum-likelihood model of (s, a, s') triplets.
+
+        ValueError (check_world, count_transitions) for a world that cannot be one.
+        """
+        features = check_world(n_states, n_actions, features, start, gamma, horizon)
         counts = count_transitions(triplets, n_states, n_actions)
         return cls(transitions_from_counts(counts), features, start, gamma, horizon, counts)
 

@@ -90,12 +90,16 @@ def feature_graph(transitions: np.ndarray, features: np.ndarray) -> np.ndarray:
     return out
 
 
+#: the largest smoothness scale (far beyond it every kernel is the same: all states alike)
+MAX_SCALE = 1e4
+
+
 def check_scales(scales: Sequence[float]) -> None:
-    """Raise ValueError unless every smoothness scale is a non-negative number."""
+    """Raise ValueError unless every smoothness scale is a number in [0, MAX_SCALE]."""
     bad = [s for s in scales
-           if isinstance(s, bool) or not isinstance(s, (int, float)) or not s >= 0]
+           if isinstance(s, bool) or not isinstance(s, (int, float)) or not 0 <= s <= MAX_SCALE]
     if bad:
-        raise ValueError(f'smoothness scales must be non-negative numbers, got {bad!r}')
+        raise ValueError(f'smoothness scales must be numbers in [0, {MAX_SCALE:g}], got {bad!r}')
 
 
 def _adjacency(adjacency: np.ndarray) -> np.ndarray:

@@ -43,6 +43,23 @@ def session_option(parser: argparse.ArgumentParser, argv: List[str]) -> None:
             parser.exit(2, f'{parser.prog}: {exc}\n')
 
 
+#: the refusals an answer can meet: the feedback node's of its text, the learner's of the
+#: Preference it becomes (others, such as a re-sent query the feedback node finds stale,
+#: may be counted meanwhile and are not this answer's)
+ANSWER_TOPICS = ('feedback', 'preference')
+
+
+def _ours(st: Status) -> Dict[str, int]:
+    """Return a node's counts of refusals an answer can meet."""
+    return {k: n for k, n in st.rejected.items() if k.split(':')[0] in ANSWER_TOPICS}
+
+
+def _new_refusal(before: Dict[str, int], st: Status) -> str:
+    """Return the refusal counted since `before`, with its reason when the status has it."""
+    key = next(k for k, n in _ours(st).items() if n != before.get(k))
+    return st.last_rejection if st.last_rejection.startswith(key) else key
+
+
 def main(args: Optional[List[str]] = None) -> int:
     argv = sys.argv[1:] if args is None else list(args)
     parser = argparse.ArgumentParser(prog='pf-say',
@@ -80,8 +97,7 @@ def main(args: Optional[List[str]] = None) -> int:
     # wait for discovery: a matched subscriber and the learner's latched status
     rt.spin(until=lambda: pub.matched() != 0 and opts.learner in latest, timeout_s=opts.timeout)
     rt.spin(timeout_s=0.3)  # the other nodes' latched status (the feedback node's, say)
-    before = {name: (st.n_answers, st.rejected_total, st.session)
-              for name, st in latest.items()}
+    before = {name: (st.n_answers, _ours(st), st.session) for name, st in latest.items()}
     if opts.command:
         pub.publish(encode(Command(command=opts.command, target=opts.target)))
     else:
@@ -89,25 +105,25 @@ def main(args: Optional[List[str]] = None) -> int:
 
     def changed() -> List[str]:
         return [name for name, st in latest.items()
-                if before.get(name) != (st.n_answers, st.rejected_total, st.session)]
+                if before.get(name) != (st.n_answers, _ours(st), st.session)]
 
     def acknowledged() -> bool:
         if opts.command:
             return True
-        return any(name == opts.learner or latest[name].rejected_total != before[name][1]
+        return any(name == opts.learner or _ours(latest[name]) != before[name][1]
                    for name in changed() if name in before)
 
     rt.spin(until=acknowledged, timeout_s=max(0.5, deadline - time.monotonic()))
     rt.spin(timeout_s=0.2)  # let the reliable writer deliver before the participant goes
     code = 2
-    refused = [latest[n] for n in changed()
-               if n in before and latest[n].rejected_total != before[n][1]]
+    refused = [(latest[n], _new_refusal(before[n][1], latest[n])) for n in changed()
+               if n in before and _ours(latest[n]) != before[n][1]]
     learner = latest.get(opts.learner)
     if opts.command:
         print(f'sent command {opts.command}')
         code = 0
     elif refused:
-        print(f'refused by {refused[0].node}: {refused[0].last_rejection}')
+        print(f'refused by {refused[0][0].node}: {refused[0][1]}')
         code = 1
     elif acknowledged() and learner is not None and parse_feedback(text).winner == 'undo':
         print(f'undone: the last answer is retracted; {learner.n_answers} answers stand, '

@@ -7,6 +7,7 @@ restarted on the same folder reads back the world, demonstrations, answers, the 
 candidate and the parameters, and resumes.
 """
 import contextlib
+import fcntl
 import io
 import json
 import os
@@ -15,6 +16,7 @@ import threading
 import time
 from typing import Any, Dict, Iterator, List, Optional, Tuple
 import urllib.parse
+import zipfile
 
 import numpy as np
 
@@ -66,6 +68,12 @@ def _read_arrays(blob: bytes) -> List[np.ndarray]:
     return out
 
 
+#: what reading a damaged store's rows back can raise (JSON, numpy's arrays, SQLite, a row of
+#: another shape): a reader refuses the part, it does not crash
+UNREADABLE = (ValueError, TypeError, KeyError, IndexError, AttributeError, EOFError, OSError,
+              zipfile.BadZipFile, sqlite3.DatabaseError)
+
+
 class _NotASession(Exception):
     """A database that is not a session's store (ValueError to the caller)."""
 
@@ -74,6 +82,8 @@ class SessionStore:
     """A session folder holding ``session.sqlite`` (and whatever else the session renders)."""
 
     FILE = 'session.sqlite'
+    #: the lock file of the learner that holds the folder (claim)
+    CLAIM = 'learner.lock'
     #: how long opening waits for another process that is setting up the same store
     OPEN_WAIT_S = 10.0
 
@@ -95,6 +105,7 @@ class SessionStore:
             self._db = sqlite3.connect(self.path, isolation_level=None,
                                        check_same_thread=False)
         self._lock = threading.Lock()
+        self._claim: Optional[Any] = None
         deadline = time.monotonic() + self.OPEN_WAIT_S
         while True:
             try:
@@ -169,8 +180,13 @@ class SessionStore:
                              (key, json.dumps(value)))
 
     def get_meta(self, key: str, default: Any = None) -> Any:
-        row = self._db.execute('SELECT value FROM meta WHERE key = ?', (key,)).fetchone()
-        return default if row is None else json.loads(row[0])
+        """Return a stored value (ValueError naming the file when it cannot be read)."""
+        try:
+            row = self._db.execute('SELECT value FROM meta WHERE key = ?', (key,)).fetchone()
+            return default if row is None else json.loads(row[0])
+        except (ValueError, sqlite3.DatabaseError) as exc:
+            raise ValueError(f'{self.path}: its {key!r} cannot be read ({exc}); move the '
+                             'session away or choose another session_dir') from None
 
     # events -----------------------------------------------------------------------------
     def add_demonstration(self, policy_id: int, policy: List[Any], features: List[float],
@@ -273,12 +289,16 @@ class SessionStore:
         Remember the candidate sent for demonstration, so a restart re-sends the same one.
 
         ``belief`` (set_belief's arguments): the belief after proposing it, kept in the same
-        transaction (proposing consumed random draws a restart must not draw again).
+        transaction (proposing consumed random draws a restart must not draw again). The id
+        is never given again in this session (next_policy_id), even if the candidate is
+        withdrawn (an undone answer): an executor may still hold a run of it under that id.
         """
         with self._transaction():
             self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)', (
                 'pending', json.dumps({'policy_id': int(policy_id), 'policy': list(policy),
                                        'expected': expected})))
+            self._db.execute('INSERT OR REPLACE INTO meta VALUES (?, ?)', (
+                'next_policy_id', json.dumps(max(self.next_policy_id(), int(policy_id) + 1))))
             if belief is not None:
                 self._write_belief(**belief)
 
@@ -286,6 +306,10 @@ class SessionStore:
         """Return the pending candidate as (policy id, policy), or None."""
         p = self.get_meta('pending')
         return None if p is None else (int(p['policy_id']), list(p['policy']))
+
+    def next_policy_id(self) -> int:
+        """Return the least policy id this session has not proposed (0 if none)."""
+        return int(self.get_meta('next_policy_id', 0))
 
     def pending_expected(self) -> Optional[List[float]]:
         """Return the pending candidate's model-expected features, when stored."""
@@ -353,7 +377,12 @@ class SessionStore:
         return int(self._db.execute('SELECT COUNT(*) FROM answers').fetchone()[0])
 
     def is_empty(self) -> bool:
-        return self._db.execute('SELECT 1 FROM demonstrations LIMIT 1').fetchone() is None
+        """Whether no demonstration is stored (ValueError naming the file if unreadable)."""
+        try:
+            return self._db.execute('SELECT 1 FROM demonstrations LIMIT 1').fetchone() is None
+        except sqlite3.DatabaseError as exc:
+            raise ValueError(f'{self.path} cannot be read ({exc}); move the session away or '
+                             'choose another session_dir') from None
 
     # housekeeping -----------------------------------------------------------------------
     def reset(self) -> None:
@@ -380,5 +409,31 @@ class SessionStore:
         os.replace(tmp, out)
         return out
 
+    def claim(self) -> None:
+        """
+        Hold the folder for this learner; ValueError when another learner holds it.
+
+        Two learners writing one session would each take the other's answers for their own.
+        An advisory lock (flock), released when the store closes or the process ends, however
+        it ends, so a learner restarted after a crash claims the folder again at once.
+        """
+        fh = open(os.path.join(self.folder, self.CLAIM), 'a+', encoding='utf-8')
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or 'a learner'
+            fh.close()
+            raise ValueError(f'session {self.folder} is in use by another learner ({holder}); '
+                             'stop that one first, or choose another session_dir') from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f'pid {os.getpid()}\n')
+        fh.flush()
+        self._claim = fh
+
     def close(self) -> None:
         self._db.close()
+        if self._claim is not None:
+            self._claim.close()  # releases the claim
+            self._claim = None

@@ -240,9 +240,9 @@ class TerminalUI:
         k = key.strip().lower()
         word = WORD_KEYS.get(k, k)
         if word in ANSWER_KEYS:
-            return self._answer(ANSWER_KEYS[word], now)
+            return self._answer(ANSWER_KEYS[word], now, topic)
         if word == 'u':
-            return self._undo(now)
+            return self._undo(now, topic)
         if word == 'r':
             q = self.core.open_query
             if q is None:
@@ -267,27 +267,27 @@ class TerminalUI:
         st = self.statuses.get(self.learner)
         return None if st is None else _key(st)
 
-    def _answer(self, winner: str, now: float) -> Out:
+    def _answer(self, winner: str, now: float, topic: str = 'terminal') -> Out:
         if self.pending is not None:
             return [('say', 'wait: the learner has not taken your last answer yet')]
         q = self.core.open_query
         if q is None:
             return [('say', 'no question is open yet; ' + self.activity(now))]
-        out = self.core.on_text(winner, now, topic='terminal')
+        out = self.core.on_text(winner, now, topic=topic)
         if not any(k == 'preference' for k, _ in out):
             return out + [('say', f'not sent: {self.core.last_rejection}')]
         self.pending = Pending(q, q.query_id, winner, self._learner_key(), now)
-        return out + [('say', f'sent: query #{q.query_id}: {WORDS[winner]} ...')]
+        return out + [('say', f'{_sent(topic)}: query #{q.query_id}: {WORDS[winner]} ...')]
 
-    def _undo(self, now: float) -> Out:
+    def _undo(self, now: float, topic: str = 'terminal') -> Out:
         if self.pending is not None:
             return [('say', 'wait: the learner has not taken your last answer yet')]
         last = self.core.history[-1] if self.core.history else None
-        out = self.core.undo(now, topic='terminal')
+        out = self.core.undo(now, topic=topic)
         if last is None or not any(k == 'preference' for k, _ in out):
             return out + [('say', f'nothing to undo: {self.core.last_rejection}')]
         self.pending = Pending(None, last, 'undo', self._learner_key(), now)
-        return out + [('say', f'sent: undo your answer to query #{last} ...')]
+        return out + [('say', f'{_sent(topic)}: undo your answer to query #{last} ...')]
 
     # -- the clock -----------------------------------------------------------------------
     def tick(self, now: float) -> Out:
@@ -346,6 +346,11 @@ class TerminalUI:
 
     def ready_to_quit(self) -> bool:
         return self.quitting and self.pending is None
+
+
+def _sent(topic: str) -> str:
+    """Return how an answer sent on is shown: the person's keys, or another terminal's."""
+    return 'sent' if topic == 'terminal' else 'sent from pf-say (pf/feedback)'
 
 
 def _key(st: Status) -> Tuple[int, int, Optional[int]]:

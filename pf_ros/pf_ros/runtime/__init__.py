@@ -45,7 +45,11 @@ def make_runtime(node_name: str, argv: Optional[Sequence[str]] = None,
     namespace = names.node_namespace(ros.remaps, name, base_namespace)
     params = resolve_parameters(ros, name, namespace)  # also checks files: same errors
     if transport == 'rclpy':
-        from pf_ros.runtime.rclpy_backend import RclpyRuntime
+        try:
+            from pf_ros.runtime.rclpy_backend import RclpyRuntime
+        except ImportError as exc:
+            raise ValueError(f'--transport rclpy: ROS 2 does not import here ({exc}); source '
+                             "ROS 2 Jazzy's setup.bash first, or use --transport dds") from None
         return RclpyRuntime(node_name, ros_args=ros.ros_args, parameters=params,
                             namespace=base_namespace), ros
     if transport == 'dds':

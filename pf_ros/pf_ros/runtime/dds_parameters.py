@@ -302,11 +302,8 @@ class ParameterServices:
             if reason:
                 ok, reason = self.rt._refuse(name, reason)
                 return {'result': SetParametersResult(successful=False, reason=reason)}
-        for name, value in values:
-            ok, reason = self.rt.set_parameter(name, value)
-            if not ok:  # a node's live-change callback refused it
-                return {'result': SetParametersResult(successful=False, reason=reason)}
-        return {'result': SetParametersResult(successful=True, reason='')}
+        ok, reason = self.rt.set_parameters_atomically(values)  # a live-change refusal
+        return {'result': SetParametersResult(successful=ok, reason=reason)}
 
     def _describe_parameters(self, req: DescribeParametersRequest) -> Dict[str, Any]:
         out = []

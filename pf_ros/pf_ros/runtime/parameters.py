@@ -96,6 +96,8 @@ def check(name: str, value: Any, spec: ParamSpec) -> Any:
         value = list(value.tolist() if hasattr(value, 'tolist') else value)
     if want == DOUBLE and not math.isfinite(value):
         raise ValueError(f'parameter {name}: {value} is not a finite number')
+    if want == DOUBLE_ARRAY and not all(math.isfinite(v) for v in value):
+        raise ValueError(f'parameter {name}: {value} holds a number that is not finite')
     if want in (INTEGER, DOUBLE):
         if spec.low is not None and value < spec.low or spec.high is not None \
                 and value > spec.high:

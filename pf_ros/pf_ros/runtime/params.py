@@ -39,11 +39,17 @@ class RosArgs:
     remaps: List[RemapRule] = field(default_factory=list)
 
 
-def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any]) -> None:
+#: how deep parameter names may nest in a file (a.b.c...)
+MAX_DEPTH = 32
+
+
+def _flatten(prefix: str, data: Dict[str, Any], out: Dict[str, Any], depth: int = 0) -> None:
+    if depth > MAX_DEPTH:
+        raise ValueError(f'parameter {prefix!r:.80} nests deeper than {MAX_DEPTH} levels')
     for key, value in data.items():
         name = f'{prefix}.{key}' if prefix else str(key)
         if isinstance(value, dict):
-            _flatten(name, value, out)
+            _flatten(name, value, out, depth + 1)
         else:
             out[name] = value
 
@@ -66,8 +72,10 @@ def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[st
     with open(path, encoding='utf-8') as fh:
         try:
             data = yaml.safe_load(fh) or {}
-        except yaml.YAMLError as exc:
+        except (yaml.YAMLError, UnicodeDecodeError) as exc:
             raise ValueError(f'{path}: not valid YAML: {exc}') from None
+        except RecursionError:
+            raise ValueError(f'{path}: not a parameter file (nested too deep)') from None
     if not isinstance(data, dict):
         raise ValueError(f'{path}: a parameter file is a mapping of node names')
     out: Dict[str, Any] = {}
@@ -77,8 +85,15 @@ def load_params_file(path: str, node_name: str, namespace: str = '/') -> Dict[st
                              "letters, digits and '_', '*' or '/**', between single slashes)")
         if not isinstance(body, dict) or 'ros__parameters' not in body:
             raise ValueError(f'{path}: {key!r} has no ros__parameters')
+        params = body['ros__parameters'] or {}
+        if not isinstance(params, dict):
+            raise ValueError(f'{path}: {key!r}: ros__parameters must be a mapping of names, '
+                             f'got {type(params).__name__}')
         if _key_matches(key, node_name, namespace):
-            _flatten('', body['ros__parameters'] or {}, out)
+            try:
+                _flatten('', params, out)
+            except ValueError as exc:
+                raise ValueError(f'{path}: {key!r}: {exc}') from None
     return out
 
 

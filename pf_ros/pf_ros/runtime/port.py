@@ -171,6 +171,28 @@ class Runtime(abc.ABC):
         self.logger.info(f'parameter {name} set to {self._params[name]!r}')
         return True, ''
 
+    def set_parameters_atomically(self, values: Seq[Tuple[str, Any]]) -> Tuple[bool, str]:
+        """
+        Change several parameters, all or none: (success, reason).
+
+        Each is checked and applied in turn (the node's live-change callbacks too); when one
+        is refused, those applied before it are set back to their values, so the node never
+        keeps half of a set it was told failed.
+        """
+        before = {name: self._params.get(name) for name, _ in values}
+        done: List[str] = []
+        for name, value in values:
+            ok, reason = Runtime.set_parameter(self, name, value)
+            if not ok:
+                for applied in reversed(done):
+                    self._apply(applied, before[applied])  # it held before: taken back
+                if done:
+                    self.logger.info(f'parameters {", ".join(done)} set back: the set was '
+                                     f'refused at {name}')
+                return False, reason
+            done.append(name)
+        return True, ''
+
     def refuse_undeclared(self, given: Iterable[str]) -> List[str]:
         """
         Refuse (log and count, as a refused set) each given parameter the node never declared.

@@ -188,16 +188,17 @@ class RclpyRuntime(Runtime):
         return params
 
     def _on_set_parameters(self, params: List[Parameter]) -> SetParametersResult:
-        """Run our checks and the node's live changes (rclpy's on-set callback)."""
-        for p in params:
-            if p.name not in self._specs:  # being declared: declare_parameter checked it
-                continue
+        """
+        Run our checks and the node's live changes (rclpy's on-set callback), all or none.
+
+        rclpy keeps none of a list this refuses, so neither does the node (an atomic set).
+        """
+        wanted = [p for p in params if p.name in self._specs]  # else being declared
+        for p in wanted:
             if p.name in self._refused:  # already logged and counted before rclpy's checks
                 return SetParametersResult(successful=False, reason=self._refused[p.name])
-            ok, reason = Runtime.set_parameter(self, p.name, p.value)
-            if not ok:
-                return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True, reason='')
+        ok, reason = self.set_parameters_atomically([(p.name, p.value) for p in wanted])
+        return SetParametersResult(successful=ok, reason=reason)
 
     def set_parameter(self, name: str, value: Any) -> tuple:
         result = self.node.set_parameters([Parameter(name, value=value)])[0]
