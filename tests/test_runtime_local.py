@@ -126,6 +126,17 @@ def test_rclpy_parameters_descriptors_and_live_set():
         assert not ok and 'not one of' in why and refused[-1] == 'mode' and len(refused) == 4
         d = rt.node.describe_parameter('live')
         assert d.description == 'live' and d.floating_point_range[0].to_value == 1.0
+        # an atomic set the node refuses part way: rclpy keeps none of it, nor does the node
+        from rclpy.parameter import Parameter
+        rt.declare_parameter('other', 0.5, ParamSpec(0.5, 'live', read_only=False, low=0.0,
+                                                     high=1.0))
+        rt.add_on_set_parameter(lambda n, v: 'not 0' if (n, v) == ('other', 0.0) else None)
+        seen.clear()
+        result = rt.node.set_parameters_atomically(
+            [Parameter('live', value=0.25), Parameter('other', value=0.0)])
+        assert not result.successful and result.reason == 'not 0'
+        assert rt.get_parameter('live') == 0.75 and rt.node.get_parameter('live').value == 0.75
+        assert seen == [('live', 0.25), ('other', 0.0), ('live', 0.75)]  # then set back
         with pytest.raises(ValueError, match='expected a double'):
             RclpyRuntime('pf_rclpy_bad', parameters={'x': 1}).declare_parameter('x', 0.5)
     finally:
