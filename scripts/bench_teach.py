@@ -91,13 +91,16 @@ def one_seed(task: str, seed: int, budget: int, competence: float, folder: str,
 
 def main(argv: List[str]) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    ap.add_argument('--seeds', type=int, default=3)
-    ap.add_argument('--first-seed', type=int, default=0)
+    ap.add_argument('--seeds', type=int, default=3, help='sessions, one per seed (default 3)')
+    ap.add_argument('--first-seed', type=int, default=0,
+                    help='seeds are first-seed, ... (default 0)')
     ap.add_argument('--budget', type=int, default=10, help='answers per session')
     ap.add_argument('--competence', type=float, default=0.25,
                     help="M_E, the scripted person's competence")
-    ap.add_argument('--task', default='nao_lattice13')
-    ap.add_argument('--json', default=os.path.join(ROOT, 'results', 'bench_teach.json'))
+    ap.add_argument('--task', default='nao_lattice13', help='task file of config/ (default '
+                    'nao_lattice13)')
+    ap.add_argument('--json', default=os.path.join(ROOT, 'results', 'bench_teach.json'),
+                    help='where the figures are written (default results/bench_teach.json)')
     opts = ap.parse_args(argv)
     if min(opts.seeds, opts.budget) < 1 or opts.first_seed < 0 or opts.competence <= 0:
         ap.error('--seeds, --budget and --competence must be positive, --first-seed '

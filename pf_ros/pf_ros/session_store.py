@@ -128,8 +128,9 @@ class SessionStore:
             except _NotASession as exc:
                 error = str(exc)
             self._db.close()
-            raise ValueError(f'{self.path} is not a usable session database ({error}); '
-                             f'move it away or choose another session_dir') from None
+            advice = '' if read_only else '; move it away or choose another session_dir'
+            raise ValueError(f'{self.path} is not a usable session database ({error})'
+                             f'{advice}') from None
 
     def _connect_read_only(self) -> sqlite3.Connection:
         """Return a connection that cannot write (ValueError when there is no file)."""

@@ -12,6 +12,7 @@ first) and the user-noise estimate. Exit status 0 when a node answered, 2 when n
 """
 import argparse
 import json
+import os
 import sys
 from typing import Dict, List, Optional
 
@@ -91,12 +92,16 @@ def main(args: Optional[List[str]] = None) -> int:
               '(is a session running, with the same ROS_DOMAIN_ID and CYCLONEDDS_URI? '
               'try --session DIR)', file=sys.stderr)
         return 2
-    if opts.json:
-        print(json.dumps({n: to_dict(s) for n, s in statuses.items()}, indent=1))
-    else:
-        print(render(statuses, opts.learner))
-        if bad[0]:
-            print(f'({bad[0]} undecodable status message(s) ignored)')
+    try:
+        if opts.json:
+            print(json.dumps({n: to_dict(s) for n, s in statuses.items()}, indent=1))
+        else:
+            print(render(statuses, opts.learner))
+            if bad[0]:
+                print(f'({bad[0]} undecodable status message(s) ignored)')
+        sys.stdout.flush()
+    except BrokenPipeError:  # `pf-status | head`: the reader has all it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
 
 
