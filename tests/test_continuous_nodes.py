@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from pf_msgs_py import BestPolicy, Candidate, decode, Demonstration, Score
-from pf_ros import learner_core
 from pf_ros.learner_core import LearnerConfig, LearnerCore
 from pf_ros.runtime import latched
 from pf_ros.runtime.local import LocalBus, LocalRuntime, spin_all
@@ -232,30 +231,3 @@ def test_a_rendered_motion_is_written_with_where_its_hands_were(executor, tmp_pa
     assert out['demonstration'].frames_path == str(tmp_path / 'policy_7.gif')
     text = (tmp_path / 'policy_7.txt').read_text()
     assert text.startswith('right hand: above the head ') and 'no fall' in text
-
-
-def test_a_lost_score_of_a_vector_policy_is_asked_for_as_a_vector(executor):
-    clock = [0.0]
-    options = '{budget: 12, processes: 1, duration: 0.5}'
-    core = LearnerCore(LearnerConfig(**dict(QUICK, optimiser_options=options)),
-                       clock=lambda: clock[0])
-    out = core.begin()
-    for _ in range(2):
-        (_, cand), = [o for o in out if o[0] == 'candidate']
-        run = dict(executor.on_candidate(cand))
-        if cand.policy_id == 0:
-            core.on_score(run['score'])  # the second demonstration's score is lost
-        out = core.on_demonstration(run['demonstration'])
-    q = core.loop.open_query
-    for _ in range(4):
-        clock[0] += learner_core.RESEND_S
-        asked = [m for k, m in core.tick() if k == 'candidate']
-        if asked:
-            break
-    core.close()
-    (again,) = asked
-    assert (again.policy_id, again.score_only, again.kind) == (q.new_policy_id, True, 'vector')
-    assert again.params == core.loop.archive.demos[q.new_policy_id].policy.tolist()
-    rejected = dict(executor.rejected)
-    out = executor.on_candidate(again)
-    assert [k for k, _ in out] == ['score'] and executor.rejected == rejected

@@ -158,24 +158,28 @@ def test_the_score_relayed_is_the_one_of_the_run_the_learner_archived():
     assert relayed and all(s.run.startswith('b-') for s in relayed.values())
 
 
-def test_a_score_lost_with_every_node_that_had_it_is_asked_for_again():
-    clock = [0.0]
-    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3),
-                       clock=lambda: clock[0])
-    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
-    out = core.on_transitions(ex.describe())
+def _lose_a_score(core, executor, clock, out):
+    """Demonstrate two candidates, the second one's score lost; tick until it is asked for."""
     for _ in range(2):
         cand = [m for k, m in out if k == 'candidate'][0]
-        run = dict(ex.on_candidate(cand))
+        run = dict(executor.on_candidate(cand))
         if cand.policy_id == 0:
             core.on_score(run['score'])  # the second demonstration's score is lost
         out = core.on_demonstration(run['demonstration'])
-    q = core.loop.open_query
     for _ in range(4):
         clock[0] += learner_core.RESEND_S
         asked = [m for k, m in core.tick() if k == 'candidate']
         if asked:
             break
+    return core.loop.open_query, asked
+
+
+def test_a_score_lost_with_every_node_that_had_it_is_asked_for_again():
+    clock = [0.0]
+    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3),
+                       clock=lambda: clock[0])
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    q, asked = _lose_a_score(core, ex, clock, core.on_transitions(ex.describe()))
     assert [(c.policy_id, c.score_only) for c in asked] == [(q.new_policy_id, True)]
     assert 'no score of policy' in core.dispatch_note
     fresh = ExecutorCore(ExecutorConfig(n_triplets=300), node_name='executor2',
@@ -187,3 +191,23 @@ def test_a_score_lost_with_every_node_that_had_it_is_asked_for_again():
     clock[0] += learner_core.RESEND_S
     relayed = [m.policy_id for k, m in core.tick() if k == 'score']
     assert sorted(relayed) == sorted([q.new_policy_id, q.best_policy_id])
+
+
+def test_a_lost_score_of_a_vector_policy_is_asked_for_as_a_vector():
+    clock = [0.0]
+    core = LearnerCore(LearnerConfig(task='nao_reach', optimiser='nao_reach_cmaes',
+                                     n_samples=200, restarts=1, max_steps=2,
+                                     optimiser_options='{budget: 12, processes: 1, '
+                                                       'duration: 0.5}'),
+                       clock=lambda: clock[0])
+    ex = ExecutorCore(ExecutorConfig(task='nao_reach'))
+    try:
+        q, (again,) = _lose_a_score(core, ex, clock, core.begin())
+        assert (again.policy_id, again.score_only, again.kind) == (q.new_policy_id, True,
+                                                                   'vector')
+        assert again.params == core.loop.archive.demos[q.new_policy_id].policy.tolist()
+        rejected = dict(ex.rejected)
+        assert [k for k, _ in ex.on_candidate(again)] == ['score'] and ex.rejected == rejected
+    finally:
+        core.close()
+        ex.world.close()
