@@ -441,6 +441,8 @@ def _damaged(answered, tmp_path, *sql):
      'cannot be read'),
     ("UPDATE meta SET value = '[1, 2]' WHERE key = 'parameters'", 'not readable'),
     ("UPDATE meta SET value = '{' WHERE key = 'session'", "its 'session' cannot be read"),
+    ("UPDATE answers SET answer = 'maybe' WHERE query_id = 2", 'does not fit the archive'),
+    ('UPDATE answers SET new_policy_id = 77 WHERE query_id = 2', 'does not fit the archive'),
 ])
 def test_a_session_whose_answers_cannot_be_read_back_does_not_start(
         answered, tmp_path, sql, says):
@@ -472,8 +474,7 @@ def test_what_only_saves_work_is_dropped_when_unreadable_and_the_answers_resume(
 
 @pytest.mark.parametrize('sql', [
     "UPDATE demonstrations SET features = '[0.5]' WHERE policy_id = 1",
-    "UPDATE answers SET answer = 'maybe' WHERE query_id = 2",
-    'UPDATE answers SET new_policy_id = 77 WHERE query_id = 2',
+    "UPDATE demonstrations SET expected = '[0.5, 0.5]' WHERE policy_id = 0",
 ])
 def test_a_session_that_does_not_fit_its_world_waits_and_is_never_written(answered, tmp_path,
                                                                           sql):

@@ -175,6 +175,16 @@ def test_the_robots_exploration_shows_its_progress():
         ui.status_line(1.0)
 
 
+def test_a_world_the_learner_refuses_is_said_not_waited_on():
+    ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')))
+    ui.on_status(Status(node='learner', state='waiting_world', rejected_total=1,
+                        last_rejection='transitions:session_does_not_fit: features of '
+                        'dimension 1, expected 25'), 0.0)
+    line = ui.status_line(1.0)
+    assert 'the learner refuses the world described: transitions:session_does_not_fit' in line
+    assert 'exploring' not in line
+
+
 def test_a_resumed_session_is_announced():
     ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')))
     st = Status(node='learner', state='waiting_answer', n_answers=4, session='abc')

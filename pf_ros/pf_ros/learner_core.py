@@ -37,8 +37,8 @@ from pf_msgs_py import (
 )
 from pf_msgs_py.schemas import UNDO
 from pf_ros.dispatch import Dispatcher
-from pf_ros.loop import AnswerRecord, Belief, DemoRecord, PFConfig, PFInputError, PFLoop
-from pf_ros.loop import Proposal
+from pf_ros.loop import AnswerRecord, Belief, check_answers, DemoRecord, PFConfig, PFInputError
+from pf_ros.loop import PFLoop, Proposal
 from pf_ros.mdp import table_to_actions, TabularOptimiser
 from pf_ros.plugins import load_optimiser, PluginError
 from pf_ros.rejections import RejectionCounter
@@ -146,6 +146,14 @@ class LearnerCore(RejectionCounter):
         self.world: Optional[Transitions] = None
         self.clear_rejections()
         self.session = ''
+        self.resumed = False
+        self._event_info: Dict[str, Any] = {}
+        self._forget_session()
+        #: the stored session read back (PFLoop.restore's arguments), until the world comes;
+        #: read before anything is written, so a session that cannot resume is left as it was
+        self._stored: Optional[Dict[str, Any]] = None
+        if store is not None and not store.is_empty():
+            self._stored = self._read_session()
         if store is not None:
             self.session = store.get_meta('session') or ''
         if not self.session:
@@ -154,14 +162,6 @@ class LearnerCore(RejectionCounter):
                 store.set_meta('session', self.session)
         if store is not None:
             self._bind_parameters(store)
-        self.resumed = False
-        self._event_info: Dict[str, Any] = {}
-        self._forget_session()
-        #: the stored session read back (PFLoop.restore's arguments), until the world comes
-        self._stored: Optional[Dict[str, Any]] = None
-        if store is not None and not store.is_empty():
-            self._stored = self._read_session()
-        if store is not None:
             self.scores = self._readable('scores', lambda: {
                 pid: Score(**body) for pid, body in store.scores().items()}, {},
                 'a restarted feedback node gets scores of new runs instead')
@@ -370,9 +370,10 @@ class LearnerCore(RejectionCounter):
         """
         Start the loop on an optimiser; resume a stored session; the first candidate.
 
-        A stored session that does not fit this world (another dimension, an answer naming a
-        policy it lacks) is refused (``session_does_not_fit``), and so is a world the loop
-        cannot be built on: the learner goes on waiting, the store untouched.
+        A stored session that does not fit this world (features of another dimension) is
+        refused (``session_does_not_fit``), and so is a world the loop cannot be built on:
+        the learner goes on waiting (another executor may describe its world), the store
+        untouched.
         """
         try:
             loop = PFLoop(optimiser, self.config.pf_config(),
@@ -519,6 +520,7 @@ class LearnerCore(RejectionCounter):
                      for r in store.demonstration_records()]
             answers = [AnswerRecord(int(q), int(n), int(b), str(a))
                        for q, n, b, a in store.answers()]
+            check_answers(answers, [d.policy_id for d in demos])
             runs = {int(pid): str(info.get('run', ''))
                     for pid, _, info in store.demonstration_times()}
         except UNREADABLE as exc:

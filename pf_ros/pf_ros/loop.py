@@ -13,7 +13,7 @@ problem. Persistence hooks in through one journal callback, called after validat
 before mutation with the record of each event (what a session store keeps).
 """
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence
 import zlib
 
 import numpy as np
@@ -33,6 +33,14 @@ class PFInputError(ValueError):
     """Input the learner refuses; the archive is unchanged. `code` names the kind."""
 
     code = 'invalid_input'
+
+
+def check_answers(answers: Sequence['AnswerRecord'], policy_ids: Iterable[int]) -> None:
+    """Raise PFInputError unless every answer is a word PF takes about archived policies."""
+    known = set(policy_ids)
+    for rec in answers:
+        if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - known:
+            raise PFInputError(f'archive answer {rec!r} does not fit the archive')
 
 
 class InvalidFeatures(PFInputError):
@@ -588,9 +596,7 @@ class PFLoop:
             records[int(d.policy_id)] = DemoRecord(
                 int(d.policy_id), PackedTable(d.policy), y, self.check_features(d.expected),
                 PackedTable(self._check_transitions(d.transitions)))
-        for rec in answers:
-            if rec.answer not in ANSWERS or {rec.new_policy_id, rec.best_policy_id} - set(records):
-                raise PFInputError(f'archive answer {rec!r} does not fit the archive')
+        check_answers(answers, records)
         if reopened is not None and (
                 {reopened.new_policy_id, reopened.best_policy_id} - set(records)
                 or any(a.query_id == reopened.query_id for a in answers)):

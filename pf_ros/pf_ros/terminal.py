@@ -311,6 +311,9 @@ class TerminalUI:
             return f'{spin} the robot is demonstrating policy {pid} ({now - since:.0f} s)'
         if learner is None:
             return f'{spin} waiting for the learner'
+        if learner.state == 'waiting_world' and learner.last_rejection.startswith(
+                'transitions:'):
+            return f'the learner refuses the world described: {learner.last_rejection[:200]}'
         if learner.state == 'waiting_world':
             what = executor.state if executor is not None else 'not seen yet'
             if executor is not None and executor.progress is not None:
