@@ -80,6 +80,16 @@ def test_each_query_gets_a_captioned_side_by_side_gif(world, tmp_path):
     assert not (folder / 'pair_9_0.gif').exists() and core.rejected == {}
 
 
+def test_a_new_run_under_an_id_retires_the_pairs_composed_from_its_old_one(world, tmp_path):
+    """A reset session (or another in the same folder) numbers its policies afresh."""
+    folder = tmp_path / 'render'
+    folder.mkdir()
+    for name in ('pair_3_0.gif', 'pair_1_3.gif', 'pair_13_0.gif', 'pair_1_0.gif'):
+        Image.new('RGB', (4, 4)).save(folder / name)
+    _demonstrate(world, str(folder))  # policy 3, run again
+    assert sorted(p.name for p in folder.glob('pair_*')) == ['pair_13_0.gif', 'pair_1_0.gif']
+
+
 def test_live_replay_runs_candidates_and_refuses_a_bad_file(world, tmp_path):
     acts, steps = table_to_actions(world.intended_policy())
     good = tmp_path / 'c.json'

@@ -7,7 +7,7 @@ it comes, or expires with a counted reason; a lost answer is sent again.
 """
 from dataclasses import replace
 
-from pf_msgs_py import Candidate, Preference, Query, Score, Status
+from pf_msgs_py import Candidate, Command, Preference, Query, Score, Status
 from pf_ros import learner_core
 from pf_ros.feedback_core import ANSWER_HOLD_S, FeedbackConfig, FeedbackCore, RESEND_S
 from pf_ros.follow import HOLD_S
@@ -211,3 +211,15 @@ def test_a_lost_score_of_a_vector_policy_is_asked_for_as_a_vector():
     finally:
         core.close()
         ex.world.close()
+
+
+def test_a_feedback_reset_drops_the_open_query_which_the_learner_then_asks_again():
+    core = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    q = Query(query_id=1, new_policy_id=1, best_policy_id=0, session=S)
+    core.on_learner_status(learner_status(open_id=1), 0.0)
+    core.on_query(q, 0.0)
+    assert core.open_query == q
+    core.on_command(Command(command='reset', target='feedback'))
+    assert core.open_query is None
+    core.on_query(q, RESEND_S)            # the learner sends the waiting query again
+    assert core.open_query == q and prefs(core.on_text('new', RESEND_S + 1))[0].query_id == 1

@@ -293,6 +293,10 @@ def test_live_competence_reaches_the_posterior():
     assert nodes['feedback'].core.user.competence == 2.0
     assert rts['executor'].set_parameter('render_dir', '/tmp/x') == (True, '')
     assert nodes['executor'].core.config.render_dir == '/tmp/x'
+    ok, why = rts['executor'].set_parameter('render_dir', '/etc/passwd/frames')
+    assert not ok and 'cannot be made' in why
+    assert nodes['executor'].core.config.render_dir == '/tmp/x'
+    assert nodes['executor'].core.rejected == {'parameter:refused': 1}
 
 
 def test_a_flood_of_bad_input_is_counted_in_full_and_logged_rate_limited(caplog):
@@ -340,3 +344,25 @@ def test_the_learner_gives_freed_temporaries_back(tmp_path):
     if out[0] != 'True':
         pytest.skip('no glibc malloc_trim here')
     assert float(out[1]) > 40.0  # of the 59 MB freed in the heap's middle
+
+
+def test_the_most_triplets_an_executor_takes_fit_one_message():
+    from pf_msgs_py.codec import MAX_TEXT
+    from pf_sim_bridge.executor_node import MAX_TRIPLETS, PARAMS
+    assert PARAMS['n_triplets'].high == MAX_TRIPLETS
+    world = ExecutorCore(ExecutorConfig(n_triplets=MAX_TRIPLETS)).describe()
+    assert len(world.triplets) == MAX_TRIPLETS and len(encode(world)) < MAX_TEXT
+    core = LearnerCore(LearnerConfig(**FAST))
+    assert [k for k, _ in core.on_transitions(decode(encode(world), type(world)))] == [
+        'candidate', 'status']
+
+
+def test_the_executor_keeps_only_its_latest_demonstrations(monkeypatch):
+    from pf_sim_bridge import executor_core
+    monkeypatch.setattr(executor_core, 'KEEP_DONE', 3)
+    ex = ExecutorCore(ExecutorConfig(n_triplets=50))
+    cands = [Candidate(policy_id=i, task='gridworld', actions=[0] * 25) for i in range(5)]
+    runs = [dict(ex.on_candidate(c))['demonstration'].run for c in cands]
+    assert sorted(pid for _, pid in ex.done) == [2, 3, 4]
+    assert dict(ex.on_candidate(cands[4]))['demonstration'].run == runs[4]  # the same run
+    assert dict(ex.on_candidate(cands[0]))['demonstration'].run not in runs  # run again

@@ -105,6 +105,14 @@ def _database(folder, statement):
     return folder
 
 
+def test_a_report_folder_that_cannot_be_written_is_said_not_a_traceback(tmp_path, capsys):
+    make_session(tmp_path)
+    (tmp_path / 'report').write_text('a file where the report folder goes')
+    assert report_main([str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f'pf-report: cannot write the report in {tmp_path}')
+
+
 def test_the_report_never_writes_the_session_store(tmp_path, capsys):
     make_session(tmp_path)
     store = tmp_path / SessionStore.FILE

@@ -96,6 +96,25 @@ def test_an_answer_from_another_terminal_shows_as_pf_says():
     assert 'sent from pf-say (pf/feedback): undo your answer to query #1' in says(out)
 
 
+def test_undo_naming_a_query_in_terminal_mode_is_checked_as_in_topic_mode():
+    ui, learner = make()
+    for new, best in ((2, 1), (3, 2)):
+        ui.on_query(learner.ask(new, best), 1.0)
+        ui.on_status(learner.take(prefs(ui.on_key('n', 2.0))[0]), 2.5)
+    out = ui.on_text('undo #1', 3.0, topic='feedback')
+    assert prefs(out) == [] and ui.core.last_rejection.startswith('feedback:not_last_answer')
+    assert [(p.query_id, p.winner) for p in prefs(ui.on_text('undo #2', 3.5, 'feedback'))] \
+        == [(2, 'undo')]
+
+
+def test_the_screen_shows_no_terminal_escapes_from_the_network():
+    import io
+    from pf_ros.terminal_io import Screen
+    out = io.StringIO()
+    Screen(out).say('from another terminal (pf-say): \x1b[2J\x1b[H\x1b[8mnew\rx')
+    assert out.getvalue() == 'from another terminal (pf-say): ?[2J?[H?[8mnew?x\n'
+
+
 def test_a_refused_answer_is_asked_again():
     ui, learner = make()
     ui.on_query(learner.ask(2, 1), 1.0)

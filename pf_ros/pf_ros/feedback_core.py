@@ -285,7 +285,14 @@ class FeedbackCore(RejectionCounter):
         return [('preference', pref), ('status', self.status())]
 
     def on_command(self, msg: Command) -> Out:
+        """
+        Reset: drop the open query, askable again (the learner sends it again until answered).
+
+        The learner's own reset (the same command to every node) starts a new session.
+        """
         if msg.command == 'reset' and msg.target in ('', self.node_name, 'feedback'):
+            if self.open_query is not None:
+                self.forget(self.open_query.query_id)
             self.open_query = None
             return [('status', self.status())]
         return []

@@ -194,6 +194,10 @@ def main(args: Optional[List[str]] = None) -> int:
     except ValueError as exc:
         print(f'pf-report: {exc}', file=sys.stderr)
         return 2
+    except OSError as exc:  # the report folder cannot be written (a file in its place, ...)
+        print(f'pf-report: cannot write the report in {opts.session_dir}: {exc}',
+              file=sys.stderr)
+        return 2
     except ImportError as exc:
         print(f'pf-report: {exc}; install matplotlib (pip install "pf_ros[report]")',
               file=sys.stderr)

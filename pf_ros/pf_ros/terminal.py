@@ -233,6 +233,8 @@ class TerminalUI:
                 q is None or q.query_id != fb.query_id):
             out = self.core.on_text(k, now, topic)
             return out + [('say', f'not sent: {self.core.last_rejection}')]
+        if fb.winner == 'undo':
+            return self._undo(now, topic, fb.query_id)
         return self.on_key(WORD_KEYS[fb.winner], now, topic)
 
     def on_key(self, key: str, now: float, topic: str = 'terminal') -> Out:
@@ -279,11 +281,11 @@ class TerminalUI:
         self.pending = Pending(q, q.query_id, winner, self._learner_key(), now)
         return out + [('say', f'{_sent(topic)}: query #{q.query_id}: {WORDS[winner]} ...')]
 
-    def _undo(self, now: float, topic: str = 'terminal') -> Out:
+    def _undo(self, now: float, topic: str = 'terminal', query_id: Optional[int] = None) -> Out:
         if self.pending is not None:
             return [('say', 'wait: the learner has not taken your last answer yet')]
         last = self.core.history[-1] if self.core.history else None
-        out = self.core.undo(now, topic=topic)
+        out = self.core.undo(now, query_id, topic=topic)
         if last is None or not any(k == 'preference' for k, _ in out):
             return out + [('say', f'nothing to undo: {self.core.last_rejection}')]
         self.pending = Pending(None, last, 'undo', self._learner_key(), now)

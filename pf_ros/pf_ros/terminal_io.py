@@ -78,8 +78,18 @@ class KeyReader:
             self._saved = None
 
 
+def printable(text: str) -> str:
+    """Return text with every character a terminal would act on (escapes, controls) as '?'."""
+    return ''.join(ch if ch.isprintable() or ch == '\n' else '?' for ch in text)
+
+
 class Screen:
-    """Messages on their own lines, and one status line rewritten in place on a tty."""
+    """
+    Messages on their own lines, and one status line rewritten in place on a tty.
+
+    What is shown may come from the network (pf-say's text, node names, refusals): it is
+    shown as printable characters only, so no message can clear or rewrite the screen.
+    """
 
     def __init__(self, out: Optional[IO] = None):
         self.out = out if out is not None else sys.stdout
@@ -92,7 +102,7 @@ class Screen:
     def say(self, text: str) -> None:
         if self.tty and self._status:
             self.out.write('\r\x1b[K')
-        self.out.write(text + '\n')
+        self.out.write(printable(text) + '\n')
         if self.tty and self._status:
             self.out.write(self._status)
         self.out.flush()
@@ -102,7 +112,7 @@ class Screen:
         if not self.tty:
             return
         width = shutil.get_terminal_size((100, 20)).columns - 1
-        self._status = text[:max(width, 20)]
+        self._status = printable(text.replace('\n', ' '))[:max(width, 20)]
         self.out.write('\r\x1b[K' + self._status)
         self.out.flush()
 
@@ -151,5 +161,4 @@ def read_picture(path: str, limit: int = PICTURE_LIMIT) -> Optional[str]:
     except OSError:
         return None
     text = data[:limit].decode('utf-8', errors='replace')
-    text = ''.join(ch if ch.isprintable() or ch == '\n' else '?' for ch in text)
-    return text + ('\n[cut: the picture is longer]' if len(data) > limit else '')
+    return printable(text) + ('\n[cut: the picture is longer]' if len(data) > limit else '')

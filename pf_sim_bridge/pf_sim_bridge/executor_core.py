@@ -39,6 +39,8 @@ from pf_ros.rejections import RejectionCounter
 Out = List[Tuple[str, Any]]
 #: seconds of triplet collection per call of ``collect`` (between two, the node answers)
 COLLECT_BUDGET_S = 0.2
+#: demonstrations kept to give again to a re-delivered candidate (the latest ones)
+KEEP_DONE = 256
 
 
 def _gridworld(target: str = '') -> Any:
@@ -340,6 +342,8 @@ class ExecutorCore(RejectionCounter):
                       subject='demonstration', iteration=msg.iteration, session=msg.session,
                       run=run_id)
         self.done[key] = (demo, score)
+        while len(self.done) > KEEP_DONE:  # the oldest first: a re-delivery is of a recent one
+            del self.done[next(iter(self.done))]
         self.n_demonstrations += 1
         # the score first: a demonstration the learner has is never without its score, even
         # when this executor dies between the two
@@ -397,6 +401,12 @@ class ExecutorCore(RejectionCounter):
                 os.replace(base + '.tmp.txt', base + '.txt')
             save_gif(frames, base + '.tmp.gif')
             os.replace(base + '.tmp.gif', base + '.gif')
+            # pairs composed from an earlier run under this id (a reset session, or another
+            # session in the same folder) are not of this one: composed again when asked
+            for name in os.listdir(self.config.render_dir):
+                parts = name[:-len('.gif')].split('_') if name.endswith('.gif') else []
+                if len(parts) == 3 and parts[0] == 'pair' and str(policy_id) in parts[1:]:
+                    os.remove(os.path.join(self.config.render_dir, name))
             return base + '.gif'
         except (OSError, ValueError) as exc:
             errors.append(f'rendering failed: {exc}')

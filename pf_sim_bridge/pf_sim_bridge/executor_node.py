@@ -10,6 +10,7 @@ Run: ``ros2 run pf_sim_bridge executor --ros-args --params-file config/gridworld
 ``pf-executor [--transport dds] --ros-args -p task:=nao_lattice13``.
 """
 from dataclasses import fields
+import os
 import sys
 import time
 from typing import Any, Callable, List, Optional
@@ -25,6 +26,8 @@ from pf_sim_bridge.progress import progress
 JOINT_STATE_RATE_HZ = 30.0
 _D = ExecutorConfig()
 #: Declared parameters (ExecutorConfig's fields) and their descriptors.
+#: the most triplets one Transitions message carries within the codec's 4 MiB (the paper: 1,000)
+MAX_TRIPLETS = 100_000
 _SPECS = {
     'task': ParamSpec(_D.task, 'the world the executor runs', choices=tuple(sorted(TASKS))),
     'target': ParamSpec(_D.target, 'lattices: the target posture (empty: right_hand_up); the '
@@ -32,8 +35,9 @@ _SPECS = {
     'seed': ParamSpec(_D.seed, 'world random seed (triplets and demonstrations)', low=0,
                       high=2 ** 31 - 1),
     'n_triplets': ParamSpec(_D.n_triplets, "discrete worlds: random (s, a, s') triplets sent "
-                            'to the learner',
-                            low=1, high=10_000_000),
+                            'to the learner (at most MAX_TRIPLETS: they travel in one message, '
+                            'of at most 4 MiB)',
+                            low=1, high=MAX_TRIPLETS),
     'success_tolerance': ParamSpec(float(_D.success_tolerance), 'a recommendation within this '
                                    'of the optimum (0..1 scale) is a success', low=0.0,
                                    high=1.0),
@@ -123,8 +127,20 @@ class ExecutorNode(NodeShell):
             self._collector.cancel()
 
     def _on_parameter(self, name: str, value) -> Optional[str]:
-        """Apply a live parameter change (render_dir: from the next demonstration on)."""
+        """
+        Apply a live parameter change (render_dir: from the next demonstration on).
+
+        A render_dir that cannot be made or written is refused with the reason (counted as
+        every refused set is), rather than failing every demonstration after it.
+        """
         if name == 'render_dir':
+            if value:
+                try:
+                    os.makedirs(value, exist_ok=True)
+                except OSError as exc:
+                    return f'render_dir {value!r} cannot be made: {exc}'
+                if not os.access(value, os.W_OK | os.X_OK):
+                    return f'render_dir {value!r} cannot be written'
             self.core.config.render_dir = value
         return None
 
