@@ -137,12 +137,16 @@ def rtt(samples: int, workdir: str) -> List[float]:
 
 def main(argv: List[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--task', default='gridworld')
-    parser.add_argument('--queries', type=int, default=100)
+    parser.add_argument('--task', default='gridworld', help='task file of config/ (default '
+                        'gridworld)')
+    parser.add_argument('--queries', type=int, default=100,
+                        help='answers per session (default 100)')
     parser.add_argument('--repeat', type=int, default=3, help='median over interleaved runs')
-    parser.add_argument('--rtt-samples', type=int, default=500)
-    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
-    parser.add_argument('--json', default='')
+    parser.add_argument('--rtt-samples', type=int, default=500,
+                        help='pf/feedback round trips timed between two processes (default 500)')
+    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0,
+                        help='seed of the sessions (default 0)')
+    parser.add_argument('--json', default='', help='write the figures as JSON here')
     opts = parser.parse_args(argv)
     if min(opts.queries, opts.repeat) < 1 or opts.rtt_samples < 2 or opts.seed < 0:
         parser.error('--queries and --repeat must be positive, --rtt-samples at least 2, '
@@ -150,16 +154,25 @@ def main(argv: List[str]) -> int:
     if opts.task not in TASKS:
         parser.error(f'--task: unknown task {opts.task!r}; known: {", ".join(sorted(TASKS))}')
     params = {'seed': opts.seed}
-    locals_, graphs, same = [], [], True
-    with tempfile.TemporaryDirectory(prefix='pf_bench_graph_') as workdir:
-        for _ in range(opts.repeat):  # interleaved, so that machine load hits both alike
-            local = inprocess(opts.task, opts.queries, params)
-            dds = graph(opts.task, opts.queries, params, workdir)
-            locals_.append(local['wall_s'])
-            graphs.append(dds['wall_s'])
-            same = same and local['answers'] == dds['answers']
-        trips = rtt(opts.rtt_samples, workdir)
-    q = statistics.quantiles(trips, n=20)
+    locals_, graphs, same, trips = [], [], True, []
+    try:
+        with tempfile.TemporaryDirectory(prefix='pf_bench_graph_') as workdir:
+            for k in range(opts.repeat):  # interleaved, so that machine load hits both alike
+                local = inprocess(opts.task, opts.queries, params)
+                dds = graph(opts.task, opts.queries, params, workdir)
+                locals_.append(local['wall_s'])
+                graphs.append(dds['wall_s'])
+                same = same and local['answers'] == dds['answers']
+                print(f'[pair {k + 1}/{opts.repeat}: in-process {local["wall_s"]:.2f} s, '
+                      f'three processes {dds["wall_s"]:.2f} s]', file=sys.stderr, flush=True)
+            trips = rtt(opts.rtt_samples, workdir)
+    except KeyboardInterrupt:  # the pairs that finished are kept
+        print(f'\ninterrupted: {len(graphs)} of {opts.repeat} pairs finished'
+              + ('' if trips else ', no round trips measured'), file=sys.stderr)
+    if not graphs:
+        print_figures({'complete': False, 'pairs': 0}, opts.json)
+        return 0
+    q = statistics.quantiles(trips, n=20) if len(trips) > 1 else [float('nan')] * 19
     t_local, t_graph = statistics.median(locals_), statistics.median(graphs)
     result = {
         'task': opts.task, 'queries': opts.queries, 'seed': opts.seed, 'repeat': opts.repeat,
@@ -169,8 +182,9 @@ def main(argv: List[str]) -> int:
         'ratios': [round(g / x, 4) for g, x in zip(graphs, locals_)],
         'same_session': same,
         'per_query_overhead_ms': round((t_graph - t_local) / opts.queries * 1e3, 3),
-        'rtt_median_ms': round(statistics.median(trips), 4), 'rtt_p95_ms': round(q[18], 4),
-        'rtt_samples': len(trips),
+        'rtt_median_ms': round(statistics.median(trips), 4) if trips else None,
+        'rtt_p95_ms': round(q[18], 4) if trips else None, 'rtt_samples': len(trips),
+        'complete': len(graphs) == opts.repeat and bool(trips),
         'inprocess': 'same node shells and cores over the local backend, one process',
         'graph': 'pf-executor, pf-learner, pf-feedback as processes over dds (loopback)',
     }

@@ -14,6 +14,7 @@ import argparse
 import json
 import os
 import resource
+import sys
 import time
 from typing import Any, Dict, List, Optional, Tuple
 
@@ -99,18 +100,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     config = PFConfig(competence=0.25)
     rows = []
     start = time.time()
-    for dim in [int(d) for d in args.dims.split(',')]:
-        for t in [int(a) for a in args.answers.split(',')]:
-            rows.append(measure(dim, t, args.queries, args.seed, config))
-            r = rows[-1]
-            print(f"D={dim:4d} t={t:5d}  latency median {r['latency_median_s']:.3f} s  p95 "
-                  f"{r['latency_p95_s']:.3f} s  max {r['latency_max_s']:.3f} s  one rejuvenation "
-                  f"{r['rejuvenation_s']:.2f} s  learner "
-                  f"{r['learner_bytes'] / 1e6:.2f} MB  peak RSS {r['peak_rss_mb']:.0f} MB",
-                  flush=True)
+    complete = True
+    try:
+        for dim in [int(d) for d in args.dims.split(',')]:
+            for t in [int(a) for a in args.answers.split(',')]:
+                rows.append(measure(dim, t, args.queries, args.seed, config))
+                r = rows[-1]
+                print(f"D={dim:4d} t={t:5d}  latency median {r['latency_median_s']:.3f} s  p95 "
+                      f"{r['latency_p95_s']:.3f} s  max {r['latency_max_s']:.3f} s  one "
+                      f"rejuvenation {r['rejuvenation_s']:.2f} s  learner "
+                      f"{r['learner_bytes'] / 1e6:.2f} MB  peak RSS {r['peak_rss_mb']:.0f} MB",
+                      flush=True)
+    except KeyboardInterrupt:  # the cells measured so far are kept
+        complete = False
+        print(f'\ninterrupted: {len(rows)} cells measured', file=sys.stderr)
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
     with open(args.json, 'w') as f:
-        json.dump({'rows': rows, 'command': 'scripts/bench_growth.sh',
+        json.dump({'rows': rows, 'command': 'scripts/bench_growth.sh', 'complete': complete,
                    'n_samples': config.n_samples, 'mcmc_steps': config.mcmc_steps,
                    'wall_time_s': time.time() - start}, f, indent=1)
     print(f'\nwrote {args.json} in {time.time() - start:.0f} s')

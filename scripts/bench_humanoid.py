@@ -130,13 +130,15 @@ def throughput(seconds: float, rounds: int = 5) -> Dict[str, float]:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the benchmark; print the table; write the JSON."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    ap.add_argument('--seeds', type=int, default=21)
+    ap.add_argument('--seeds', type=int, default=21, help='seeds per target (default 21)')
     ap.add_argument('--first-seed', type=int, default=0, help='seeds are first-seed, ...')
     ap.add_argument('--replay', action='store_true',
                     help="draw triplets and demonstrations from each lattice's reference model "
                          'instead of the physics (fast; not the benchmark of record)')
-    ap.add_argument('--json', default='results/bench_humanoid.json')
-    ap.add_argument('--sizes', type=int, nargs='+', default=[13, 20])
+    ap.add_argument('--json', default='results/bench_humanoid.json',
+                    help='where the rows are written (default results/bench_humanoid.json)')
+    ap.add_argument('--sizes', type=int, nargs='+', default=[13, 20],
+                    help='lattices to run: 13 and/or 20 postures (default both)')
     ap.add_argument('--targets', '--target', dest='targets', default='right_hand_up',
                     help="the lattice posture the hidden utility peaks at, or 'all': every "
                          'posture but the start in turn (each row pools them; rows per '
@@ -154,13 +156,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--params-dir', default=os.path.join(ROOT, 'config'),
                     help='folder of the task parameter files nao_lattice{13,20}.yaml, whose '
                          'learner section configures the learner')
-    ap.add_argument('--budget13', type=int, default=30)
-    ap.add_argument('--budget20', type=int, default=50)
-    ap.add_argument('--n-triplets', type=int, default=1000)
-    ap.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument('--budget13', type=int, default=30,
+                    help='queries per session on 13 postures (default 30)')
+    ap.add_argument('--budget20', type=int, default=50,
+                    help='queries per session on 20 postures (default 50)')
+    ap.add_argument('--n-triplets', type=int, default=1000,
+                    help="random (s, a, s') triplets of the learner's model (default 1000)")
+    ap.add_argument('--workers', type=int, default=min(2, os.cpu_count() or 1),
+                    help='sessions run at once (default: up to 2)')
     ap.add_argument('--cache', default='results/humanoid_cache',
                     help='cache of reference models and per-seed triplets ("" = none)')
-    ap.add_argument('--throughput-seconds', type=float, default=5.0)
+    ap.add_argument('--throughput-seconds', type=float, default=5.0,
+                    help='seconds of the simulator throughput measurement (default 5)')
     ap.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                     help='override a learner parameter (PFConfig field), e.g. restarts=5')
     args = ap.parse_args(argv)
@@ -216,6 +223,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         targets = postures[size] if args.targets == 'all' else [args.targets]
         for setting in settings:
             rows.extend(_rows(args, size, setting, budget, targets, reference, ref_wall, tp))
+            if any(r.get('partial') for r in rows):
+                break  # interrupted: the rows of the runs that finished, nothing more
         if any(r.get('partial') for r in rows):
             break
     print()

@@ -298,19 +298,24 @@ def resume(workdir: str, snap: str, at: int) -> Dict[str, Any]:
 
 def main(argv: List[str]) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--kills', type=int, default=10)
-    parser.add_argument('--failovers', type=int, default=3)
-    parser.add_argument('--flood', type=int, default=200)
-    parser.add_argument('--soak-answers', type=int, default=2000)
+    parser.add_argument('--kills', type=int, default=10,
+                        help='sessions whose nodes are killed at random moments (default 10)')
+    parser.add_argument('--failovers', type=int, default=3,
+                        help='executor failovers with two executors (default 3)')
+    parser.add_argument('--flood', type=int, default=200,
+                        help='malformed messages sent on each topic (default 200)')
+    parser.add_argument('--soak-answers', type=int, default=2000,
+                        help='answers of the long session (default 2000)')
     parser.add_argument('--resume-at', type=int, default=None,
                         help='answers at which the soak restarts the learner (default 1000, '
                              'or --soak-answers if fewer)')
-    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0)
+    parser.add_argument('--first-seed', '--seed', dest='seed', type=int, default=0,
+                        help='seed of the kill moments and the sessions (default 0)')
     parser.add_argument('--only', default='', help='comma-separated sections: kills, '
                         'subsets, failovers, malformed, soak')
     parser.add_argument('--keep', default='', metavar='DIR',
                         help='work (session folders, node logs) in DIR and keep it')
-    parser.add_argument('--json', default='')
+    parser.add_argument('--json', default='', help='write the figures as JSON here')
     opts = parser.parse_args(argv)
     everything = {'kills', 'subsets', 'failovers', 'malformed', 'soak'}
     only = set(filter(None, opts.only.split(','))) or everything
@@ -336,18 +341,27 @@ def main(argv: List[str]) -> int:
                     ('failovers', lambda: failovers(workdir, opts.failovers)),
                     ('malformed', lambda: malformed(workdir, opts.flood)),
                     ('soak', lambda: soak(workdir, opts.soak_answers, opts.resume_at))]
+        done: List[str] = []
         for name, run in sections:
             if name not in only:
                 continue
             t = time.monotonic()
-            part = run()
+            try:
+                part = run()
+            except KeyboardInterrupt:  # the finished sections' figures are kept
+                print(f'\ninterrupted during {name}: the figures of {", ".join(done) or "none"}'
+                      ' follow', file=sys.stderr)
+                break
             print(f'[{name}: {time.monotonic() - t:.0f} s]', file=sys.stderr, flush=True)
             crashes += part.pop('crashes', 0)
             lost += part.pop('lost', 0)
             doubled += part.pop('doubled', 0)
             result.update(part)
+            done.append(name)
+    complete = set(done) == only
     result = {'answers_lost': lost, 'answers_doubled': doubled, 'node_crashes': crashes,
-              **result, 'wall_s': round(time.monotonic() - t0, 1),
+              **result, 'sections': done, 'complete': complete,
+              'wall_s': round(time.monotonic() - t0, 1),
               'config': os.path.relpath(CONFIG, ROOT), 'backend': 'dds (loopback)'}
     print_figures(result, opts.json)
     return 0

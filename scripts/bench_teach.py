@@ -20,6 +20,7 @@ from pf_msgs_py import decode, MessageError, Score
 from pf_ros.graph import reader_qos, TOPICS
 from pf_ros.noise import ScriptedUser
 from pf_ros.runtime.dds import DdsRuntime
+from pf_ros.runtime.params import load_params_file
 from pf_ros.session_env import apply_session_env
 from pf_sim_bridge.benchmark import progress, write_json
 from pf_sim_bridge.confidence import success_figures
@@ -109,17 +110,29 @@ def main(argv: List[str]) -> int:
     os.makedirs(base, exist_ok=True)
     runs = []
     bar = progress(opts.seeds * opts.budget, f'{opts.task} by keys')
-    for seed in range(opts.first_seed, opts.first_seed + opts.seeds):
-        folder = os.path.join(base, f'{opts.task}-seed{seed}-{int(time.time())}')
-        run = one_seed(opts.task, seed, opts.budget, opts.competence, folder, bar)
-        runs.append(run)
-        bar.write(f'seed {seed}: queries to success {run["queries_to_success"]}, answer -> '
-                  f'question median {np.median(run["seconds_answer_to_question"]):.2f} s, '
-                  f'first question after {run["seconds_to_first_question"]:.0f} s')
+    complete = True
+    try:
+        for seed in range(opts.first_seed, opts.first_seed + opts.seeds):
+            folder = os.path.join(base, f'{opts.task}-seed{seed}-{int(time.time())}')
+            run = one_seed(opts.task, seed, opts.budget, opts.competence, folder, bar)
+            runs.append(run)
+            bar.write(f'seed {seed}: queries to success {run["queries_to_success"]}, answer ->'
+                      f' question median {np.median(run["seconds_answer_to_question"]):.2f} s,'
+                      f' first question after {run["seconds_to_first_question"]:.0f} s')
+    except KeyboardInterrupt:  # the sessions that finished are kept
+        complete = False
+        print(f'\ninterrupted: {len(runs)} of {opts.seeds} sessions finished', file=sys.stderr)
     bar.close()
+    if not runs:
+        write_json(opts.json, [], runs=runs, complete=False)
+        print(f'wrote {opts.json} (no session finished)')
+        return 0
     waits = [w for r in runs for w in r['seconds_answer_to_question']]
+    target = load_params_file(os.path.join(ROOT, 'config', f'{opts.task}.yaml'),
+                              'executor').get('target', '')
     row = {'world': opts.task, 'setting': f'M_E {opts.competence:g}, keys on a pty',
-           'seeds': len(runs), 'budget': opts.budget,
+           'targets': target, 'seeds': len(runs), 'first_seed': opts.first_seed,
+           'budget': opts.budget,
            **success_figures([r['queries_to_success'] for r in runs], opts.budget),
            'median_seconds_answer_to_question': round(float(np.median(waits)), 3),
            'p90_seconds_answer_to_question': round(float(np.percentile(waits, 90)), 3),
@@ -131,8 +144,10 @@ def main(argv: List[str]) -> int:
           f'{row["success_rate"]:>7.2f}  {row["median_seconds_answer_to_question"]:>9.2f} s / '
           f'{row["p90_seconds_answer_to_question"]:.2f} s  '
           f'{row["median_seconds_to_first_question"]:.0f} s')
-    write_json(opts.json, [row], runs=runs, targets={'median_queries_to_success': 6,
-                                                     'median_seconds_answer_to_question': 5})
+    if not complete:
+        row['partial'] = True
+    write_json(opts.json, [row], runs=runs, complete=complete,
+               goals={'median_queries_to_success': 6, 'median_seconds_answer_to_question': 5})
     print(f'wrote {opts.json}')
     return 0
 

@@ -27,6 +27,7 @@ import numpy as np
 
 from pf_ros.noise import preference_probability, ScriptedUser
 from pf_sim_bridge.benchmark import learner_config, print_table, run_jobs, write_json
+from pf_sim_bridge.confidence import success_figures
 from pf_sim_bridge.experiment import normalised_scale, queries_to_success, run_scripted_session
 from pf_sim_bridge.gridworld import GridWorld, TARGET_FAMILIES
 from pf_sim_bridge.humanoid.lattice import PostureLattice
@@ -202,13 +203,16 @@ def main() -> None:
     records.sort(key=lambda r: (r['target'], r['seed']))
     stuck = [r for r in records if r['queries_to_success'] is None]
     rows: List[Dict[str, Optional[Any]]] = [
-        {'seed': r['seed'], 'target': r['target'], 'final': round(r['final'], 3),
+        {'seed': r['seed'], 'target': r['target'], 'first_seed': args.first_seed,
+         'targets': args.targets, 'final': round(r['final'], 3),
          **{k: r[k] for k in PROBES},
          **{f'{k}_final': round(r[f'{k}_final'], 3) for k in PROBES},
          **{k: v for k, v in r.items() if k.startswith(('duel_', 'optimum_'))}}
         for r in stuck]
     summary = {'world': args.world, 'targets': args.targets, 'first_seed': args.first_seed,
                'runs': len(records),
+               **(success_figures([r['queries_to_success'] for r in records], args.budget)
+                  if records else {}),
                'stuck': len(stuck),
                **{f'{k}_lifted': sum(r[k] is not None for r in stuck) for k in PROBES}}
     if rows:

@@ -1,5 +1,6 @@
 """Benchmark plumbing: target families, rows pooled over targets, the tail of the runs."""
 import copy
+import json
 
 import numpy as np
 import pytest
@@ -95,7 +96,11 @@ def test_rows_pool_every_target_then_one_row_per_target_with_the_tail():
     rows = rows_of('w', [setting], runs, 10, 'random', complete=False)
     assert [r['targets'] for r in rows] == ['random', 'a', 'b']
     pooled = rows[0]
-    assert pooled['seeds'] == 4 and pooled['first_seed'] == 3 and pooled['partial']
+    assert pooled['seeds'] == pooled['runs'] == 4 and pooled['first_seed'] == 3
+    assert pooled['partial']
+    every = rows_of('w', [setting], [_run(3, 'a', 2), _run(3, 'b', 3), _run(4, 'a', 2)], 10,
+                    'all')[0]
+    assert (every['seeds'], every['runs']) == (2, 3)  # every target on each seed
     assert pooled['success_rate'] == 0.75
     assert pooled['median_queries_to_success'] == 5.0            # (4 + 6) / 2
     assert pooled['p90_queries_to_success'] == pytest.approx(np.percentile([2, 11, 4, 6], 90))
@@ -226,3 +231,90 @@ def test_every_benchmark_refuses_bad_options_with_a_reason(script, capsys, name,
     with pytest.raises(SystemExit) as exc:
         script(name).main(argv)
     assert exc.value.code == 2 and says in capsys.readouterr().err
+
+
+class _Lattice:
+    """A stand-in for PostureLattice where no run is simulated."""
+
+    def __init__(self, size, target=''):
+        pass
+
+    def close(self):
+        pass
+
+
+def test_an_interrupted_humanoid_benchmark_runs_no_later_setting(script, monkeypatch, tmp_path):
+    bench = script('bench_humanoid')
+    ran, written = [], {}
+    monkeypatch.setattr(bench, 'throughput', lambda seconds: {
+        'executor_sim_s_per_wall_s': 1.0, 'bare_sim_s_per_wall_s': 1.0, 'rollout_ratio': 1.0,
+        'demonstrations': 0, 'steps': 0})
+    monkeypatch.setattr(bench, 'PostureLattice', _Lattice)
+    monkeypatch.setattr(bench, 'reference_model', lambda world, cache: np.zeros(1))
+    monkeypatch.setattr(bench, '_rows', lambda args, size, setting, *rest: ran.append(
+        setting.name) or [{'setting': setting.name, 'partial': True}])
+    monkeypatch.setattr(bench, 'print_table', lambda rows, extra=(): '')
+    monkeypatch.setattr(bench, 'write_json', lambda path, rows, **meta: written.update(
+        rows=rows))
+    bench.main(['--replay', '--with-paper', '--with-default', '--json', str(tmp_path / 'h')])
+    assert ran == ['M_E=0.25 M_A=0.25'] and written['rows'][0]['partial']
+
+
+def _interrupt_after(first, calls):
+    """Return a stand-in that gives `first` once, then is interrupted (a Ctrl-C)."""
+    def stand_in(*args, **kwargs):
+        calls.append(args)
+        if len(calls) > 1:
+            raise KeyboardInterrupt
+        return first
+    return stand_in
+
+
+def test_an_interrupted_growth_benchmark_writes_the_cells_measured(script, monkeypatch,
+                                                                   tmp_path):
+    bench = script('bench_growth')
+    cell = {'latency_median_s': 0.1, 'latency_p95_s': 0.2, 'latency_max_s': 0.3,
+            'rejuvenation_s': 0.1, 'learner_bytes': 1e6, 'peak_rss_mb': 100}
+    monkeypatch.setattr(bench, 'measure', _interrupt_after(cell, []))
+    assert bench.main(['--json', str(tmp_path / 'g.json')]) == 0
+    written = json.loads((tmp_path / 'g.json').read_text())
+    assert written['rows'] == [cell] and written['complete'] is False
+
+
+def test_an_interrupted_reliability_benchmark_keeps_its_finished_sections(script, monkeypatch,
+                                                                          tmp_path):
+    bench = script('bench_reliability')
+    monkeypatch.setattr(bench, 'kills', lambda workdir, n, rng: {'kill_sessions': n,
+                                                                 'crashes': 0})
+    monkeypatch.setattr(bench, 'failovers', _interrupt_after({}, [None]))
+    assert bench.main(['--only', 'kills,failovers', '--json', str(tmp_path / 'r.json')]) == 0
+    written = json.loads((tmp_path / 'r.json').read_text())
+    assert written['kill_sessions'] == 10 and written['sections'] == ['kills']
+    assert written['complete'] is False and written['node_crashes'] == 0
+
+
+def test_an_interrupted_graph_benchmark_keeps_its_finished_pairs(script, monkeypatch, tmp_path):
+    bench = script('bench_graph')
+    monkeypatch.setattr(bench, 'inprocess', lambda *a: {'wall_s': 1.0, 'answers': [1]})
+    monkeypatch.setattr(bench, 'graph', _interrupt_after({'wall_s': 2.0, 'answers': [1]}, []))
+    assert bench.main(['--json', str(tmp_path / 'b.json')]) == 0
+    written = json.loads((tmp_path / 'b.json').read_text())
+    assert written['graph_over_inprocess_ratio'] == 2.0 and written['complete'] is False
+    assert written['rtt_samples'] == 0 and written['rtt_median_ms'] is None
+
+
+def test_an_interrupted_teaching_benchmark_keeps_its_finished_sessions(script, monkeypatch,
+                                                                       tmp_path):
+    bench = script('bench_teach')
+    run = {'queries_to_success': 3, 'seconds_answer_to_question': [1.5, 1.7],
+           'seconds_to_first_question': 25.0}
+    monkeypatch.setattr(bench, 'one_seed', _interrupt_after(run, []))
+    monkeypatch.setattr(bench, 'ROOT', str(tmp_path))
+    (tmp_path / 'config').mkdir()
+    (tmp_path / 'config' / 'nao_lattice13.yaml').write_text(
+        '/**/executor:\n  ros__parameters: {target: ""}\n')
+    assert bench.main(['--seeds', '3', '--first-seed', '4', '--json',
+                       str(tmp_path / 't.json')]) == 0
+    (row,) = json.loads((tmp_path / 't.json').read_text())['rows']
+    assert (row['seeds'], row['first_seed'], row['targets'], row['partial']) == (1, 4, '', True)
+    assert row['success_rate'] == 1.0 and row['p90_queries_to_success'] == 3

@@ -187,7 +187,8 @@ def summarise(world_name: str, setting: Setting, runs: List[Dict[str, Any]],
     lat = np.concatenate([r['latencies'] for r in runs])
     row = {
         'world': world_name, 'setting': setting.name, 'targets': targets,
-        'seeds': len(runs), 'first_seed': int(min(r['seed'] for r in runs)),
+        'seeds': len({r['seed'] for r in runs}), 'runs': len(runs),  # a seed per target
+        'first_seed': int(min(r['seed'] for r in runs)),
         'user_competence': setting.user_competence,
         'learner_competence': setting.config.competence,
         'prior': setting.config.prior, 'smoothness': list(setting.config.smoothness),
