@@ -7,6 +7,8 @@ it comes, or expires with a counted reason; a lost answer is sent again.
 """
 from dataclasses import replace
 
+import pytest
+
 from pf_msgs_py import Candidate, Command, Preference, Query, Score, Status
 from pf_ros import learner_core
 from pf_ros.feedback_core import ANSWER_HOLD_S, FeedbackConfig, FeedbackCore, RESEND_S
@@ -223,3 +225,22 @@ def test_a_feedback_reset_drops_the_open_query_which_the_learner_then_asks_again
     assert core.open_query is None
     core.on_query(q, RESEND_S)            # the learner sends the waiting query again
     assert core.open_query == q and prefs(core.on_text('new', RESEND_S + 1))[0].query_id == 1
+
+
+def test_a_candidate_the_optimiser_failed_to_propose_is_proposed_on_the_next_tick():
+    core = LearnerCore(LearnerConfig(n_samples=200, restarts=2, max_steps=3))
+    ex = ExecutorCore(ExecutorConfig(n_triplets=300))
+    out = core.on_transitions(ex.describe())
+    for _ in range(2):
+        cand = [m for k, m in out if k == 'candidate'][0]
+        out = core.on_demonstration(dict(ex.on_candidate(cand))['demonstration'])
+    q = core.loop.open_query
+    real = core.loop.optimiser.optimise
+    core.loop.optimiser.optimise = lambda w: (_ for _ in ()).throw(RuntimeError('plugin bug'))
+    with pytest.raises(RuntimeError, match='plugin bug'):
+        core.on_preference(Preference(query_id=q.query_id, winner='new', session=core.session))
+    assert core.loop.n_answers == 1 and core.loop.open_query is None  # the answer stands
+    core.loop.optimiser.optimise = real
+    again = [m for k, m in core.tick() if k == 'candidate']
+    assert len(again) == 1 and core.loop.pending.policy_id == again[0].policy_id
+    assert 'proposing again' in core.dispatch_note

@@ -62,6 +62,25 @@ def test_bad_plugin_names_give_clear_errors():
         load_optimiser('numpy:asarray', np.random.default_rng(0))
 
 
+def _raising_factory(rng, **options):
+    raise RuntimeError('the model file is missing')
+
+
+def test_a_plugin_that_fails_to_build_or_load_is_refused_and_the_learner_waits(monkeypatch):
+    from importlib import metadata
+    from pf_ros.learner_core import LearnerConfig, LearnerCore
+    with pytest.raises(PluginError, match='could not be built: RuntimeError: the model file'):
+        load_optimiser(f'{__name__}:_raising_factory', np.random.default_rng(0))
+    core = LearnerCore(LearnerConfig(task='toy', optimiser=f'{__name__}:_raising_factory'))
+    assert [k for k, _ in core.begin()] == ['status'] and core.state == 'waiting_world'
+    assert core.rejected == {'parameter:bad_optimiser': 1}
+    missing = metadata.EntryPoint('toy_missing', 'toy_plugin_not_installed:factory',
+                                  'pf_ros.optimisers')
+    monkeypatch.setattr(metadata, 'entry_points', lambda group: [missing])
+    with pytest.raises(PluginError, match="optimiser 'toy_missing' .* does not load"):
+        resolve('toy_missing')
+
+
 class _BrokenTask:
     """A task whose every run blows up."""
 

@@ -33,6 +33,8 @@ import warnings
 import cma
 import numpy as np
 
+from pf_ros.optimiser import check_utilities
+
 
 class RolloutModel(Protocol):
     """
@@ -161,7 +163,7 @@ class CMAESOptimiser:
     # -- the protocol ----------------------------------------------------------------------
     def optimise(self, w: np.ndarray) -> Tuple[List[np.ndarray], np.ndarray]:
         """Parameter vectors optimal for each utility w (K, D) and their ybar (K, D)."""
-        w = self._check_utilities(w)
+        w = check_utilities(w, self.dim)
         budget = self.config.budget
         if len(self.archive) == 0:  # x0 from the budget; an initial design beside it
             budget -= self._evaluate_into_archive(self.x0[None, :])
@@ -314,19 +316,6 @@ class CMAESOptimiser:
         y, ok = self._evaluate(x)
         self.archive.add(x[ok], y[ok])
         return len(x) * self.config.repeats
-
-    def _check_utilities(self, w) -> np.ndarray:
-        try:
-            w = np.asarray(w, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f'utilities are not numbers: {exc}') from None
-        if w.ndim == 1:
-            w = w[None, :]
-        if w.ndim != 2 or w.shape[1] != self.dim or len(w) == 0:
-            raise ValueError(f'utilities must have shape (K, {self.dim}), got {w.shape}')
-        if not np.all(np.isfinite(w)):
-            raise ValueError('utilities contain NaN or infinite values')
-        return w
 
     @property
     def parameterisation(self) -> str:

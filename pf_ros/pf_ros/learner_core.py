@@ -255,7 +255,8 @@ class LearnerCore(RejectionCounter):
         Re-send an overdue candidate to the next executor, or the query waiting too long.
 
         A dead executor's work is taken over; a restarted feedback node gets the open query
-        and its scores. Nothing happens when nothing is overdue.
+        and its scores; a candidate the optimiser failed to propose is proposed again.
+        Nothing happens when nothing is overdue.
         """
         self.dispatch_note = ''
         if self.loop is None:
@@ -263,6 +264,10 @@ class LearnerCore(RejectionCounter):
         now = self.clock()
         if self.loop.open_query is not None and now - self._query_sent >= RESEND_S:
             return self._progress() + self._ask_scores(now)
+        if self.loop.pending is None and self.loop.open_query is None:
+            # the optimiser failed proposing after an answer (the answer stands): again
+            self.dispatch_note = 'no candidate to show (proposing one failed): proposing again'
+            return self._progress()
         if self.loop.pending is None:
             return []
         if not self.dispatcher.overdue(now):

@@ -19,11 +19,11 @@ import zlib
 import numpy as np
 
 from pf_msgs_py.schemas import Query, WINNERS
+from pf_ros.optimiser import LinearOptimiser, optimise
 from pf_ros.posterior import DEFAULT_COMPETENCE_GRID, Posterior
 from pf_ros.prior import (AUTO, check_scales, diffusion_bases, goal_utilities, prior_components,
                           reach_weighted_bases, resolve_prior)
-from pf_ros.query import (AUTO_SELECTION, check_selection, LinearOptimiser, select_query,
-                          unheld_goals)
+from pf_ros.query import AUTO_SELECTION, check_selection, select_query, unheld_goals
 
 #: Answers a person can give to "is the new demonstration better than the best so far?".
 ANSWERS = WINNERS
@@ -232,10 +232,12 @@ class PFConfig:
     def __post_init__(self):
         check_scales(self.smoothness)
         check_selection(self.selection)
-        for name in ('draws', 'plateau_goals'):
+        for name, least in (('draws', 0), ('plateau_goals', 0), ('pool', 0), ('restarts', 1),
+                            ('max_steps', 1), ('n_samples', 2), ('mcmc_steps', 0)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f'{name} must be an integer >= 0, got {value!r}')
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) \
+                    or value < least:
+                raise ValueError(f'{name} must be an integer >= {least}, got {value!r}')
         if isinstance(self.goals, bool) or not 0.0 <= self.goals < 1.0:
             raise ValueError(f'goals must lie in [0, 1), got {self.goals!r}')
         prior_components(resolve_prior(self.prior, True))  # ValueError when unknown
@@ -344,7 +346,7 @@ class PFLoop:
         if self.open_query is not None:
             raise OutOfOrder(f'query {self.open_query.query_id} awaits an answer')
         if self.best_policy_id is None:  # x_0: optimal for a w drawn from the prior
-            policies, ybar = self.optimiser.optimise(self.posterior.draw(1))
+            policies, ybar = optimise(self.optimiser, self.posterior.draw(1))
             policy, ybar = policies[0], ybar[0]
         else:
             exclude = [self._expected(self.archive.demos[self.best_policy_id])]
@@ -391,7 +393,9 @@ class PFLoop:
 
         'new' / 'best' condition the posterior on that demonstration winning, 'tie' on the two
         being worth about the same (_answer_gaps); 'tie' and 'skip' leave the best so far, and
-        'skip' is archived without moving the belief.
+        'skip' is archived without moving the belief. The answer is taken (journaled, learned)
+        before the next candidate is proposed: should the optimiser fail proposing it, the
+        answer stands, no query is open and propose() may be called again.
         """
         query = self.check_answer(query_id, answer)
         record = AnswerRecord(query.query_id, query.new_policy_id, query.best_policy_id, answer)
@@ -477,7 +481,7 @@ class PFLoop:
 
     def recommend(self) -> Any:
         """Return the policy optimal for the posterior-mean utility (the paper's final output)."""
-        policies, _ = self.optimiser.optimise(self.posterior.mean()[None, :])
+        policies, _ = optimise(self.optimiser, self.posterior.mean()[None, :])
         return policies[0]
 
     # -- state ---------------------------------------------------------------------------
@@ -493,6 +497,8 @@ class PFLoop:
 
     def check_features(self, features: Sequence[float]) -> np.ndarray:
         """Features as a finite float vector of the learner's dimension, or a PFInputError."""
+        if np.iscomplexobj(features):  # numpy would drop the imaginary part with a warning
+            raise InvalidFeatures('features are complex numbers')
         try:
             y = np.asarray(features, dtype=float)
         except (TypeError, ValueError) as exc:

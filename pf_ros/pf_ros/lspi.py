@@ -16,6 +16,8 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from pf_ros.optimiser import check_utilities
+
 
 def greedy_actions(q: np.ndarray, basis: np.ndarray, n_actions: int) -> np.ndarray:
     """argmax_a b(s) . q_a for Q-weights q (K, n_actions * n_b) and a basis (N, n_b) -> (K, N)."""
@@ -107,9 +109,7 @@ class LSPIOptimiser:
 
     def optimise(self, w: np.ndarray) -> Tuple[List[np.ndarray], np.ndarray]:
         """Q-weights of the LSPI policy for each utility (K, D), and its ybar (K, D)."""
-        w = np.atleast_2d(np.asarray(w, dtype=float))
-        if w.shape[1] != self.dim or not np.all(np.isfinite(w)):
-            raise ValueError(f'utilities must be finite with shape (K, {self.dim})')
+        w = check_utilities(w, self.dim)
         policies, ybar = [], []
         for wk in w:
             q, theta = self._lspi(wk)

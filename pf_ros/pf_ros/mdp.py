@@ -14,6 +14,7 @@ from typing import List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from pf_ros.optimiser import check_utilities
 from pf_ros.prior import feature_graph
 
 
@@ -475,6 +476,6 @@ class TabularOptimiser:
 
         With their expected features (K, D).
         """
-        reward = np.atleast_2d(np.asarray(w, dtype=float)) @ self.features.T
+        reward = check_utilities(w, self.dim) @ self.features.T
         tables = optimal_tables(self.transitions, reward, self.gamma, self.horizon)
         return tables, self.expected_features(tables)

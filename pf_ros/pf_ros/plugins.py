@@ -38,7 +38,11 @@ def resolve(spec: str) -> Callable[..., Any]:
         if not found:
             names = sorted(ep.name for ep in metadata.entry_points(group=GROUP))
             raise PluginError(f'no optimiser {spec!r} in {GROUP}; installed: {names}')
-        target = found[0].load()
+        try:
+            target = found[0].load()
+        except (ImportError, AttributeError) as exc:
+            raise PluginError(f'optimiser {spec!r} ({found[0].value}) does not load: '
+                              f'{exc}') from None
     else:
         module, _, attr = spec.partition(':')
         try:
@@ -55,8 +59,18 @@ def resolve(spec: str) -> Callable[..., Any]:
 
 
 def load_optimiser(spec: str, rng: np.random.Generator, **options: Any) -> Any:
-    """Build the optimiser named by spec; it must offer dim and optimise(W)."""
-    optimiser = resolve(spec)(rng, **options)
+    """
+    Build the optimiser named by spec; it must offer dim and optimise(W).
+
+    PluginError for anything that goes wrong building it: a factory is a plugin's code, and
+    whatever it raises is a refused parameter of the learner, which then waits (never dies).
+    """
+    factory = resolve(spec)
+    try:
+        optimiser = factory(rng, **options)
+    except Exception as exc:  # noqa: B902 (a plugin's own code: any error is its refusal)
+        raise PluginError(f'optimiser {spec!r} could not be built: {type(exc).__name__}: '
+                          f'{exc}') from exc
     if not hasattr(optimiser, 'optimise') or not hasattr(optimiser, 'dim'):
         raise PluginError(f'optimiser {spec!r} returned {type(optimiser).__name__}, '
                           'which has no dim and optimise(W)')

@@ -15,32 +15,15 @@ no demonstration has held (unheld_goals), which the sequences, climbing from the
 never propose.
 """
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Protocol, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.special import comb, entr
 
 from pf_ros.noise import answer_likelihood
+from pf_ros.optimiser import LinearOptimiser, optimise
 from pf_ros.posterior import Posterior
 from pf_ros.prior import REACH_FULL
-
-
-class LinearOptimiser(Protocol):
-    """
-    What query selection needs from a world's policy optimiser (pycma-like: no evaluation).
-
-    optimise(W) takes utility weights (K, D) and returns K policies, each optimal for <w_k, y>,
-    with their expected features ybar (K, D). An optimiser that knows which features are
-    neighbours (a tabular model) may also offer feature_graph() -> (D, D) adjacency, which
-    PFLoop uses for a prior smooth over that graph (PFConfig.smoothness), a settable
-    pool_slips flag, which PFLoop sets from PFConfig.pool_slips, and `exact = True` when each
-    returned policy is the optimum of its class on the optimiser's model (selection `auto`).
-    """
-
-    dim: int
-
-    def optimise(self, w: np.ndarray) -> Tuple[Any, np.ndarray]:
-        ...
 
 
 #: How select_query ranks the candidates: PF's highest EUS_NL, information-directed, or `auto`:
@@ -170,7 +153,7 @@ def knowledge_gradient(posterior: Posterior, y: np.ndarray, y_best: np.ndarray,
     mass = np.stack([a.sum(axis=0) for _, a in blocks])  # (J, K): P(j)
     mean = posterior.mean()
     means = joint / np.maximum(mass, np.finfo(float).tiny)[:, :, None]
-    _, ybar = optimiser.optimise(np.vstack([mean[None, :], means.reshape(-1, y.shape[1])]))
+    _, ybar = optimise(optimiser, np.vstack([mean[None, :], means.reshape(-1, y.shape[1])]))
     ybar = np.asarray(ybar, dtype=float)
     now = float(mean @ ybar[0])
     after = np.einsum('jkd,jkd->jk', joint, ybar[1:].reshape(joint.shape))
@@ -203,7 +186,7 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
     traces[r] lists EUS_NL along restart r's sequence. With stop_without_gain a restart stops
     at its first step without gain (a local optimum), as in the paper.
     """
-    policies, ybar = optimiser.optimise(np.atleast_2d(w0))
+    policies, ybar = optimise(optimiser, np.atleast_2d(w0))
     ybar = np.asarray(ybar, dtype=float)
     value = eus_nl(posterior, ybar, y_best)
     points_pol, points_y, points_v = list(policies), [ybar], [value]
@@ -212,7 +195,7 @@ def query_sequences(posterior: Posterior, y_best: np.ndarray, optimiser: LinearO
     current_y, current_v = ybar, value
     for _ in range(max_steps):
         hw = posterior.hypothetical_weights(current_y - y_best)
-        new_pol, new_y = optimiser.optimise(hw @ posterior.samples)
+        new_pol, new_y = optimise(optimiser, hw @ posterior.samples)
         new_y = np.asarray(new_y, dtype=float)
         new_v = eus_nl(posterior, new_y, y_best)
         for j, r in enumerate(active):
@@ -257,7 +240,7 @@ def select_query(posterior: Posterior, y_best: np.ndarray, optimiser: LinearOpti
     selection = resolve_selection(selection, optimiser)
     if pool > restarts:
         w_pool = posterior.draw(pool)
-        _, y_pool = optimiser.optimise(w_pool)
+        _, y_pool = optimise(optimiser, w_pool)
         v_pool = eus_nl(posterior, np.asarray(y_pool, dtype=float), y_best)
         far = ~_excluded(y_pool, exclude)
         order = np.argsort(-np.where(far, v_pool, -np.inf), kind='stable')
@@ -296,7 +279,7 @@ def drawn_candidates(posterior: Posterior, y_best: np.ndarray, optimiser: Linear
 
     Kept: those whose utility exceeds y*'s under at least `min_win` of the posterior weight.
     """
-    policies, ybar = optimiser.optimise(posterior.draw(k))
+    policies, ybar = optimise(optimiser, posterior.draw(k))
     ybar = np.asarray(ybar, dtype=float)
     u_new, u_best = _utilities(posterior, ybar, y_best)
     keep = posterior.weights @ (u_new > u_best) >= min_win
@@ -327,7 +310,7 @@ def unheld_goals(optimiser: LinearOptimiser, held: np.ndarray,
     unheld = np.flatnonzero(held < threshold)
     if not len(unheld):
         return [], np.zeros((0, len(held)))
-    policies, ybar = optimiser.optimise(np.eye(len(held))[unheld])
+    policies, ybar = optimise(optimiser, np.eye(len(held))[unheld])
     return list(policies), np.asarray(ybar, dtype=float)
 
 
