@@ -182,15 +182,14 @@ class Runtime(abc.ABC):
         before = {name: self._params.get(name) for name, _ in values}
         done: List[str] = []
         for name, value in values:
-            ok, reason = Runtime.set_parameter(self, name, value)
-            if not ok:
+            reason = self._apply(name, value)
+            if reason:
                 for applied in reversed(done):
                     self._apply(applied, before[applied])  # it held before: taken back
-                if done:
-                    self.logger.info(f'parameters {", ".join(done)} set back: the set was '
-                                     f'refused at {name}')
-                return False, reason
+                return self._refuse(name, reason)
             done.append(name)
+        for name in dict.fromkeys(done):  # logged once the whole set holds
+            self.logger.info(f'parameter {name} set to {self._params[name]!r}')
         return True, ''
 
     def refuse_undeclared(self, given: Iterable[str]) -> List[str]:
