@@ -244,3 +244,16 @@ def test_a_candidate_the_optimiser_failed_to_propose_is_proposed_on_the_next_tic
     again = [m for k, m in core.tick() if k == 'candidate']
     assert len(again) == 1 and core.loop.pending.policy_id == again[0].policy_id
     assert 'proposing again' in core.dispatch_note
+
+
+def test_a_restarted_feedback_node_undoes_the_learners_last_stored_answer():
+    core = FeedbackCore(FeedbackConfig(mode='topic'), learner='learner')
+    assert core.undo(0.0)[0][0] == 'status' and core.rejected == {'feedback:nothing_to_undo': 1}
+    st = learner_status(open_id=4, n_answers=3)
+    st.last_answer_id = 3
+    core.on_learner_status(st, 0.0)
+    assert core.on_text('undo #2', 1.0)[0][0] == 'status'  # not the last answer
+    assert core.last_rejection.startswith('feedback:not_last_answer: #2; only the last answer '
+                                          '(#3)')
+    (key, pref), _ = core.on_text('undo', 1.0)
+    assert key == 'preference' and (pref.query_id, pref.winner) == (3, 'undo')

@@ -501,3 +501,13 @@ def test_one_learner_node_per_session_folder(tmp_path):
     assert f'pid {os.getpid()}' in str(refused.value)
     first.close()
     LearnerNode(LocalRuntime('learner3', bus, parameters=params)).close()  # free again
+
+
+def test_a_resumed_learner_counts_its_stored_answers_while_it_waits_for_the_world(
+        answered, tmp_path):
+    folder = _damaged(answered, tmp_path)  # a copy, undamaged
+    core = LearnerCore(LearnerConfig(session_dir=folder, **FAST), SessionStore(folder))
+    st = core.status()
+    assert (st.state, st.n_answers) == ('waiting_world', 3)
+    core.on_transitions(answered[1])
+    assert core.status().n_answers == 3

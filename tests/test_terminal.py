@@ -204,6 +204,25 @@ def test_a_world_the_learner_refuses_is_said_not_waited_on():
     assert 'exploring' not in line
 
 
+def test_a_resumed_continuous_session_names_features_before_any_candidate():
+    from pf_msgs_py import BestPolicy
+    ui, learner = make()
+    assert 'belief: state 1 best' in ui.status_line(1.0)
+    ui.on_best_policy(BestPolicy(iteration=4, task='nao_reach', kind='vector', params=[0.1]))
+    assert 'belief: feature 1 best' in ui.status_line(2.0)
+
+
+def test_after_a_restart_undo_retracts_the_learners_last_stored_answer():
+    ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal'), learner='learner'))
+    st = Status(node='learner', state='waiting_answer', n_answers=3, open_query_id=4,
+                last_answer_id=3, session='abc')
+    ui.on_status(st, 0.0)
+    ui.core.on_learner_status(st, 0.0)
+    out = ui.on_key('u', 1.0)
+    assert [(p.query_id, p.winner) for p in prefs(out)] == [(3, 'undo')]
+    assert 'sent: undo your answer to query #3' in says(out)
+
+
 def test_a_resumed_session_is_announced():
     ui = TerminalUI(FeedbackCore(FeedbackConfig(mode='terminal')))
     st = Status(node='learner', state='waiting_answer', n_answers=4, session='abc')

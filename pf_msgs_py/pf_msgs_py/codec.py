@@ -149,7 +149,7 @@ def _semantic(msg: Any) -> None:
             raise MessageError('out_of_range', f'{name} must be >= 0, got {v}')
 
     for name in ('policy_id', 'query_id', 'new_policy_id', 'best_policy_id', 'iteration',
-                 'open_query_id', 'pending_policy_id',
+                 'open_query_id', 'pending_policy_id', 'last_answer_id',
                  'length', 'n_states', 'n_actions', 'n_queries', 'n_answers', 'request_id'):
         if hasattr(msg, name):
             nonneg(name)

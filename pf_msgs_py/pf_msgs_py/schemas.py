@@ -152,6 +152,8 @@ class Status:
     progress: Optional[float] = None
     #: version 3 (learner): the candidate whose demonstration it waits for, if any
     pending_policy_id: Optional[int] = None
+    #: version 4 (learner): the query of the last answer stored (what an undo retracts), if any
+    last_answer_id: Optional[int] = None
 
 
 @dataclass
@@ -210,7 +212,7 @@ SCHEMA_NAMES = {cls: name for name, cls in SCHEMAS.items()}
 SCHEMA_VERSION = 1
 #: the current version of each schema (what ``encode`` writes)
 VERSIONS: Dict[str, int] = {name: SCHEMA_VERSION for name in SCHEMAS}
-VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 3,
+VERSIONS.update({'pf_msgs/Candidate': 4, 'pf_msgs/Demonstration': 3, 'pf_msgs/Status': 4,
                  'pf_msgs/BestPolicy': 2, 'pf_msgs/Transitions': 2, 'pf_msgs/Preference': 2,
                  'pf_msgs/Score': 2})
 
@@ -238,6 +240,7 @@ UPGRADES: Dict[Tuple[str, int], Upgrade] = {
     ('pf_msgs/Score', 1): added(run=''),
     ('pf_msgs/Status', 1): added(progress=None),
     ('pf_msgs/Status', 2): added(pending_policy_id=None),
+    ('pf_msgs/Status', 3): added(last_answer_id=None),
     ('pf_msgs/Preference', 1): added(session=''),
     ('pf_msgs/BestPolicy', 1): added(steps=0),
 }

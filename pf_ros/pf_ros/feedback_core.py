@@ -242,20 +242,30 @@ class FeedbackCore(RejectionCounter):
         """
         Retract the last answer this node gave (``query_id``, when given, must name it).
 
-        The query and every later one are forgotten, so that the learner's re-opened query is
-        asked again; the open query (if any) stays answerable until then.
+        With none given since it started (a resumed session), the learner's last stored
+        answer, which its status names. The query and every later one are forgotten, so that
+        the learner's re-opened query is asked again; the open query (if any) stays
+        answerable until then.
         """
-        if not self.history:
-            return self.reject(topic, 'nothing_to_undo', 'no answer given by this node yet')
-        last = self.history[-1]
+        last = self.history[-1] if self.history else self._learner_last_answer()
+        if last is None:
+            return self.reject(topic, 'nothing_to_undo', 'no answer stored yet')
         if query_id is not None and query_id != last:
             return self.reject(topic, 'not_last_answer', f'#{query_id}; only the last answer '
                                                          f'(#{last}) can be undone')
-        self.history.pop()
+        if self.history:
+            self.history.pop()
         self.forget(last, later=True)
         pref = Preference(query_id=last, winner=UNDO, source='human', latency_s=0.0,
                           session=self.session)
         return [('preference', pref), ('status', self.status())]
+
+    def _learner_last_answer(self) -> Optional[int]:
+        """Return the query of the learner's last stored answer in this session, if known."""
+        st = self.follower.status if self.follower is not None else None
+        if st is None or (self.session and st.session != self.session):
+            return None
+        return st.last_answer_id
 
     def forget(self, query_id: int, later: bool = False) -> None:
         """

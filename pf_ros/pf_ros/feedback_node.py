@@ -18,7 +18,8 @@ import tempfile
 import time
 from typing import Dict, List, Optional, Tuple
 
-from pf_msgs_py import Candidate, Command, Demonstration, Query, Score, Status, to_dict
+from pf_msgs_py import (BestPolicy, Candidate, Command, Demonstration, Query, Score, Status,
+                        to_dict)
 from pf_ros.feedback_core import FeedbackConfig, FeedbackCore, MODES
 from pf_ros.graph import declare, NodeShell, Out, run_node, stop_requested
 from pf_ros.runtime import Runtime
@@ -68,6 +69,8 @@ class FeedbackNode(NodeShell):
             self.subscribe('demonstration', Demonstration,
                            lambda m: self._show(ui.on_demonstration(m)))
             self.subscribe('candidate', Candidate, self._on_candidate)
+            # the recommendation's kind: a resumed session shows no candidate before its query
+            self.subscribe('best_policy', BestPolicy, ui.on_best_policy)
             rt.create_timer(0.1, self._on_tick)
             self.screen.say('PF teaching session: the robot shows demonstrations, you say '
                             'whether the new one is better than the best so far.\n'

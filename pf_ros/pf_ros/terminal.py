@@ -17,7 +17,7 @@ import os
 from typing import Any, Dict, List, Optional, Tuple
 
 from pf_msgs_py import (
-    Candidate, Demonstration, MessageError, parse_feedback, Query, Score, Status,
+    BestPolicy, Candidate, Demonstration, MessageError, parse_feedback, Query, Score, Status,
 )
 from pf_ros.feedback_core import FeedbackCore
 
@@ -207,6 +207,11 @@ class TerminalUI:
         self.vector_policies = msg.kind == 'vector'  # features of a motion, not of states
         return []
 
+    def on_best_policy(self, msg: BestPolicy) -> Out:
+        """Take the recommendation's kind (what the belief's weights are of)."""
+        self.vector_policies = msg.kind == 'vector'
+        return []
+
     def on_score(self, msg: Score) -> Out:
         if msg.subject == 'recommendation' and msg.normalised is not None:
             self.recommendation = msg
@@ -284,10 +289,11 @@ class TerminalUI:
     def _undo(self, now: float, topic: str = 'terminal', query_id: Optional[int] = None) -> Out:
         if self.pending is not None:
             return [('say', 'wait: the learner has not taken your last answer yet')]
-        last = self.core.history[-1] if self.core.history else None
         out = self.core.undo(now, query_id, topic=topic)
-        if last is None or not any(k == 'preference' for k, _ in out):
+        undone = [m.query_id for k, m in out if k == 'preference']
+        if not undone:
             return out + [('say', f'nothing to undo: {self.core.last_rejection}')]
+        last = undone[0]
         self.pending = Pending(None, last, 'undo', self._learner_key(), now)
         return out + [('say', f'{_sent(topic)}: undo your answer to query #{last} ...')]
 
