@@ -92,7 +92,13 @@ class Transitions:
 
 @dataclass
 class Score:
-    """Executor -> scripted feedback only: the task's hidden true utility of a demonstration."""
+    """
+    Executor -> scripted feedback only: the task's hidden true utility of a demonstration.
+
+    ``subject`` 'recommendation': of the learner's recommendation (BestPolicy) instead, a
+    policy of its own that is not a demonstration; ``policy_id`` is then the best so far's
+    (BestPolicy.best_policy_id, for reference), ``iteration`` the answers it follows.
+    """
 
     policy_id: int
     task: str
