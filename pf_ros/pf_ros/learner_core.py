@@ -214,11 +214,11 @@ class LearnerCore(RejectionCounter):
         loop = self.loop
         st = Status(node=self.node_name, state=self.state, session=self.session,
                     task=self.config.task, **self.rejection_fields())
+        answers = (loop.archive.answers if loop is not None  # or resumed, waiting for the world
+                   else self._stored['restore']['answers'] if self._stored is not None else [])
+        st.n_answers = st.iteration = len(answers)
+        st.last_answer_id = answers[-1].query_id if answers else None
         if loop is None:
-            if self._stored is not None:  # a resumed session, waiting for its world
-                answers = self._stored['restore']['answers']
-                st.n_answers = st.iteration = len(answers)
-                st.last_answer_id = answers[-1].query_id if answers else None
             return st
         post = loop.posterior
         mean = np.asarray(post.mean(), dtype=float)
@@ -226,13 +226,9 @@ class LearnerCore(RejectionCounter):
             spread = np.sqrt(post.weights @ (post.samples - mean) ** 2)
         except AttributeError:
             spread = np.full_like(mean, post.spread())
-        st.iteration = loop.n_answers
-        st.n_answers = loop.n_answers
         st.n_queries = loop.n_answers + (1 if loop.open_query is not None else 0)
         st.open_query_id = loop.open_query.query_id if loop.open_query is not None else None
         st.pending_policy_id = loop.pending.policy_id if loop.pending is not None else None
-        answers = loop.archive.answers
-        st.last_answer_id = answers[-1].query_id if answers else None
         st.best_policy_id = loop.best_policy_id
         st.w_mean = [float(v) for v in mean]
         st.w_spread = [float(v) for v in spread]

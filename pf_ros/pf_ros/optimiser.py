@@ -52,7 +52,7 @@ def optimise(optimiser: LinearOptimiser, w: np.ndarray) -> Tuple[Any, np.ndarray
 
     OptimiserError names the optimiser and what it returned otherwise.
     """
-    w = check_utilities(w, optimiser.dim)
+    w = np.atleast_2d(w)  # the optimiser checks what it takes (check_utilities)
     policies, ybar = optimiser.optimise(w)
     name = type(optimiser).__name__
     ybar = np.asarray(ybar, dtype=float)

@@ -297,12 +297,7 @@ class ParameterServices:
     def _set_parameters_atomically(self, req: SetParametersAtomicallyRequest) -> Dict[str, Any]:
         """All or none: nothing is applied when one of the values is refused."""
         values = [(p.name, from_value(p.value)) for p in req.parameters]
-        for name, value in values:
-            reason, _ = self.rt._check(name, value)
-            if reason:
-                ok, reason = self.rt._refuse(name, reason)
-                return {'result': SetParametersResult(successful=False, reason=reason)}
-        ok, reason = self.rt.set_parameters_atomically(values)  # a live-change refusal
+        ok, reason = self.rt.set_parameters_atomically(values)
         return {'result': SetParametersResult(successful=ok, reason=reason)}
 
     def _describe_parameters(self, req: DescribeParametersRequest) -> Dict[str, Any]:

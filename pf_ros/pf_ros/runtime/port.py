@@ -175,10 +175,14 @@ class Runtime(abc.ABC):
         """
         Change several parameters, all or none: (success, reason).
 
-        Each is checked and applied in turn (the node's live-change callbacks too); when one
-        is refused, those applied before it are set back to their values, so the node never
-        keeps half of a set it was told failed.
+        Every value is checked first, then each applied in turn (the node's live-change
+        callbacks); when a callback refuses one, those applied before it are set back to
+        their values, so the node never keeps half of a set it was told failed.
         """
+        for name, value in values:
+            reason, _ = self._check(name, value)
+            if reason:
+                return self._refuse(name, reason)
         before = {name: self._params.get(name) for name, _ in values}
         done: List[str] = []
         for name, value in values:
